@@ -1,0 +1,177 @@
+"""Speed of PneumaticServo-v0 against Gymnasium's Pendulum-v1, measured in the same run.
+
+    python -m benchmarks.speed [--scale 1.0] [--out benchmarks/results/speed.json]
+
+Every figure is env steps per second with pre-sampled random actions (so action sampling is
+not timed), resets included where an episode ends. The single env is exactly what
+``gym.make("PneumaticServo-v0")`` builds: default noise, 10 RK4 sub-steps, Gymnasium's wrappers
+with the passive env checker on. The native vector env is stepped through ``venv.step`` at
+N = 1, 16, 256, 1024 and compared with ``SyncVectorEnv`` of the same N. Gymnasium's own
+``benchmark_step`` (which samples an action every step) is reported too. Targets (issue 2):
+single env ≥ 1.5× Pendulum-v1; native vector env at N = 256 ≥ 10× the single env.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+import tracemalloc
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
+
+import pneumatic_gym  # noqa: F401
+
+ENV_ID = "PneumaticServo-v0"
+
+
+def best_rate(run: Callable[[], int], repeats: int) -> float:
+    """Best of ``repeats`` runs of ``run`` (which returns how many env steps it took) [steps/s]."""
+    best = 0.0
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        n = run()
+        best = max(best, n / (time.perf_counter() - t0))
+    return best
+
+
+def single_env_rate(env: gym.Env, steps: int, repeats: int, seed: int = 0) -> float:
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(min(steps, 4096))]
+    env.reset(seed=seed)
+
+    def run() -> int:
+        step, reset = env.step, env.reset
+        m = len(actions)
+        for i in range(steps):
+            _, _, term, trunc, _ = step(actions[i % m])
+            if term or trunc:
+                reset()
+        return steps
+
+    run()  # warm-up (JIT, caches)
+    return best_rate(run, repeats)
+
+
+def vector_env_rate(venv: Any, steps: int, repeats: int, seed: int = 0) -> float:
+    rng = np.random.default_rng(seed)
+    n = venv.num_envs
+    actions = rng.uniform(-1, 1, (min(steps, 512), n, 1)).astype(np.float32)
+    venv.reset(seed=seed)
+
+    def run() -> int:
+        step = venv.step
+        m = len(actions)
+        for i in range(steps):
+            step(actions[i % m])
+        return steps * n
+
+    run()
+    return best_rate(run, repeats)
+
+
+def vector_memory(n: int) -> int:
+    """Peak bytes allocated while building and resetting a native vector env of n sub-envs."""
+    tracemalloc.start()
+    venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    venv.close()
+    return peak
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scale", type=float, default=1.0,
+                        help="work multiplier (1.0 ≈ 1-2 minutes; 0.02 for a smoke test)")
+    parser.add_argument("--repeats", type=int, default=3, help="best of this many timed runs")
+    parser.add_argument("--out", type=Path, default=Path("benchmarks/results/speed.json"))
+    args = parser.parse_args(argv)
+    if not args.scale > 0 or args.repeats < 1:
+        parser.error("--scale must be > 0 and --repeats ≥ 1")
+    sc, rep = args.scale, args.repeats
+    res: dict[str, Any] = {"machine": {"python": platform.python_version(),
+                                       "cpus": os.cpu_count(), "platform": platform.platform()},
+                           "versions": {"gymnasium": gym.__version__, "numpy": np.__version__}}
+
+    steps = max(int(40_000 * sc), 500)
+    res["single"] = {
+        "pneumatic_make": single_env_rate(gym.make(ENV_ID), steps, rep),
+        "pneumatic_unwrapped": single_env_rate(gym.make(ENV_ID).unwrapped, steps, rep),
+        "pendulum_make": single_env_rate(gym.make("Pendulum-v1"), steps, rep),
+        "pendulum_unwrapped": single_env_rate(gym.make("Pendulum-v1").unwrapped, steps, rep),
+    }
+    single = res["single"]["pneumatic_make"]
+    res["single"]["ratio_vs_pendulum"] = single / res["single"]["pendulum_make"]
+
+    res["vector"] = {}
+    for n in (1, 16, 256, 1024):
+        v_steps = max(int(1_000_000 * sc / n), 20)
+        native = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
+        rate = vector_env_rate(native, v_steps, rep)
+        native.close()
+        sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync")
+        s_rate = vector_env_rate(sync, max(v_steps // 20, 5), 1)
+        sync.close()
+        res["vector"][str(n)] = {"native": rate, "sync": s_rate, "native_vs_sync": rate / s_rate,
+                                 "native_vs_single": rate / single,
+                                 "peak_bytes": vector_memory(n)}
+
+    dur = max(int(round(3 * sc)), 1)
+    bs_env = gym.make(ENV_ID)
+    bs_env.reset(seed=0)
+    res["benchmark_step"] = {
+        "pneumatic_make": benchmark_step(bs_env, target_duration=dur, seed=0),
+        "pendulum_make": benchmark_step(gym.make("Pendulum-v1"), target_duration=dur, seed=0),
+        "pneumatic_vector_256": 256 * benchmark_vector_step(
+            gym.make_vec(ENV_ID, num_envs=256, vectorization_mode="vector_entry_point"),
+            target_duration=dur, seed=0),
+    }
+    res["targets"] = {
+        "single_ge_1.5x_pendulum": res["single"]["ratio_vs_pendulum"] >= 1.5,
+        "vector256_ge_10x_single": res["vector"]["256"]["native_vs_single"] >= 10.0,
+    }
+    print_table(res)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.out.with_suffix(".tmp")
+    tmp.write_text(json.dumps(res, indent=2))
+    tmp.replace(args.out)
+    print(f"\nwrote {args.out}")
+    return res
+
+
+def print_table(res: dict[str, Any]) -> None:
+    s = res["single"]
+    print("| single env (steps/s)              | PneumaticServo-v0 | Pendulum-v1 | ratio |")
+    print("|-----------------------------------|------------------:|------------:|------:|")
+    print(f"| `gym.make` (wrappers, checker on) | {s['pneumatic_make']:>17,.0f} | "
+          f"{s['pendulum_make']:>11,.0f} | {s['ratio_vs_pendulum']:.2f}× |")
+    print(f"| unwrapped                         | {s['pneumatic_unwrapped']:>17,.0f} | "
+          f"{s['pendulum_unwrapped']:>11,.0f} | "
+          f"{s['pneumatic_unwrapped'] / s['pendulum_unwrapped']:.2f}× |")
+    b = res["benchmark_step"]
+    print(f"| `benchmark_step` (samples actions) | {b['pneumatic_make']:>16,.0f} | "
+          f"{b['pendulum_make']:>11,.0f} | {b['pneumatic_make'] / b['pendulum_make']:.2f}× |")
+    print()
+    print("| N    | native vector (env-steps/s) | SyncVectorEnv | native/sync | native/single env "
+          "| peak memory |")
+    print("|-----:|----------------------------:|--------------:|------------:|------------------:"
+          "|------------:|")
+    for n, v in res["vector"].items():
+        print(f"| {n:>4} | {v['native']:>27,.0f} | {v['sync']:>13,.0f} | {v['native_vs_sync']:>10.1f}× "
+              f"| {v['native_vs_single']:>16.2f}× | {v['peak_bytes'] / 2**20:>8.1f} MiB |")
+    print(f"\n`benchmark_vector_step`, native N=256: {b['pneumatic_vector_256']:,.0f} env-steps/s")
+    print("targets:", ", ".join(f"{k}: {'met' if ok else 'NOT met'}"
+                                for k, ok in res["targets"].items()))
+
+
+if __name__ == "__main__":
+    main()

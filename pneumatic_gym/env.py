@@ -1,0 +1,280 @@
+"""PneumaticServo-v0: one episode is one ILC trial of a proportional-valve pneumatic cylinder."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from pneumatic_gym import dynamics as d
+from pneumatic_gym._trial import TrialSetup, trial_rms
+from pneumatic_gym.params import DisturbanceParams, PlantParams, SensorParams
+
+__all__ = ["PneumaticServoEnv", "action_value", "observation_space"]
+
+
+def observation_space() -> spaces.Box:
+    """The observation Box of one env (see the table in :class:`PneumaticServoEnv`)."""
+    return spaces.Box(d.OBS_LOW, d.OBS_HIGH, dtype=np.float32)
+
+
+def action_value(action: Any) -> float:
+    """The scalar command of one action, validated: shape (1,) or scalar, real, finite."""
+    if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
+        u = float(action[0])
+    else:
+        a = np.asarray(action)
+        if a.dtype.kind not in "biuf":
+            raise ValueError(f"action must be a real number array of shape (1,), got {action!r}")
+        if a.shape not in ((1,), ()):
+            raise ValueError(f"action must have shape (1,), got shape {a.shape}")
+        u = float(a.reshape(-1)[0])
+    if not math.isfinite(u):
+        raise ValueError(f"action must be finite, got {u!r}")
+    return u
+
+
+class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
+    """
+    ## Description
+
+    A single-rod double-acting pneumatic cylinder driven by a 5/3 proportional valve, modelled
+    by eq.(1)-(2) of Huang & Chen (WILC with fuzzy PD feedback): compressible chamber pressures
+    with dead volumes, choked/unchoked orifice flow in both directions, a first-order valve spool
+    with saturation and an overlap dead band, Stribeck/Coulomb/viscous friction with stiction
+    (stick-slip), an external load and hard end stops (see :mod:`pneumatic_gym.dynamics`).
+
+    One episode is one **iterative-learning-control trial**: the piston tracks the same reference
+    y_d(t) every episode, sampled at ``dt``. The default task (pinned, so every benchmark means the
+    same thing) is y_d(t) = L/2 − 0.05·cos(π t) m over 4 s (N = 4000 steps at 1 ms), sensor noise
+    10 µm RMS, no load disturbance, standard-seal friction (Coulomb 34 N, static 52 N).
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``: the normalized valve command u. Values outside [-1, 1] are
+    clipped (valve saturation); NaN/inf or a wrong shape raise ``ValueError``.
+
+    | Num | Action        | Min  | Max |
+    |-----|---------------|------|-----|
+    | 0   | valve command | -1.0 | 1.0 |
+
+    ## Observation Space
+
+    ``Box(low, high, (10,), float32)``; every entry is normalized and clipped into its bounds.
+    e = y_d − y_meas is the *measured* tracking error, E = ``error_scale`` (default 0.01 m),
+    c = L/2, P_span = P_s − P_atm.
+
+    | Num | Observation                                     | Min  | Max  |
+    |-----|-------------------------------------------------|------|------|
+    | 0   | e_k / E                                          | -10  | 10   |
+    | 1   | (e_k − e_{k−1}) / (0.1 m/s · dt)                 | -10  | 10   |
+    | 2   | (y_d(k) − c) / c                                 | -1   | 1    |
+    | 3   | (y_d(k+1) − c) / c  (the next target: preview)   | -1   | 1    |
+    | 4   | (y_meas(k) − c) / c                              | -2   | 2    |
+    | 5   | velocity estimate / (1 m/s)                      | -5   | 5    |
+    | 6   | (P_a − P_atm) / P_span                           | -1   | 3    |
+    | 7   | (P_b − P_atm) / P_span                           | -1   | 3    |
+    | 8   | trial phase k / N                                | 0    | 1    |
+    | 9   | previous (clipped) command u_{k−1}               | -1   | 1    |
+
+    The velocity estimate is the differenced measured position through a first-order low-pass of
+    5 ms. Pressures are read noise-free (pressure transducers are far less noisy than the
+    position measurement at this scale).
+
+    ## Rewards
+
+    r_k = −(e_{k+1} / E)², the negative normalized squared error of the **measured** position
+    after the step: what a real controller can see. The figure every benchmark target uses is
+    ``info["rms_true"]``, the RMS error of the *true* position over the trial (paper eq.(22)).
+
+    ## Starting State
+
+    Every reset starts the piston at rest at y_d(0) (plus an optional seeded error of std
+    ``init_error_std``), spool centred, P_b = (P_s + P_atm)/2 and P_a from the force balance.
+    Sensor noise and disturbances of the trial are drawn from ``np_random`` at reset.
+
+    ## Episode End
+
+    ``terminated`` is always False (end stops are physical, not failures). ``truncated`` is True
+    after N steps, the end of the trial; then ``info`` also holds ``rms_true`` and ``rms_meas``
+    [m], the RMS of y_d − y over samples 1…N. Step again only after ``reset``.
+
+    ## Info
+
+    Every step: ``k`` (sample index after the step), ``t`` [s], ``y_ref``, ``y_true``, ``y_meas``
+    [m], ``p_a``, ``p_b`` [Pa], ``u`` (the clipped command applied).
+
+    ## Arguments
+
+    ```python
+    gym.make("PneumaticServo-v0", params=PlantParams(), sensor=SensorParams(),
+             disturbance=DisturbanceParams(), randomize=None, reference="sine",
+             reference_kwargs=None, duration=4.0, dt=1e-3, substeps=10,
+             init_error_std=0.0, error_scale=0.01, render_mode=None)
+    ```
+
+    * ``params``: :class:`~pneumatic_gym.params.PlantParams` of the nominal plant.
+    * ``sensor``: position-sensor noise/quantization; ``SensorParams(noise_std=0)`` turns noise off.
+    * ``disturbance``: non-repeatable load pulses and drift; ``DisturbanceParams.typical()`` on.
+    * ``randomize``: ``{"cylinder.mass": (1.5, 3.0), "gas.P_s": (6e5, 7e5), ...}``: each trial
+      draws these fields uniformly (absolute values, SI).
+    * ``reference``: ``"sine"``, ``"s_curve"``, ``"multisine"`` or an array of N+1 positions [m];
+      ``reference_kwargs`` go to the named generator (:mod:`pneumatic_gym.references`).
+      ``reset(options={"reference": ..., "reference_kwargs": ..., "duration": ...})`` changes the
+      reference for that and every later trial; other option keys are an error.
+    * ``dt``: sample time [s]; ``substeps``: RK4 sub-steps per sample (10 → 0.1 ms).
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        *,
+        params: PlantParams | None = None,
+        sensor: SensorParams | None = None,
+        disturbance: DisturbanceParams | None = None,
+        randomize: Mapping[str, tuple[float, float]] | None = None,
+        reference: str | np.ndarray | Sequence[float] = "sine",
+        reference_kwargs: Mapping[str, Any] | None = None,
+        duration: float = 4.0,
+        dt: float = 1.0e-3,
+        substeps: int = 10,
+        init_error_std: float = 0.0,
+        error_scale: float = 0.01,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                             f"got {render_mode!r}")
+        self.render_mode = render_mode
+        self.nominal_params = PlantParams() if params is None else params
+        if not isinstance(self.nominal_params, PlantParams):
+            raise ValueError(f"params must be a PlantParams, got {type(params).__name__}")
+        self.setup = TrialSetup(
+            sensor=sensor, disturbance=disturbance, randomize=randomize, reference=reference,
+            reference_kwargs=reference_kwargs, duration=duration, dt=dt, substeps=substeps,
+            init_error_std=init_error_std, error_scale=error_scale,
+            stroke=self.nominal_params.cylinder.stroke,
+        )
+        self.setup.check_randomize(self.nominal_params)
+        self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.observation_space = observation_space()
+        self.params = self.nominal_params
+        self._cached_config = self.setup.config(self.nominal_params)
+        self._alloc()
+        self._k = -1  # -1: reset needed
+        self._fig: Any = None
+
+    # ---- internals --------------------------------------------------------------------------
+    def _alloc(self) -> None:
+        n = self.setup.n_steps
+        self._s = np.zeros(d.N_ENV_STATE)
+        self._ep = np.zeros((d.N_EPISODE_ROWS, n + 1))
+        self._c = self._cached_config.copy()
+        self._n = n
+
+    # ---- Gymnasium API ----------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        if options and "reset_mask" in options:
+            raise ValueError("unknown reset option 'reset_mask' (only the vector env takes it)")
+        n_before = self.setup.n_steps
+        self.setup.apply_options(options)
+        if self.setup.n_steps != n_before or options:
+            self._cached_config = self.setup.config(self.nominal_params)
+            self._alloc()
+        self.params = self.setup.draw(self.np_random, self.nominal_params, self._s, self._ep,
+                                      self._c, self._cached_config)
+        obs = np.empty(d.OBS_DIM, np.float32)
+        d.env_reset_one(self._s, self._ep, self._c, obs)
+        self._k = 0
+        if self.render_mode == "human":
+            self.render()
+        return obs, self._info(0)
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        k = self._k
+        if k < 0 or k >= self._n:
+            raise RuntimeError("the trial has ended (or never started): call reset() first")
+        u = action_value(action)
+        obs, reward = d.env_step(self._s, self._ep, self._c, k, u)
+        k += 1
+        self._k = k
+        info = self._info(k)
+        truncated = k >= self._n
+        if truncated:
+            info["rms_true"], info["rms_meas"] = self.trial_rms()
+            if self.render_mode == "human":
+                self.render()
+        return obs, reward, False, truncated, info
+
+    def _info(self, k: int) -> dict[str, Any]:
+        s, ep = self._s, self._ep
+        return {
+            "k": k, "t": k * self.setup.dt, "y_ref": float(ep[0, k]), "y_true": float(s[0]),
+            "y_meas": float(ep[4, k]), "p_a": float(s[2]), "p_b": float(s[3]),
+            "u": float(ep[5, k - 1]) if k > 0 else 0.0,
+        }
+
+    # ---- extras for agents and users --------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        """Sample time [s]."""
+        return self.setup.dt
+
+    @property
+    def n_steps(self) -> int:
+        """Steps per trial N."""
+        return self.setup.n_steps
+
+    @property
+    def reference(self) -> np.ndarray:
+        """The reference y_d of every trial, float64[N+1] [m] (a copy)."""
+        return self.setup.reference.copy()
+
+    @property
+    def state(self) -> np.ndarray:
+        """The plant state (x_p, v_p, P_a, P_b, x_v, held) in SI units (a copy)."""
+        return self._s[: d.N_STATE].copy()
+
+    def trajectory(self) -> dict[str, np.ndarray]:
+        """The trial so far (copies): ``t``, ``y_ref``, ``y_true``, ``y_meas`` (float64[k+1]) and
+        ``u`` (float64[k]), k = steps taken."""
+        k = max(self._k, 0)
+        ep = self._ep
+        return {"t": np.arange(k + 1) * self.setup.dt, "y_ref": ep[d.E_YREF, : k + 1].copy(),
+                "y_true": ep[d.E_YTRUE, : k + 1].copy(), "y_meas": ep[d.E_YMEAS, : k + 1].copy(),
+                "u": ep[d.E_U, :k].copy()}
+
+    def trial_rms(self) -> tuple[float, float]:
+        """eq.(22): RMS of y_d − y over samples 1…k for the true and the measured position [m]."""
+        return trial_rms(self._ep, self._k)
+
+    # ---- rendering --------------------------------------------------------------------------
+    def render(self) -> np.ndarray | None:
+        """``rgb_array``: an RGB uint8 image of reference vs position and the error so far;
+        ``human``: the same figure in a window."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode at make()")
+            return None
+        from pneumatic_gym.render import draw_trial
+
+        self._fig, image = draw_trial(self._fig, self.trajectory(), human=self.render_mode == "human")
+        return image
+
+    def close(self) -> None:
+        if self._fig is not None:
+            from pneumatic_gym.render import close_figure
+
+            close_figure(self._fig)
+            self._fig = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_fig"] = None
+        return state

@@ -1,0 +1,218 @@
+"""Native vector env of PneumaticServo-v0: N plants stepped by one compiled call."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from pneumatic_gym import dynamics as d
+from pneumatic_gym._trial import TrialSetup, trial_rms
+from pneumatic_gym.env import observation_space
+from pneumatic_gym.params import DisturbanceParams, PlantParams, SensorParams
+
+__all__ = ["PneumaticServoVectorEnv"]
+
+#: batches at least this large are stepped on all cores (numba prange); smaller ones serially
+PARALLEL_MIN_ENVS = 32
+
+
+class PneumaticServoVectorEnv(VectorEnv):
+    """``num_envs`` independent plants on the kernel of :mod:`pneumatic_gym.dynamics`.
+
+    Spaces, reward and info are those of :class:`~pneumatic_gym.env.PneumaticServoEnv`, batched
+    with the leading axis = sub-env. Each sub-env has its own RNG (``reset(seed=s)`` seeds sub-env
+    i with ``s + i``, as ``SyncVectorEnv`` does; a list gives one seed each), so sub-env i is
+    bitwise identical to a single env reset with that seed, and may have its own plant
+    parameters (``params`` = a sequence of ``num_envs`` :class:`PlantParams`).
+
+    Autoreset is ``AutoresetMode.NEXT_STEP``: the step after a sub-env's trial ends resets it
+    (its action is ignored, its reward is 0, ``terminated``/``truncated`` are False and the
+    observation is the first of the new trial). ``reset(options={"reset_mask": mask})`` resets
+    only the masked sub-envs. The per-step ``info`` keys are arrays with ``_key`` masks
+    (Gymnasium's vector convention); ``rms_true``/``rms_meas`` are set where a trial ended.
+
+    Memory: 6 float64 rows of N+1 samples per sub-env (≈ 192 kB each for the default 4 s trial).
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        render_mode: str | None = None,
+        *,
+        params: PlantParams | Sequence[PlantParams] | None = None,
+        sensor: SensorParams | None = None,
+        disturbance: DisturbanceParams | None = None,
+        randomize: Mapping[str, tuple[float, float]] | None = None,
+        reference: str | np.ndarray | Sequence[float] = "sine",
+        reference_kwargs: Mapping[str, Any] | None = None,
+        duration: float = 4.0,
+        dt: float = 1.0e-3,
+        substeps: int = 10,
+        init_error_std: float = 0.0,
+        error_scale: float = 0.01,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if render_mode is not None:
+            raise ValueError("PneumaticServoVectorEnv does not render; use the single env to render")
+        self.num_envs = int(num_envs)
+        self.render_mode = None
+        if params is None or isinstance(params, PlantParams):
+            plist = [PlantParams() if params is None else params] * self.num_envs
+        else:
+            plist = list(params)
+            if len(plist) != self.num_envs:
+                raise ValueError(f"params has {len(plist)} entries, expected num_envs = {num_envs}")
+        for i, p in enumerate(plist):
+            if not isinstance(p, PlantParams):
+                raise ValueError(f"params[{i}] must be a PlantParams, got {type(p).__name__}")
+        strokes = {p.cylinder.stroke for p in plist}
+        if len(strokes) != 1:
+            raise ValueError("all sub-envs must share one cylinder stroke (they share the reference)")
+        self.nominal_params = plist
+        self.setup = TrialSetup(
+            sensor=sensor, disturbance=disturbance, randomize=randomize, reference=reference,
+            reference_kwargs=reference_kwargs, duration=duration, dt=dt, substeps=substeps,
+            init_error_std=init_error_std, error_scale=error_scale, stroke=strokes.pop(),
+        )
+        for p in {id(p): p for p in plist}.values():
+            self.setup.check_randomize(p)
+        self.single_action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.single_observation_space = observation_space()
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.params = list(plist)
+        self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self._alloc()
+
+    def _alloc(self) -> None:
+        n, m = self.setup.n_steps, self.num_envs
+        self._n = n
+        self._cached = [self.setup.config(p) for p in self.nominal_params]
+        self._s = np.zeros((m, d.N_ENV_STATE))
+        self._ep = np.zeros((m, d.N_EPISODE_ROWS, n + 1))
+        self._c = np.stack(self._cached)
+        self._k = np.full(m, -1, dtype=np.int64)
+        self._obs0 = np.zeros((m, d.OBS_DIM), np.float32)
+        self._autoreset = np.zeros(m, dtype=bool)
+
+    def _reset_sub(self, i: int) -> None:
+        rng = self._rngs[i]
+        if rng is None:
+            rng, _ = seeding.np_random(None)
+            self._rngs[i] = rng
+        self.params[i] = self.setup.draw(rng, self.nominal_params[i], self._s[i], self._ep[i],
+                                         self._c[i], self._cached[i])
+        d.env_reset_one(self._s[i], self._ep[i], self._c[i], self._obs0[i])
+        self._k[i] = 0
+
+    def reset(self, *, seed: int | Sequence[int | None] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        m = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * m
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            super().reset(seed=int(seed))
+            seeds = [int(seed) + i for i in range(m)]
+        else:
+            seeds = list(seed)  # type: ignore[arg-type]
+            if len(seeds) != m:
+                raise ValueError(f"seed list has {len(seeds)} entries, expected num_envs = {m}")
+        mask = np.ones(m, dtype=bool)
+        if options and "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"])
+            if mask.shape != (m,) or mask.dtype != np.bool_:
+                raise ValueError(f"reset_mask must be a bool array of shape ({m},)")
+        self.setup.apply_options(options)
+        if any(k != "reset_mask" for k in (options or {})):
+            if not mask.all():
+                raise ValueError("reference options must reset all sub-envs (no reset_mask)")
+            self._alloc()
+        for i in np.flatnonzero(mask):
+            if seeds[i] is not None:
+                self._rngs[i], _ = seeding.np_random(seeds[i])
+            self._reset_sub(int(i))
+        self._autoreset[mask] = False
+        return self._obs0.copy(), self._info(mask, np.zeros(m, dtype=bool))
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                                   dict[str, Any]]:
+        m = self.num_envs
+        try:
+            u = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError("actions must be a real array of shape (num_envs, 1)") from None
+        if u.shape != (m, 1) and u.shape != (m,):
+            raise ValueError(f"actions must have shape ({m}, 1), got {u.shape}")
+        u = np.ascontiguousarray(u.reshape(m))
+        if not np.all(np.isfinite(u)):
+            raise ValueError(f"actions must be finite; non-finite at sub-env(s) "
+                             f"{np.flatnonzero(~np.isfinite(u)).tolist()}")
+        if np.any(self._k < 0):
+            raise RuntimeError("call reset() before step()")
+        skip = self._autoreset
+        if skip.any():
+            for i in np.flatnonzero(skip):
+                self._reset_sub(int(i))
+        obs = np.empty((m, d.OBS_DIM), np.float32)
+        rew = np.zeros(m)
+        kernel = d.env_step_batch_parallel if m >= PARALLEL_MIN_ENVS else d.env_step_batch_serial
+        kernel(self._s, self._ep, self._c, self._k, u, skip, obs, rew)
+        stepped = ~skip
+        if skip.any():
+            obs[skip] = self._obs0[skip]
+        self._k[stepped] += 1
+        truncated = stepped & (self._k >= self._n)
+        terminated = np.zeros(m, dtype=bool)
+        info = self._info(np.ones(m, dtype=bool), truncated)
+        self._autoreset = truncated.copy()
+        return obs, rew, terminated, truncated, info
+
+    def _info(self, mask: np.ndarray, ended: np.ndarray) -> dict[str, Any]:
+        k = self._k.copy()
+        rows = np.arange(self.num_envs)
+        ep, s = self._ep, self._s
+        info: dict[str, Any] = {
+            "k": k, "t": k * self.setup.dt, "y_ref": ep[rows, d.E_YREF, k],
+            "y_true": s[:, d.S_X].copy(), "y_meas": ep[rows, d.E_YMEAS, k],
+            "p_a": s[:, d.S_PA].copy(), "p_b": s[:, d.S_PB].copy(),
+            "u": np.where(k > 0, ep[rows, d.E_U, np.maximum(k - 1, 0)], 0.0),
+        }
+        for key in list(info):
+            info["_" + key] = mask.copy()
+        if ended.any():
+            rms_t = np.zeros(self.num_envs)
+            rms_m = np.zeros(self.num_envs)
+            for i in np.flatnonzero(ended):
+                rms_t[i], rms_m[i] = trial_rms(ep[i], self._n)
+            info["rms_true"], info["_rms_true"] = rms_t, ended.copy()
+            info["rms_meas"], info["_rms_meas"] = rms_m, ended.copy()
+        return info
+
+    @property
+    def dt(self) -> float:
+        """Sample time [s]."""
+        return self.setup.dt
+
+    @property
+    def n_steps(self) -> int:
+        """Steps per trial N."""
+        return self.setup.n_steps
+
+    @property
+    def reference(self) -> np.ndarray:
+        """The reference y_d of every trial, float64[N+1] [m] (a copy)."""
+        return self.setup.reference.copy()
+
+    @property
+    def states(self) -> np.ndarray:
+        """Plant states float64[num_envs, 6] (x_p, v_p, P_a, P_b, x_v, held), a copy."""
+        return self._s[:, : d.N_STATE].copy()
