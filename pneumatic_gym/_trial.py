@@ -30,7 +30,11 @@ RESET_OPTION_KEYS = frozenset({"reference", "reference_kwargs", "duration"})
 
 
 def _positive(name: str, value: Any, *, integer: bool = False) -> Any:
-    ok = isinstance(value, (int, np.integer)) if integer else isinstance(value, (int, float, np.number))
+    ok = (
+        isinstance(value, (int, np.integer))
+        if integer
+        else isinstance(value, (int, float, np.number))
+    )
     if isinstance(value, bool) or not ok or not math.isfinite(float(value)) or value <= 0:
         kind = "a positive integer" if integer else "a positive finite number"
         raise ValueError(f"{name} must be {kind}, got {value!r}")
@@ -73,27 +77,39 @@ class TrialSetup:
         if self.substeps > 1000:
             raise ValueError(f"substeps = {substeps!r} is outside the allowed range [1, 1000]")
         self.error_scale = _positive("error_scale", error_scale)
-        if isinstance(init_error_std, bool) or not isinstance(init_error_std, (int, float, np.number)) \
-                or not math.isfinite(float(init_error_std)) or not 0.0 <= init_error_std <= 0.1 * stroke:
-            raise ValueError(f"init_error_std must be in [0, {0.1 * stroke}] m, got {init_error_std!r}")
+        if (
+            isinstance(init_error_std, bool)
+            or not isinstance(init_error_std, (int, float, np.number))
+            or not math.isfinite(float(init_error_std))
+            or not 0.0 <= init_error_std <= 0.1 * stroke
+        ):
+            raise ValueError(
+                f"init_error_std must be in [0, {0.1 * stroke}] m, got {init_error_std!r}"
+            )
         self.init_error_std = float(init_error_std)
         self.randomize: dict[str, tuple[float, float]] = {}
         for path, rng in sorted(dict(randomize or {}).items()):
             try:
                 lo, hi = (float(v) for v in rng)
             except (TypeError, ValueError):
-                raise ValueError(f"randomize[{path!r}] must be a (low, high) pair, got {rng!r}") from None
+                raise ValueError(
+                    f"randomize[{path!r}] must be a (low, high) pair, got {rng!r}"
+                ) from None
             if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
-                raise ValueError(f"randomize[{path!r}] = {rng!r} must satisfy low ≤ high, both finite")
+                raise ValueError(
+                    f"randomize[{path!r}] = {rng!r} must satisfy low ≤ high, both finite"
+                )
             self.randomize[path] = (lo, hi)
         self.stroke = stroke
         self.set_reference(reference, reference_kwargs, duration)
 
-    def set_reference(self, reference: Any, reference_kwargs: Mapping[str, Any] | None,
-                      duration: float) -> None:
+    def set_reference(
+        self, reference: Any, reference_kwargs: Mapping[str, Any] | None, duration: float
+    ) -> None:
         """Select the reference of this and all later trials (checked against the stroke)."""
-        self.reference = make_reference(reference, L=self.stroke, dt=self.dt, duration=duration,
-                                        kwargs=reference_kwargs)
+        self.reference = make_reference(
+            reference, L=self.stroke, dt=self.dt, duration=duration, kwargs=reference_kwargs
+        )
         self.reference_spec = reference if isinstance(reference, str) else "array"
         self._reference_source = reference if isinstance(reference, str) else self.reference
         self.reference_kwargs = dict(reference_kwargs or {})
@@ -140,8 +156,15 @@ class TrialSetup:
         c[d.C_NSTEPS] = self.n_steps
         return c
 
-    def draw(self, rng: np.random.Generator, base: PlantParams, s: np.ndarray, ep: np.ndarray,
-             c: np.ndarray, cached: np.ndarray | None) -> PlantParams:
+    def draw(
+        self,
+        rng: np.random.Generator,
+        base: PlantParams,
+        s: np.ndarray,
+        ep: np.ndarray,
+        c: np.ndarray,
+        cached: np.ndarray | None,
+    ) -> PlantParams:
         """Draw a new trial into ``s`` (float64[N_ENV_STATE]), ``ep`` (float64[ROWS, N+1]) and
         ``c`` (float64[N_CONFIG]); returns the plant parameters of this trial.
 
@@ -164,7 +187,7 @@ class TrialSetup:
         sigma = self.sensor.noise_std
         ep[d.E_NOISE] = sigma * rng.standard_normal(n + 1) if sigma > 0.0 else 0.0
         ep[d.E_LOAD] = 0.0
-        ep[d.E_YTRUE:] = 0.0
+        ep[d.E_YTRUE :] = 0.0
         dist = self.disturbance
         t = np.arange(n + 1) * self.dt
         if dist.pulse_rate > 0.0 and dist.pulse_force > 0.0:
@@ -177,7 +200,9 @@ class TrialSetup:
         if dist.drift_force > 0.0:
             a = rng.uniform(-1.0, 1.0)
             phi = rng.uniform(0.0, 2.0 * np.pi)
-            ep[d.E_LOAD] += dist.drift_force * a * np.sin(2.0 * np.pi * dist.drift_frequency * t + phi)
+            ep[d.E_LOAD] += (
+                dist.drift_force * a * np.sin(2.0 * np.pi * dist.drift_frequency * t + phi)
+            )
         pa, pb = params.rest_pressures(float(ep[d.E_LOAD, 0]))
         s[:] = 0.0
         s[d.S_X], s[d.S_PA], s[d.S_PB], s[d.S_HELD] = x0, pa, pb, 1.0

@@ -39,9 +39,9 @@ P_GAMMA, P_RT, P_SQRT_T, P_C1, P_PATM, P_PS, P_PCR, P_BETA = range(8)
 P_AA, P_AB, P_L, P_M, P_V0A, P_V0B, P_REST = range(8, 15)
 P_TAU, P_KV, P_CDW, P_OVERLAP, P_LEAK = range(15, 20)
 P_FC, P_FS, P_VS, P_B, P_SMOOTH, P_VSMOOTH = range(20, 26)
-# derived constants, precomputed so the hot loop multiplies instead of dividing
-P_FLOWK, P_INV_1MPCR, P_INV_M, P_INV_TAU, P_INV_VS, P_GRT, P_BG = range(26, 33)
-N_PARAMS = 33
+N_PARAMS = 26
+# (Precomputed reciprocals in place of the divisions below were measured 2.4x *slower* with
+# numba 0.68 on this kernel - the generated code, not the arithmetic - so the divisions stay.)
 
 # ---- state layout -----------------------------------------------------------------------------
 S_X, S_V, S_PA, S_PB, S_XV, S_HELD = range(6)
@@ -67,11 +67,11 @@ def mass_flow(p_u: float, p_d: float, area: float, p: np.ndarray) -> float:
         sgn = -1.0
     if area <= 0.0 or p_u <= 0.0:
         return 0.0
-    m = p[P_FLOWK] * area * p_u  # C1 / sqrt(T) precomputed
+    m = p[P_C1] * area * p_u / p[P_SQRT_T]  # C1 / sqrt(T) precomputed
     r = p_d / p_u
     pcr = p[P_PCR]
     if r > pcr:
-        z = (r - pcr) * p[P_INV_1MPCR]
+        z = (r - pcr) / (1.0 - pcr)
         m *= math.sqrt(max(1.0 - z * z, 0.0))
     return sgn * m
 
@@ -85,7 +85,14 @@ def piston_force(x: float, pa: float, pb: float, f_load: float, p: np.ndarray) -
 
 @_jit
 def derivatives(
-    x: float, v: float, pa: float, pb: float, xv: float, u: float, f_load: float, held: bool,
+    x: float,
+    v: float,
+    pa: float,
+    pb: float,
+    xv: float,
+    u: float,
+    f_load: float,
+    held: bool,
     p: np.ndarray,
 ) -> tuple[float, float, float, float, float]:
     """eq.(1): time derivatives (ẋ_p, v̇_p, Ṗ_a, Ṗ_b, ẋ_v) for a saturated command u ∈ [-1, 1].
@@ -93,7 +100,7 @@ def derivatives(
     While ``held`` the piston does not move (stiction or end stop): ẋ_p = v̇_p = 0, v = 0.
     """
     # valve spool, eq.(1) last line
-    dxv = -(xv - p[P_KV] * u) * p[P_INV_TAU]
+    dxv = -(xv - p[P_KV] * u) / p[P_TAU]
     # orifice areas: overlapped spool (dead band) + constant leakage
     opening = abs(xv) - p[P_OVERLAP]
     area = p[P_CDW] * opening if opening > 0.0 else 0.0
@@ -113,8 +120,8 @@ def derivatives(
     xc = min(max(x, 0.0), L)
     va = p[P_V0A] + p[P_AA] * xc
     vb = p[P_V0B] + p[P_AB] * (L - xc)
-    grt = p[P_GRT]  # γ R T
-    bg = p[P_BG]  # β γ
+    grt = p[P_GAMMA] * p[P_RT]  # γ R T
+    bg = p[P_BETA] * p[P_GAMMA]  # β γ
     dpa = (grt * m_a - bg * pa * p[P_AA] * v) / va  # eq.(1) third line
     dpb = (-grt * m_b + bg * pb * p[P_AB] * v) / vb  # eq.(1) fourth line
 
@@ -123,7 +130,7 @@ def derivatives(
     fp = piston_force(x, pa, pb, f_load, p)
     # dry friction F_f: Stribeck + Coulomb; at v = 0 (just broken away) it opposes the net force
     fc, fs = p[P_FC], p[P_FS]
-    vs = v * p[P_INV_VS]
+    vs = v / p[P_VS]
     mag = fc + (fs - fc) * math.exp(-vs * vs)
     if p[P_SMOOTH] != 0.0:
         ff = math.tanh(v / p[P_VSMOOTH]) * mag
@@ -133,7 +140,7 @@ def derivatives(
         ff = -mag
     else:
         ff = math.copysign(fs, fp) if fp != 0.0 else 0.0
-    dv = (-p[P_B] * v + fp - ff) * p[P_INV_M]  # eq.(1) second line
+    dv = (-p[P_B] * v + fp - ff) / p[P_M]  # eq.(1) second line
     return v, dv, dpa, dpb, dxv
 
 
@@ -160,12 +167,39 @@ def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) ->
         held = False  # break-away
     k1 = derivatives(x, v, pa, pb, xv, u, f_load, held, p)
     h2 = 0.5 * h
-    k2 = derivatives(x + h2 * k1[0], v + h2 * k1[1], pa + h2 * k1[2], pb + h2 * k1[3],
-                     xv + h2 * k1[4], u, f_load, held, p)
-    k3 = derivatives(x + h2 * k2[0], v + h2 * k2[1], pa + h2 * k2[2], pb + h2 * k2[3],
-                     xv + h2 * k2[4], u, f_load, held, p)
-    k4 = derivatives(x + h * k3[0], v + h * k3[1], pa + h * k3[2], pb + h * k3[3],
-                     xv + h * k3[4], u, f_load, held, p)
+    k2 = derivatives(
+        x + h2 * k1[0],
+        v + h2 * k1[1],
+        pa + h2 * k1[2],
+        pb + h2 * k1[3],
+        xv + h2 * k1[4],
+        u,
+        f_load,
+        held,
+        p,
+    )
+    k3 = derivatives(
+        x + h2 * k2[0],
+        v + h2 * k2[1],
+        pa + h2 * k2[2],
+        pb + h2 * k2[3],
+        xv + h2 * k2[4],
+        u,
+        f_load,
+        held,
+        p,
+    )
+    k4 = derivatives(
+        x + h * k3[0],
+        v + h * k3[1],
+        pa + h * k3[2],
+        pb + h * k3[3],
+        xv + h * k3[4],
+        u,
+        f_load,
+        held,
+        p,
+    )
     h6 = h / 6.0
     xn = x + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
     vn = v + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
@@ -202,7 +236,9 @@ def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) ->
 
 
 @_jit
-def advance(s: np.ndarray, u: float, f_load: float, dt: float, substeps: int, p: np.ndarray) -> float:
+def advance(
+    s: np.ndarray, u: float, f_load: float, dt: float, substeps: int, p: np.ndarray
+) -> float:
     """Advance one plant ``s`` (float64[N_STATE], in place) by one sample ``dt`` [s] with the
     command ``u`` held (zero-order hold) and the load ``f_load`` [N]. The command is saturated
     to [-1, 1] (valve saturation); returns the saturated command."""
@@ -215,7 +251,11 @@ def advance(s: np.ndarray, u: float, f_load: float, dt: float, substeps: int, p:
 
 @_jit
 def simulate(
-    states: np.ndarray, u: np.ndarray, f_load: np.ndarray, dt: float, substeps: int,
+    states: np.ndarray,
+    u: np.ndarray,
+    f_load: np.ndarray,
+    dt: float,
+    substeps: int,
     params: np.ndarray,
 ) -> np.ndarray:
     """Batched open-loop rollout on the kernel.
@@ -244,8 +284,17 @@ def simulate(
 def state_derivative(state: np.ndarray, u: float, f_load: float, params: np.ndarray) -> np.ndarray:
     """eq.(1) derivative of the five physical states as an array (for reference solvers and
     linearization; uses the ``held`` flag in ``state[5]``)."""
-    d = derivatives(state[0], state[1], state[2], state[3], state[4], min(max(u, -1.0), 1.0),
-                    f_load, state[S_HELD] != 0.0, params)
+    d = derivatives(
+        state[0],
+        state[1],
+        state[2],
+        state[3],
+        state[4],
+        min(max(u, -1.0), 1.0),
+        f_load,
+        state[S_HELD] != 0.0,
+        params,
+    )
     return np.array([d[0], d[1], d[2], d[3], d[4]])
 
 
@@ -273,8 +322,9 @@ def _clip(a: float, lo: float, hi: float) -> float:
 
 
 @_jit
-def _observe(s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, e: float, de: float,
-             obs: np.ndarray) -> None:
+def _observe(
+    s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, e: float, de: float, obs: np.ndarray
+) -> None:
     """Fill ``obs`` (float32[OBS_DIM]) for sample k; see the env's observation table."""
     half = 0.5 * c[P_L]
     n = int(c[C_NSTEPS])
@@ -315,8 +365,9 @@ def env_reset_one(s: np.ndarray, ep: np.ndarray, c: np.ndarray, obs: np.ndarray)
 
 
 @_jit
-def env_step_one(s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, u: float,
-                 obs: np.ndarray) -> float:
+def env_step_one(
+    s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, u: float, obs: np.ndarray
+) -> float:
     """One env step from sample k to k+1: physics, sensor, observer, observation (into ``obs``).
 
     Returns the reward −(e_meas / e_scale)² of the measured error at k+1.
@@ -340,34 +391,130 @@ def env_step_one(s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, u: float,
 
 
 @_jit
-def env_step(s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, u: float) -> tuple[np.ndarray, float]:
+def env_step(
+    s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, u: float
+) -> tuple[np.ndarray, float]:
     """Single-env step: returns a fresh float32 observation and the reward."""
     obs = np.empty(OBS_DIM, np.float32)
     r = env_step_one(s, ep, c, k, u, obs)
     return obs, r
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
-def env_step_batch_parallel(s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: np.ndarray,
-                            u: np.ndarray, skip: np.ndarray, obs: np.ndarray, rew: np.ndarray) -> None:
-    """Batched env step over the leading axis, threaded over the cores (numba prange).
+#: columns of the per-step info array of the batched step
+INFO_KEYS = ("k", "t", "y_ref", "y_true", "y_meas", "p_a", "p_b", "u")
 
-    ``s`` float64[B, N_ENV_STATE], ``ep`` float64[B, ROWS, N+1], ``c`` float64[B, N_CONFIG],
-    ``k`` int64[B], ``u`` float64[B]; plants with ``skip[i]`` are left alone; fills ``obs``
-    float32[B, OBS_DIM] and ``rew`` float64[B]. Per-plant arithmetic is that of the single env.
-    """
+
+@_jit
+def _batch_prologue(u: np.ndarray) -> int:
+    """Index of the first non-finite command, or -1."""
+    for i in range(u.shape[0]):
+        if not math.isfinite(u[i]):
+            return i
+    return -1
+
+
+@_jit
+def _batch_epilogue(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    skip: np.ndarray,
+    obs: np.ndarray,
+    obs0: np.ndarray,
+    trunc: np.ndarray,
+    info: np.ndarray,
+) -> None:
+    """After the batched physics: sample counters, truncation, observations of reset plants and
+    the info columns ``INFO_KEYS`` into ``info`` float64[len(INFO_KEYS), B]."""
+    for i in range(s.shape[0]):
+        if skip[i]:
+            obs[i] = obs0[i]
+            trunc[i] = False
+        else:
+            k[i] += 1
+            trunc[i] = k[i] >= int(c[i, C_NSTEPS])
+        ki = k[i]
+        info[0, i] = ki
+        info[1, i] = ki * c[i, C_DT]
+        info[2, i] = ep[i, E_YREF, ki]
+        info[3, i] = s[i, S_X]
+        info[4, i] = ep[i, E_YMEAS, ki]
+        info[5, i] = s[i, S_PA]
+        info[6, i] = s[i, S_PB]
+        info[7, i] = ep[i, E_U, ki - 1] if ki > 0 else 0.0
+
+
+@nb.njit(cache=True, parallel=True, error_model="numpy")
+def _physics_parallel(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    u: np.ndarray,
+    skip: np.ndarray,
+    obs: np.ndarray,
+    rew: np.ndarray,
+) -> None:
     for i in nb.prange(s.shape[0]):
         if not skip[i]:
             rew[i] = env_step_one(s[i], ep[i], c[i], k[i], u[i], obs[i])
 
 
 @_jit
-def env_step_batch_serial(s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: np.ndarray,
-                          u: np.ndarray, skip: np.ndarray, obs: np.ndarray, rew: np.ndarray) -> None:
-    """:func:`env_step_batch_parallel` on one thread, for small batches (where starting the
-    threads costs more than they save). A separate function, not a second compilation of one:
-    numba's on-disk cache keys on the Python function, so two compilations of one function
-    would share (and overwrite) one cache entry."""
+def _physics_serial(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    u: np.ndarray,
+    skip: np.ndarray,
+    obs: np.ndarray,
+    rew: np.ndarray,
+) -> None:
+    # A separate function, not a second compilation of _physics_parallel: numba's on-disk cache
+    # keys on the Python function, so two compilations of one function would share one entry.
     for i in range(s.shape[0]):
         if not skip[i]:
             rew[i] = env_step_one(s[i], ep[i], c[i], k[i], u[i], obs[i])
+
+
+@_jit
+def env_step_batch(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    u: np.ndarray,
+    skip: np.ndarray,
+    obs0: np.ndarray,
+    parallel: bool,
+) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Batched env step over the leading axis (B plants); per-plant arithmetic is exactly that
+    of the single env.
+
+    Args:
+        s: float64[B, N_ENV_STATE]; ep: float64[B, ROWS, N+1]; c: float64[B, N_CONFIG];
+        k: int64[B] sample counters (advanced in place); u: float64[B] commands;
+        skip: bool[B] plants not stepped (just reset: their observation is ``obs0[i]``);
+        parallel: thread the physics over the cores (numba prange) - worth it for large B.
+
+    Returns:
+        (bad, obs float32[B, OBS_DIM], reward float64[B], truncated bool[B],
+        info float64[len(INFO_KEYS), B]); ``bad`` ≥ 0 is the index of a non-finite command, in
+        which case nothing was stepped.
+    """
+    bad = _batch_prologue(u)
+    b = s.shape[0]
+    obs = np.empty((b, OBS_DIM), np.float32)
+    rew = np.zeros(b)
+    trunc = np.zeros(b, np.bool_)
+    info = np.empty((8, b))  # len(INFO_KEYS)
+    if bad >= 0:
+        return bad, obs, rew, trunc, info
+    if parallel:
+        _physics_parallel(s, ep, c, k, u, skip, obs, rew)
+    else:
+        _physics_serial(s, ep, c, k, u, skip, obs, rew)
+    _batch_epilogue(s, ep, c, k, skip, obs, obs0, trunc, info)
+    return bad, obs, rew, trunc, info

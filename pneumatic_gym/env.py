@@ -129,7 +129,7 @@ class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
     * ``dt``: sample time [s]; ``substeps``: RK4 sub-steps per sample (10 → 0.1 ms).
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # noqa: RUF012
 
     def __init__(
         self,
@@ -148,16 +148,25 @@ class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
         error_scale: float = 0.01,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
-                             f"got {render_mode!r}")
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                f"got {render_mode!r}"
+            )
         self.render_mode = render_mode
         self.nominal_params = PlantParams() if params is None else params
         if not isinstance(self.nominal_params, PlantParams):
             raise ValueError(f"params must be a PlantParams, got {type(params).__name__}")
         self.setup = TrialSetup(
-            sensor=sensor, disturbance=disturbance, randomize=randomize, reference=reference,
-            reference_kwargs=reference_kwargs, duration=duration, dt=dt, substeps=substeps,
-            init_error_std=init_error_std, error_scale=error_scale,
+            sensor=sensor,
+            disturbance=disturbance,
+            randomize=randomize,
+            reference=reference,
+            reference_kwargs=reference_kwargs,
+            duration=duration,
+            dt=dt,
+            substeps=substeps,
+            init_error_std=init_error_std,
+            error_scale=error_scale,
             stroke=self.nominal_params.cylinder.stroke,
         )
         self.setup.check_randomize(self.nominal_params)
@@ -178,8 +187,9 @@ class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
         self._n = n
 
     # ---- Gymnasium API ----------------------------------------------------------------------
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
-              ) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         if options and "reset_mask" in options:
             raise ValueError("unknown reset option 'reset_mask' (only the vector env takes it)")
@@ -188,8 +198,9 @@ class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.setup.n_steps != n_before or options:
             self._cached_config = self.setup.config(self.nominal_params)
             self._alloc()
-        self.params = self.setup.draw(self.np_random, self.nominal_params, self._s, self._ep,
-                                      self._c, self._cached_config)
+        self.params = self.setup.draw(
+            self.np_random, self.nominal_params, self._s, self._ep, self._c, self._cached_config
+        )
         obs = np.empty(d.OBS_DIM, np.float32)
         d.env_reset_one(self._s, self._ep, self._c, obs)
         self._k = 0
@@ -216,8 +227,13 @@ class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
     def _info(self, k: int) -> dict[str, Any]:
         s, ep = self._s, self._ep
         return {
-            "k": k, "t": k * self.setup.dt, "y_ref": float(ep[0, k]), "y_true": float(s[0]),
-            "y_meas": float(ep[4, k]), "p_a": float(s[2]), "p_b": float(s[3]),
+            "k": k,
+            "t": k * self.setup.dt,
+            "y_ref": float(ep[0, k]),
+            "y_true": float(s[0]),
+            "y_meas": float(ep[4, k]),
+            "p_a": float(s[2]),
+            "p_b": float(s[3]),
             "u": float(ep[5, k - 1]) if k > 0 else 0.0,
         }
 
@@ -247,9 +263,13 @@ class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
         ``u`` (float64[k]), k = steps taken."""
         k = max(self._k, 0)
         ep = self._ep
-        return {"t": np.arange(k + 1) * self.setup.dt, "y_ref": ep[d.E_YREF, : k + 1].copy(),
-                "y_true": ep[d.E_YTRUE, : k + 1].copy(), "y_meas": ep[d.E_YMEAS, : k + 1].copy(),
-                "u": ep[d.E_U, :k].copy()}
+        return {
+            "t": np.arange(k + 1) * self.setup.dt,
+            "y_ref": ep[d.E_YREF, : k + 1].copy(),
+            "y_true": ep[d.E_YTRUE, : k + 1].copy(),
+            "y_meas": ep[d.E_YMEAS, : k + 1].copy(),
+            "u": ep[d.E_U, :k].copy(),
+        }
 
     def trial_rms(self) -> tuple[float, float]:
         """eq.(22): RMS of y_d − y over samples 1…k for the true and the measured position [m]."""
@@ -264,7 +284,9 @@ class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
             return None
         from pneumatic_gym.render import draw_trial
 
-        self._fig, image = draw_trial(self._fig, self.trajectory(), human=self.render_mode == "human")
+        self._fig, image = draw_trial(
+            self._fig, self.trajectory(), human=self.render_mode == "human"
+        )
         return image
 
     def close(self) -> None:

@@ -51,7 +51,9 @@ def _check(obj: object, name: str, lo: float, hi: float, *, lo_open: bool = Fals
     below = value <= lo if lo_open else value < lo
     if not math.isfinite(value) or below or value > hi:
         bracket = "(" if lo_open else "["
-        raise ValueError(f"{cls}.{name} = {value!r} is outside the allowed range {bracket}{lo}, {hi}]")
+        raise ValueError(
+            f"{cls}.{name} = {value!r} is outside the allowed range {bracket}{lo}, {hi}]"
+        )
     object.__setattr__(obj, name, value)
 
 
@@ -266,13 +268,6 @@ class PlantParams:
         p[d.P_B] = f.viscous
         p[d.P_SMOOTH] = 1.0 if f.model == "smooth" else 0.0
         p[d.P_VSMOOTH] = f.smooth_velocity
-        p[d.P_FLOWK] = g.C1 / math.sqrt(g.T)
-        p[d.P_INV_1MPCR] = 1.0 / (1.0 - g.P_cr)
-        p[d.P_INV_M] = 1.0 / c.mass
-        p[d.P_INV_TAU] = 1.0 / v.tau
-        p[d.P_INV_VS] = 1.0 / f.stribeck_velocity
-        p[d.P_GRT] = g.gamma * g.R * g.T
-        p[d.P_BG] = g.beta * g.gamma
         return p
 
     def rest_pressures(self, F_L: float = 0.0) -> tuple[float, float]:
@@ -348,7 +343,11 @@ def replace_path(params: PlantParams, changes: Mapping[str, float]) -> PlantPara
     groups: dict[str, dict[str, float]] = {}
     for path, value in changes.items():
         group, _, name = path.partition(".")
-        sub = getattr(params, group, None) if group in ("gas", "cylinder", "valve", "friction") else None
+        sub = (
+            getattr(params, group, None)
+            if group in ("gas", "cylinder", "valve", "friction")
+            else None
+        )
         if sub is None or name not in {f.name for f in dataclasses.fields(sub)}:
             raise ValueError(
                 f"unknown parameter {path!r}: use 'group.field' with group in "

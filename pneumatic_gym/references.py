@@ -26,15 +26,28 @@ import numpy as np
 __all__ = ["REFERENCES", "make_reference", "multisine", "s_curve", "sine"]
 
 
-def sine(t: np.ndarray, L: float, *, center: float | None = None, amplitude: float = 0.05,
-         frequency: float = 0.5) -> np.ndarray:
+def sine(
+    t: np.ndarray,
+    L: float,
+    *,
+    center: float | None = None,
+    amplitude: float = 0.05,
+    frequency: float = 0.5,
+) -> np.ndarray:
     """center − amplitude·cos(2π·frequency·t) [m]; ``center`` defaults to L/2."""
     c = 0.5 * L if center is None else float(center)
     return c - float(amplitude) * np.cos(2.0 * np.pi * float(frequency) * t)
 
 
-def s_curve(t: np.ndarray, L: float, *, start: float | None = None, end: float | None = None,
-            move_time: float = 1.5, hold: float = 0.5) -> np.ndarray:
+def s_curve(
+    t: np.ndarray,
+    L: float,
+    *,
+    start: float | None = None,
+    end: float | None = None,
+    move_time: float = 1.5,
+    hold: float = 0.5,
+) -> np.ndarray:
     """Point-to-point move with a minimum-jerk (quintic) profile: zero velocity and acceleration
     at both ends. Defaults: from L/2 − 0.05 to L/2 + 0.05 in 1.5 s after a 0.5 s rest."""
     y0 = 0.5 * L - 0.05 if start is None else float(start)
@@ -45,9 +58,14 @@ def s_curve(t: np.ndarray, L: float, *, start: float | None = None, end: float |
     return y0 + (y1 - y0) * s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
 
 
-def multisine(t: np.ndarray, L: float, *, center: float | None = None,
-              amplitudes: Sequence[float] = (0.03, 0.015, 0.005),
-              frequencies: Sequence[float] = (0.25, 0.75, 1.5)) -> np.ndarray:
+def multisine(
+    t: np.ndarray,
+    L: float,
+    *,
+    center: float | None = None,
+    amplitudes: Sequence[float] = (0.03, 0.015, 0.005),
+    frequencies: Sequence[float] = (0.25, 0.75, 1.5),
+) -> np.ndarray:
     """center − Σ a_i cos(2π f_i t) [m]: several harmonics, at rest at t = 0."""
     a = np.asarray(amplitudes, dtype=float)
     f = np.asarray(frequencies, dtype=float)
@@ -60,8 +78,14 @@ def multisine(t: np.ndarray, L: float, *, center: float | None = None,
 REFERENCES = {"sine": sine, "s_curve": s_curve, "multisine": multisine}
 
 
-def make_reference(reference: str | np.ndarray | Sequence[float], *, L: float, dt: float,
-                   duration: float, kwargs: Mapping[str, Any] | None = None) -> np.ndarray:
+def make_reference(
+    reference: str | np.ndarray | Sequence[float],
+    *,
+    L: float,
+    dt: float,
+    duration: float,
+    kwargs: Mapping[str, Any] | None = None,
+) -> np.ndarray:
     """Build and check a reference: float64[N+1] samples at t = 0, dt, …, N·dt.
 
     ``reference`` is a name of :data:`REFERENCES` (then N = round(duration/dt)) or an array of
@@ -71,13 +95,16 @@ def make_reference(reference: str | np.ndarray | Sequence[float], *, L: float, d
     if isinstance(reference, str):
         if reference not in REFERENCES:
             raise ValueError(
-                f"unknown reference {reference!r}; choose one of {sorted(REFERENCES)} or pass an array"
+                f"unknown reference {reference!r}; choose one of {sorted(REFERENCES)} "
+                "or pass an array"
             )
         if not (np.isfinite(duration) and duration > 0):
             raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
-        n = int(round(duration / dt))
+        n = round(duration / dt)
         if n < 1:
-            raise ValueError(f"duration = {duration!r} s is shorter than one sample (dt = {dt!r} s)")
+            raise ValueError(
+                f"duration = {duration!r} s is shorter than one sample (dt = {dt!r} s)"
+            )
         t = np.arange(n + 1) * dt
         try:
             y = REFERENCES[reference](t, L, **dict(kwargs or {}))
@@ -91,12 +118,15 @@ def make_reference(reference: str | np.ndarray | Sequence[float], *, L: float, d
         except (TypeError, ValueError):
             raise ValueError("reference must be a name or a 1-D array of positions [m]") from None
         if y.ndim != 1 or y.size < 2:
-            raise ValueError(f"reference array must be 1-D with at least 2 samples, got shape {y.shape}")
+            raise ValueError(
+                f"reference array must be 1-D with at least 2 samples, got shape {y.shape}"
+            )
     y = np.asarray(y, dtype=np.float64)
     if not np.all(np.isfinite(y)):
         raise ValueError("reference contains NaN or inf")
     if y.min() < 0.0 or y.max() > L:
         raise ValueError(
-            f"reference leaves the stroke: min {y.min():.4g} m, max {y.max():.4g} m, stroke [0, {L}] m"
+            f"reference leaves the stroke: min {y.min():.4g} m, max {y.max():.4g} m, "
+            f"stroke [0, {L}] m"
         )
     return y

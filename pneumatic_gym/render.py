@@ -7,7 +7,9 @@ from typing import Any
 import numpy as np
 
 
-def draw_trial(fig: Any, traj: dict[str, np.ndarray], *, human: bool) -> tuple[Any, np.ndarray | None]:
+def draw_trial(
+    fig: Any, traj: dict[str, np.ndarray], *, human: bool
+) -> tuple[Any, np.ndarray | None]:
     """Draw ``traj`` (see ``PneumaticServoEnv.trajectory``) into ``fig`` (created when None).
 
     Returns the figure and, unless ``human``, the RGB image as uint8[H, W, 3]. ``human`` draws

@@ -20,6 +20,7 @@ __all__ = ["PneumaticServoVectorEnv"]
 
 #: batches at least this large are stepped on all cores (numba prange); smaller ones serially
 PARALLEL_MIN_ENVS = 32
+_INFO_NAMES = (*d.INFO_KEYS, *("_" + key for key in d.INFO_KEYS))
 
 
 class PneumaticServoVectorEnv(VectorEnv):
@@ -40,7 +41,7 @@ class PneumaticServoVectorEnv(VectorEnv):
     Memory: 6 float64 rows of N+1 samples per sub-env (≈ 192 kB each for the default 4 s trial).
     """
 
-    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}  # noqa: RUF012
 
     def __init__(
         self,
@@ -59,10 +60,16 @@ class PneumaticServoVectorEnv(VectorEnv):
         init_error_std: float = 0.0,
         error_scale: float = 0.01,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        if (
+            isinstance(num_envs, bool)
+            or not isinstance(num_envs, (int, np.integer))
+            or num_envs < 1
+        ):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         if render_mode is not None:
-            raise ValueError("PneumaticServoVectorEnv does not render; use the single env to render")
+            raise ValueError(
+                "PneumaticServoVectorEnv does not render; use the single env to render"
+            )
         self.num_envs = int(num_envs)
         self.render_mode = None
         if params is None or isinstance(params, PlantParams):
@@ -76,12 +83,22 @@ class PneumaticServoVectorEnv(VectorEnv):
                 raise ValueError(f"params[{i}] must be a PlantParams, got {type(p).__name__}")
         strokes = {p.cylinder.stroke for p in plist}
         if len(strokes) != 1:
-            raise ValueError("all sub-envs must share one cylinder stroke (they share the reference)")
+            raise ValueError(
+                "all sub-envs must share one cylinder stroke (they share the reference)"
+            )
         self.nominal_params = plist
         self.setup = TrialSetup(
-            sensor=sensor, disturbance=disturbance, randomize=randomize, reference=reference,
-            reference_kwargs=reference_kwargs, duration=duration, dt=dt, substeps=substeps,
-            init_error_std=init_error_std, error_scale=error_scale, stroke=strokes.pop(),
+            sensor=sensor,
+            disturbance=disturbance,
+            randomize=randomize,
+            reference=reference,
+            reference_kwargs=reference_kwargs,
+            duration=duration,
+            dt=dt,
+            substeps=substeps,
+            init_error_std=init_error_std,
+            error_scale=error_scale,
+            stroke=strokes.pop(),
         )
         for p in {id(p): p for p in plist}.values():
             self.setup.check_randomize(p)
@@ -109,13 +126,18 @@ class PneumaticServoVectorEnv(VectorEnv):
         if rng is None:
             rng, _ = seeding.np_random(None)
             self._rngs[i] = rng
-        self.params[i] = self.setup.draw(rng, self.nominal_params[i], self._s[i], self._ep[i],
-                                         self._c[i], self._cached[i])
+        self.params[i] = self.setup.draw(
+            rng, self.nominal_params[i], self._s[i], self._ep[i], self._c[i], self._cached[i]
+        )
         d.env_reset_one(self._s[i], self._ep[i], self._c[i], self._obs0[i])
         self._k[i] = 0
 
-    def reset(self, *, seed: int | Sequence[int | None] | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         m = self.num_envs
         if seed is None:
             seeds: list[int | None] = [None] * m
@@ -141,61 +163,67 @@ class PneumaticServoVectorEnv(VectorEnv):
                 self._rngs[i], _ = seeding.np_random(seeds[i])
             self._reset_sub(int(i))
         self._autoreset[mask] = False
-        return self._obs0.copy(), self._info(mask, np.zeros(m, dtype=bool))
+        return self._obs0.copy(), self._info(mask)
 
-    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                                   dict[str, Any]]:
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         m = self.num_envs
-        try:
-            u = np.asarray(actions, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError("actions must be a real array of shape (num_envs, 1)") from None
+        u = np.asarray(actions)
+        if u.dtype.kind not in "biuf":
+            raise ValueError(f"actions must be a real array of shape ({m}, 1), got {actions!r}")
         if u.shape != (m, 1) and u.shape != (m,):
             raise ValueError(f"actions must have shape ({m}, 1), got {u.shape}")
-        u = np.ascontiguousarray(u.reshape(m))
-        if not np.all(np.isfinite(u)):
-            raise ValueError(f"actions must be finite; non-finite at sub-env(s) "
-                             f"{np.flatnonzero(~np.isfinite(u)).tolist()}")
-        if np.any(self._k < 0):
+        u = np.ascontiguousarray(u.reshape(m), dtype=np.float64)
+        if self._k.min() < 0:
             raise RuntimeError("call reset() before step()")
         skip = self._autoreset
         if skip.any():
             for i in np.flatnonzero(skip):
                 self._reset_sub(int(i))
-        obs = np.empty((m, d.OBS_DIM), np.float32)
-        rew = np.zeros(m)
-        kernel = d.env_step_batch_parallel if m >= PARALLEL_MIN_ENVS else d.env_step_batch_serial
-        kernel(self._s, self._ep, self._c, self._k, u, skip, obs, rew)
-        stepped = ~skip
-        if skip.any():
-            obs[skip] = self._obs0[skip]
-        self._k[stepped] += 1
-        truncated = stepped & (self._k >= self._n)
-        terminated = np.zeros(m, dtype=bool)
-        info = self._info(np.ones(m, dtype=bool), truncated)
-        self._autoreset = truncated.copy()
-        return obs, rew, terminated, truncated, info
+        bad, obs, rew, truncated, cols = d.env_step_batch(
+            self._s, self._ep, self._c, self._k, u, skip, self._obs0, m >= PARALLEL_MIN_ENVS
+        )
+        if bad >= 0:
+            raise ValueError(f"actions must be finite; got {u[bad]!r} for sub-env {bad}")
+        info = self._info_from(cols, np.ones(m, dtype=bool), truncated)
+        self._autoreset = truncated
+        return obs, rew, np.zeros(m, dtype=bool), truncated, info
 
-    def _info(self, mask: np.ndarray, ended: np.ndarray) -> dict[str, Any]:
-        k = self._k.copy()
-        rows = np.arange(self.num_envs)
-        ep, s = self._ep, self._s
-        info: dict[str, Any] = {
-            "k": k, "t": k * self.setup.dt, "y_ref": ep[rows, d.E_YREF, k],
-            "y_true": s[:, d.S_X].copy(), "y_meas": ep[rows, d.E_YMEAS, k],
-            "p_a": s[:, d.S_PA].copy(), "p_b": s[:, d.S_PB].copy(),
-            "u": np.where(k > 0, ep[rows, d.E_U, np.maximum(k - 1, 0)], 0.0),
-        }
-        for key in list(info):
-            info["_" + key] = mask.copy()
+    def _info_from(self, cols: np.ndarray, mask: np.ndarray, ended: np.ndarray) -> dict[str, Any]:
+        """Vector info dict from the info columns (float64[len(INFO_KEYS), B]), Gymnasium style:
+        every key with a ``_key`` bool mask; ``rms_true``/``rms_meas`` where a trial ended."""
+        masks = np.repeat(mask[None], len(d.INFO_KEYS), axis=0)
+        info: dict[str, Any] = dict(
+            zip(_INFO_NAMES, [cols[0].astype(np.int64), *cols[1:], *masks], strict=True)
+        )
         if ended.any():
             rms_t = np.zeros(self.num_envs)
             rms_m = np.zeros(self.num_envs)
             for i in np.flatnonzero(ended):
-                rms_t[i], rms_m[i] = trial_rms(ep[i], self._n)
+                rms_t[i], rms_m[i] = trial_rms(self._ep[i], self._n)
             info["rms_true"], info["_rms_true"] = rms_t, ended.copy()
             info["rms_meas"], info["_rms_meas"] = rms_m, ended.copy()
         return info
+
+    def _info(self, mask: np.ndarray) -> dict[str, Any]:
+        """Info after a reset (no trial ended)."""
+        m = self.num_envs
+        k = self._k
+        rows = np.arange(m)
+        cols = np.stack(
+            [
+                k.astype(float),
+                k * self.setup.dt,
+                self._ep[rows, d.E_YREF, k],
+                self._s[:, d.S_X],
+                self._ep[rows, d.E_YMEAS, k],
+                self._s[:, d.S_PA],
+                self._s[:, d.S_PB],
+                np.where(k > 0, self._ep[rows, d.E_U, np.maximum(k - 1, 0)], 0.0),
+            ]
+        )
+        return self._info_from(cols, mask, np.zeros(m, dtype=bool))
 
     @property
     def dt(self) -> float:

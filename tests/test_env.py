@@ -16,7 +16,6 @@ from pneumatic_gym import (
     DisturbanceParams,
     FrictionParams,
     GasParams,
-    PlantParams,
     PneumaticServoEnv,
     SensorParams,
     ValveParams,
@@ -61,10 +60,12 @@ def test_make_defaults_pinned_task() -> None:
     np.testing.assert_allclose(u.reference, L / 2 - 0.05 * np.cos(np.pi * t))
     assert u.setup.sensor.noise_std == 10e-6
     assert not u.setup.disturbance.enabled
-    assert u.params.friction.coulomb >= 20.0 and u.params.friction.static > u.params.friction.coulomb
+    assert (
+        u.params.friction.coulomb >= 20.0 and u.params.friction.static > u.params.friction.coulomb
+    )
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)
-    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    obs, reward, _terminated, _truncated, info = env.step(env.action_space.sample())
     assert obs.dtype == np.float32 and isinstance(reward, float)
     for key in ("k", "t", "y_ref", "y_true", "y_meas", "p_a", "p_b", "u"):
         assert key in info
@@ -108,8 +109,12 @@ def test_every_reset_starts_from_the_same_rest_state() -> None:
 
 
 def test_same_seed_same_episode_and_different_seed_differs() -> None:
-    kw = dict(SHORT, disturbance=DisturbanceParams.typical(), init_error_std=1e-3,
-              randomize={"cylinder.mass": (1.5, 3.0), "friction.coulomb": (25.0, 40.0)})
+    kw = dict(
+        SHORT,
+        disturbance=DisturbanceParams.typical(),
+        init_error_std=1e-3,
+        randomize={"cylinder.mass": (1.5, 3.0), "friction.coulomb": (25.0, 40.0)},
+    )
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (300, 1)).astype(np.float32)
     a = rollout(PneumaticServoEnv(**kw), 7, actions)
@@ -121,12 +126,12 @@ def test_same_seed_same_episode_and_different_seed_differs() -> None:
 
 
 def test_seeding_does_not_touch_the_global_rng() -> None:
-    np.random.seed(123)
-    before = np.random.random()
-    np.random.seed(123)
+    np.random.seed(123)  # noqa: NPY002  (the global RNG is what is checked)
+    before = np.random.random()  # noqa: NPY002
+    np.random.seed(123)  # noqa: NPY002  (the global RNG is what is checked)
     env = PneumaticServoEnv(**SHORT, disturbance=DisturbanceParams.typical())
     rollout(env, 0, np.zeros((50, 1), np.float32))
-    assert np.random.random() == before
+    assert np.random.random() == before  # noqa: NPY002
 
 
 def test_randomized_parameters_are_drawn_per_trial_within_range() -> None:
@@ -170,14 +175,22 @@ def test_load_pulse_disturbs_the_tracking() -> None:
                 return info["rms_true"]
 
     assert final_rms(DisturbanceParams(pulse_rate=4.0, pulse_force=150.0)) > 1.1 * final_rms(
-        DisturbanceParams())
+        DisturbanceParams()
+    )
 
 
-@pytest.mark.parametrize("ref, kwargs", [("sine", {"frequency": 1.0}), ("s_curve", {}),
-                                         ("multisine", {}), ("s_curve", {"move_time": 0.5})])
+@pytest.mark.parametrize(
+    "ref, kwargs",
+    [
+        ("sine", {"frequency": 1.0}),
+        ("s_curve", {}),
+        ("multisine", {}),
+        ("s_curve", {"move_time": 0.5}),
+    ],
+)
 def test_named_references(ref: str, kwargs: dict) -> None:
     env = PneumaticServoEnv(reference=ref, reference_kwargs=kwargs, duration=2.0)
-    obs, _ = env.reset(seed=0)
+    _obs, _ = env.reset(seed=0)
     y = env.reference
     assert y.shape == (2001,)
     assert 0 < y.min() and y.max() < env.params.cylinder.stroke
@@ -210,16 +223,22 @@ def test_out_of_range_actions_are_clipped() -> None:
     b.reset(seed=0)
     for _ in range(50):
         oa, _, _, _, ia = a.step(np.array([5.0], np.float32))
-        ob, _, _, _, ib = b.step(np.array([1.0], np.float32))
+        ob, _, _, _, _ib = b.step(np.array([1.0], np.float32))
         np.testing.assert_array_equal(oa, ob)
     assert ia["u"] == 1.0
 
 
-@pytest.mark.parametrize("action, match", [
-    (np.array([np.nan], np.float32), "finite"), (np.array([np.inf]), "finite"),
-    (np.zeros(2, np.float32), "shape"), (np.zeros((1, 1), np.float32), "shape"),
-    ("fast", "real number"), (None, "real number"),
-])
+@pytest.mark.parametrize(
+    "action, match",
+    [
+        (np.array([np.nan], np.float32), "finite"),
+        (np.array([np.inf]), "finite"),
+        (np.zeros(2, np.float32), "shape"),
+        (np.zeros((1, 1), np.float32), "shape"),
+        ("fast", "real number"),
+        (None, "real number"),
+    ],
+)
 def test_bad_actions_raise(action: object, match: str) -> None:
     env = PneumaticServoEnv(**SHORT)
     env.reset(seed=0)
@@ -235,39 +254,51 @@ def test_scalar_and_float64_actions_are_accepted() -> None:
     env.step([0.3])
 
 
-@pytest.mark.parametrize("make, field", [
-    (lambda: CylinderParams(mass=-1.0), "CylinderParams.mass"),
-    (lambda: CylinderParams(dead_volume_a=0.0), "CylinderParams.dead_volume_a"),
-    (lambda: CylinderParams(rod=0.04), "CylinderParams.rod"),
-    (lambda: GasParams(P_cr=1.2), "GasParams.P_cr"),
-    (lambda: GasParams(P_cr=1.0), "GasParams.P_cr"),
-    (lambda: GasParams(P_s=9e4), "GasParams.P_s"),
-    (lambda: GasParams(T=float("nan")), "GasParams.T"),
-    (lambda: ValveParams(tau=0.0), "ValveParams.tau"),
-    (lambda: ValveParams(overlap=2e-3), "ValveParams.overlap"),
-    (lambda: FrictionParams(static=10.0), "FrictionParams.static"),
-    (lambda: FrictionParams(model="lugre"), "FrictionParams.model"),
-    (lambda: SensorParams(noise_std=-1e-6), "SensorParams.noise_std"),
-    (lambda: DisturbanceParams(pulse_min_duration=0.5, pulse_max_duration=0.1), "pulse_max"),
-    (lambda: GasParams(gamma="1.4"), "GasParams.gamma"),
-])
+@pytest.mark.parametrize(
+    "make, field",
+    [
+        (lambda: CylinderParams(mass=-1.0), "CylinderParams.mass"),
+        (lambda: CylinderParams(dead_volume_a=0.0), "CylinderParams.dead_volume_a"),
+        (lambda: CylinderParams(rod=0.04), "CylinderParams.rod"),
+        (lambda: GasParams(P_cr=1.2), "GasParams.P_cr"),
+        (lambda: GasParams(P_cr=1.0), "GasParams.P_cr"),
+        (lambda: GasParams(P_s=9e4), "GasParams.P_s"),
+        (lambda: GasParams(T=float("nan")), "GasParams.T"),
+        (lambda: ValveParams(tau=0.0), "ValveParams.tau"),
+        (lambda: ValveParams(overlap=2e-3), "ValveParams.overlap"),
+        (lambda: FrictionParams(static=10.0), "FrictionParams.static"),
+        (lambda: FrictionParams(model="lugre"), "FrictionParams.model"),
+        (lambda: SensorParams(noise_std=-1e-6), "SensorParams.noise_std"),
+        (lambda: DisturbanceParams(pulse_min_duration=0.5, pulse_max_duration=0.1), "pulse_max"),
+        (lambda: GasParams(gamma="1.4"), "GasParams.gamma"),
+    ],
+)
 def test_invalid_parameters_name_the_field(make: object, field: str) -> None:
     with pytest.raises(ValueError, match=field.replace(".", r"\.")):
         make()  # type: ignore[operator]
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"dt": -1e-3}, "dt"), ({"substeps": 0}, "substeps"), ({"substeps": 2.5}, "substeps"),
-    ({"duration": 0.0}, "duration"), ({"reference": "square"}, "unknown reference"),
-    ({"reference": [0.1, np.nan]}, "NaN"), ({"reference": [0.1, 0.5]}, "stroke"),
-    ({"reference_kwargs": {"speed": 2}}, "reference_kwargs"),
-    ({"randomize": {"cylinder.colour": (0, 1)}}, "cylinder.colour"),
-    ({"randomize": {"cylinder.mass": (-1.0, 2.0)}}, "CylinderParams.mass"),
-    ({"randomize": {"cylinder.mass": (3.0, 2.0)}}, "low"),
-    ({"params": "default"}, "params"), ({"sensor": 1e-5}, "sensor"),
-    ({"init_error_std": -1.0}, "init_error_std"), ({"error_scale": 0.0}, "error_scale"),
-    ({"render_mode": "ansi"}, "render_mode"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"dt": -1e-3}, "dt"),
+        ({"substeps": 0}, "substeps"),
+        ({"substeps": 2.5}, "substeps"),
+        ({"duration": 0.0}, "duration"),
+        ({"reference": "square"}, "unknown reference"),
+        ({"reference": [0.1, np.nan]}, "NaN"),
+        ({"reference": [0.1, 0.5]}, "stroke"),
+        ({"reference_kwargs": {"speed": 2}}, "reference_kwargs"),
+        ({"randomize": {"cylinder.colour": (0, 1)}}, "cylinder.colour"),
+        ({"randomize": {"cylinder.mass": (-1.0, 2.0)}}, "CylinderParams.mass"),
+        ({"randomize": {"cylinder.mass": (3.0, 2.0)}}, "low"),
+        ({"params": "default"}, "params"),
+        ({"sensor": 1e-5}, "sensor"),
+        ({"init_error_std": -1.0}, "init_error_std"),
+        ({"error_scale": 0.0}, "error_scale"),
+        ({"render_mode": "ansi"}, "render_mode"),
+    ],
+)
 def test_invalid_env_kwargs(kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         PneumaticServoEnv(**kwargs)

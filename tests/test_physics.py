@@ -19,8 +19,14 @@ def rest_state(params: PlantParams, x0: float) -> np.ndarray:
     return np.array([x0, 0.0, pa, pb, 0.0, 1.0])
 
 
-def run(params: PlantParams, u: np.ndarray, f_load: np.ndarray | None = None, x0: float = 0.1,
-        substeps: int = 10, state: np.ndarray | None = None) -> np.ndarray:
+def run(
+    params: PlantParams,
+    u: np.ndarray,
+    f_load: np.ndarray | None = None,
+    x0: float = 0.1,
+    substeps: int = 10,
+    state: np.ndarray | None = None,
+) -> np.ndarray:
     """Trajectory float64[T+1, 6] of one plant under commands u (float64[T])."""
     s = rest_state(params, x0) if state is None else state.copy()
     fl = np.zeros_like(u) if f_load is None else f_load
@@ -180,8 +186,9 @@ def demanding_commands(params: PlantParams, s0: np.ndarray) -> np.ndarray:
         xt = targets[(j * SEG) // 300 % len(targets)]
         uj = float(np.clip(40.0 * (xt - st[0]) - 2.0 * st[1], -1.0, 1.0))
         u += [uj] * SEG
-        st = d.simulate(st[None].copy(), np.full((1, SEG), uj), np.zeros((1, SEG)), DT, 10,
-                        p[None])[0, -1].copy()
+        st = d.simulate(
+            st[None].copy(), np.full((1, SEG), uj), np.zeros((1, SEG)), DT, 10, p[None]
+        )[0, -1].copy()
     return np.array(u)
 
 
@@ -212,8 +219,9 @@ def test_rk4_agrees_with_solve_ivp_radau_on_smooth_friction() -> None:
             return d.state_derivative(np.append(z, 0.0), uj, 0.0, p)
 
         t_eval = np.arange(1, seg + 1) * DT
-        sol = solve_ivp(rhs, (0.0, seg * DT), y, method="Radau", t_eval=t_eval, rtol=1e-10,
-                        atol=1e-3 * scale)
+        sol = solve_ivp(
+            rhs, (0.0, seg * DT), y, method="Radau", t_eval=t_eval, rtol=1e-10, atol=1e-3 * scale
+        )
         assert sol.success, sol.message
         ref.extend(sol.y.T)
         y = sol.y[:, -1].copy()
@@ -231,5 +239,7 @@ def test_coarse_integration_is_measurably_worse() -> None:
     u = demanding_commands(params, s0)
     fine = run(params, u, state=s0, substeps=10)
     coarse = run(params, u, state=s0, substeps=1)
-    bad = not np.all(np.isfinite(coarse)) or np.sqrt(np.mean((fine[:, 0] - coarse[:, 0]) ** 2)) > 1e-6
+    bad = (
+        not np.all(np.isfinite(coarse)) or np.sqrt(np.mean((fine[:, 0] - coarse[:, 0]) ** 2)) > 1e-6
+    )
     assert bad

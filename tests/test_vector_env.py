@@ -76,7 +76,7 @@ def test_seed_list_and_own_parameters_per_sub_env() -> None:
     venv = PneumaticServoVectorEnv(2, params=[PlantParams(), heavy], duration=0.2)
     venv.reset(seed=[3, 3])
     for _ in range(100):
-        obs, *_ = venv.step(np.full((2, 1), 0.6, np.float32))
+        _obs, *_ = venv.step(np.full((2, 1), 0.6, np.float32))
     assert venv.params[1].cylinder.mass == 5.0
     assert venv.states[0, 0] > venv.states[1, 0]  # the heavier piston lags behind
 
@@ -102,8 +102,8 @@ def test_gymnasium_vectorizers(mode: str) -> None:
     np.testing.assert_array_equal(obs, nobs)
     for _ in range(60):  # through one autoreset (50 steps per trial)
         a = np.full((2, 1), 0.3, np.float32)
-        obs, rew, term, trunc, _ = venv.step(a)
-        nobs, nrew, nterm, ntrunc, _ = native.step(a)
+        obs, rew, _term, trunc, _ = venv.step(a)
+        nobs, nrew, _nterm, ntrunc, _ = native.step(a)
         np.testing.assert_array_equal(obs, nobs)
         np.testing.assert_array_equal(rew, nrew)
         np.testing.assert_array_equal(trunc, ntrunc)
@@ -118,9 +118,14 @@ def test_reference_option_applies_to_all() -> None:
         venv.reset(options={"reference": "sine", "reset_mask": np.array([True, False])})
 
 
-@pytest.mark.parametrize("actions, match", [
-    (np.zeros((3, 1)), "shape"), (np.full((2, 1), np.nan), "finite"), ("x", "real"),
-])
+@pytest.mark.parametrize(
+    "actions, match",
+    [
+        (np.zeros((3, 1)), "shape"),
+        (np.full((2, 1), np.nan), "finite"),
+        ("x", "real"),
+    ],
+)
 def test_bad_vector_actions(actions: object, match: str) -> None:
     venv = PneumaticServoVectorEnv(2, duration=0.1)
     venv.reset(seed=0)
@@ -128,12 +133,24 @@ def test_bad_vector_actions(actions: object, match: str) -> None:
         venv.step(actions)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"num_envs": 0}, "num_envs"), ({"num_envs": 2, "params": [PlantParams()]}, "params"),
-    ({"num_envs": 2, "params": [PlantParams(), PlantParams(
-        cylinder=dataclasses.replace(CylinderParams(), stroke=0.3))]}, "stroke"),
-    ({"num_envs": 2, "render_mode": "rgb_array"}, "render"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"num_envs": 0}, "num_envs"),
+        ({"num_envs": 2, "params": [PlantParams()]}, "params"),
+        (
+            {
+                "num_envs": 2,
+                "params": [
+                    PlantParams(),
+                    PlantParams(cylinder=dataclasses.replace(CylinderParams(), stroke=0.3)),
+                ],
+            },
+            "stroke",
+        ),
+        ({"num_envs": 2, "render_mode": "rgb_array"}, "render"),
+    ],
+)
 def test_bad_vector_kwargs(kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         PneumaticServoVectorEnv(**kwargs)

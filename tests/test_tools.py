@@ -1,0 +1,65 @@
+"""The project's command-line entry points and scripts, run as a user would (small budgets)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from pneumatic_gym.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_demo_prints_per_trial_rms(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["demo", "--trials", "2"]) == 0
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip()[:1].isdigit()]
+    assert len(lines) == 2
+    rms = [float(ln.split()[1]) for ln in lines]
+    assert all(0.05 < r < 20.0 for r in rms)  # mm: a working loop, not a diverged one
+
+
+def test_demo_rejects_bad_trials() -> None:
+    with pytest.raises(SystemExit):
+        main(["demo", "--trials", "0"])
+
+
+def test_speed_benchmark_smoke(tmp_path: Path) -> None:
+    out = tmp_path / "speed.json"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "benchmarks.speed",
+            "--scale",
+            "0.01",
+            "--repeats",
+            "1",
+            "--out",
+            str(out),
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    res = json.loads(out.read_text())
+    assert res["single"]["pneumatic_make"] > 0 and res["single"]["pendulum_make"] > 0
+    assert set(res["vector"]) == {"1", "16", "256", "1024"}
+    assert "targets" in res and "| N " in proc.stdout
+
+
+def test_ruff_clean() -> None:
+    ruff = shutil.which("ruff") or shutil.which("ruff", path=str(Path(sys.executable).parent))
+    if ruff is None:
+        pytest.skip("ruff is not installed (it is in the test extra)")
+    proc = subprocess.run(
+        [ruff, "check", "."], cwd=ROOT, capture_output=True, text=True, check=False
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
