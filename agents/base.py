@@ -123,8 +123,10 @@ class _Batched:
         self.vector = isinstance(env, gym.vector.VectorEnv)
         base = env.unwrapped
         if not all(hasattr(base, a) for a in ("dt", "n_steps", "reference")):
-            raise ValueError("env must be PneumaticServo-v0 (single or vector): it needs the "
-                             "dt, n_steps and reference attributes")
+            raise ValueError(
+                "env must be PneumaticServo-v0 (single or vector): it needs the "
+                "dt, n_steps and reference attributes"
+            )
         self.batch = env.num_envs if self.vector else 1
         self.dt = float(base.dt)
         self.n_steps = int(base.n_steps)
@@ -206,9 +208,17 @@ def run_trials(
         if not done:
             raise RuntimeError("the env did not end the trial after n_steps steps")
         rms_t[j], rms_m[j] = info["rms_true"], info["rms_meas"]
-        rec = TrialRecord(j + 1, t_axis, y_ref, y_true, y_meas, u,
-                          {k: v.copy() for k, v in agent.efforts().items()}, rms_t[j].copy(),
-                          rms_m[j].copy())
+        rec = TrialRecord(
+            j + 1,
+            t_axis,
+            y_ref,
+            y_true,
+            y_meas,
+            u,
+            {k: v.copy() for k, v in agent.efforts().items()},
+            rms_t[j].copy(),
+            rms_m[j].copy(),
+        )
         agent.end_trial(rec)
         if keep == "all" or (keep == "last" and j == n_trials - 1):
             records.append(rec)

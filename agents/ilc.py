@@ -54,8 +54,9 @@ class FeedbackILCAgent(EpisodicAgent):
 
     name = "feedback ILC"
 
-    def __init__(self, feedback: Feedback, *, first_trial: Feedback | None = None,
-                 u_max: float = 1.0) -> None:
+    def __init__(
+        self, feedback: Feedback, *, first_trial: Feedback | None = None, u_max: float = 1.0
+    ) -> None:
         if not u_max > 0:
             raise ValueError(f"u_max must be > 0, got {u_max!r}")
         self.feedback = feedback
@@ -71,8 +72,10 @@ class FeedbackILCAgent(EpisodicAgent):
     def begin_trial(self, batch: int, n_steps: int, dt: float) -> None:
         if self.u_l is None or self.u_l.shape != (batch, n_steps):
             if self.u_l is not None and self.trials_done > 0:
-                raise ValueError(f"the learned profile has shape {self.u_l.shape}, the trial "
-                                 f"needs ({batch}, {n_steps}): same batch and trial length")
+                raise ValueError(
+                    f"the learned profile has shape {self.u_l.shape}, the trial "
+                    f"needs ({batch}, {n_steps}): same batch and trial length"
+                )
             self.u_l = np.zeros((batch, n_steps))
         use_first = self.trials_done == 0 and self.first_trial is not None
         self._ctrl = self.first_trial if use_first else self.feedback  # type: ignore[assignment]
@@ -119,8 +122,14 @@ class PILCAgent(FeedbackILCAgent):
 
     name = "P-ILC"
 
-    def __init__(self, feedback: Feedback, *, gamma: float | np.ndarray, lead: int = 1,
-                 first_trial: Feedback | None = None) -> None:
+    def __init__(
+        self,
+        feedback: Feedback,
+        *,
+        gamma: float | np.ndarray,
+        lead: int = 1,
+        first_trial: Feedback | None = None,
+    ) -> None:
         super().__init__(feedback, first_trial=first_trial)
         self.gamma = _gain(gamma, "gamma")
         if lead < 0:
@@ -139,9 +148,17 @@ class QILCAgent(FeedbackILCAgent):
 
     name = "Q-ILC"
 
-    def __init__(self, feedback: Feedback, *, gamma: float | np.ndarray,
-                 cutoff: float | np.ndarray, dt: float = 1.0e-3, order: int = 2, lead: int = 1,
-                 first_trial: Feedback | None = None) -> None:
+    def __init__(
+        self,
+        feedback: Feedback,
+        *,
+        gamma: float | np.ndarray,
+        cutoff: float | np.ndarray,
+        dt: float = 1.0e-3,
+        order: int = 2,
+        lead: int = 1,
+        first_trial: Feedback | None = None,
+    ) -> None:
         super().__init__(feedback, first_trial=first_trial)
         self.gamma = _gain(gamma, "gamma")
         self.cutoff = _gain(cutoff, "cutoff")

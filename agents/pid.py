@@ -79,9 +79,15 @@ class PIDAgent(EpisodicAgent):
 
     name = "PID"
 
-    def __init__(self, kp: float | np.ndarray, ki: float | np.ndarray = 0.0,
-                 kd: float | np.ndarray = 0.0, *, derivative_tau: float = 5.0e-3,
-                 name: str | None = None) -> None:
+    def __init__(
+        self,
+        kp: float | np.ndarray,
+        ki: float | np.ndarray = 0.0,
+        kd: float | np.ndarray = 0.0,
+        *,
+        derivative_tau: float = 5.0e-3,
+        name: str | None = None,
+    ) -> None:
         self.pid = PID(kp, ki, kd, derivative_tau=derivative_tau)
         if name:
             self.name = name
@@ -185,7 +191,7 @@ def ziegler_nichols(
     probe = PneumaticServoVectorEnv(1, **kw)
     dt = probe.dt
     mid = 0.5 * probe.params[0].cylinder.stroke
-    n = int(round(duration / dt))
+    n = round(duration / dt)
     ref = np.full(n + 1, mid + 0.5 * step)
     ref[: max(int(0.05 / dt), 1)] = mid - 0.5 * step
     sigma = probe.setup.sensor.noise_std
@@ -202,16 +208,19 @@ def ziegler_nichols(
             y[:, k] = info["y_meas"]
         steps += len(gains) * n
         sus, per = _oscillation(y[:, n // 3 :], dt, a_min=max(5.0 * sigma, 1e-5))
-        scan.extend({"K": float(g), "sustained": bool(s), "period": float(p)}
-                    for g, s, p in zip(gains, sus, per, strict=True))
+        scan.extend(
+            {"K": float(g), "sustained": bool(s), "period": float(p)}
+            for g, s, p in zip(gains, sus, per, strict=True)
+        )
         return sus, per
 
     gains = np.geomspace(lo, hi, n_gains)
     sus, per = run(gains)
     if not sus.any():
-        raise RuntimeError(f"no sustained oscillation under P control for K in [{lo}, {hi}] /m; "
-                           "widen k_range")
-    top = per[sus][-max(1, sus.sum() // 4):]
+        raise RuntimeError(
+            f"no sustained oscillation under P control for K in [{lo}, {hi}] /m; widen k_range"
+        )
+    top = per[sus][-max(1, sus.sum() // 4) :]
     t_pc = float(np.median(top))
     ultimate = sus & (np.abs(per - t_pc) < 0.15 * t_pc)
     i = int(np.argmax(ultimate))
@@ -259,9 +268,8 @@ def grid_search_pid(
     Default grid: 64 points, centred on the best of a wider 125-point scan of the default task
     (kp 5-80, ki 500-8000, kd 0.5-12: best kp = 20 /m, ki = 2000 /(m s), kd = 3 s/m, 1.38 mm).
     """
-    from pneumatic_gym import PneumaticServoVectorEnv
-
     from agents.base import run_trials
+    from pneumatic_gym import PneumaticServoVectorEnv
 
     grid = np.array([(p, i, d) for p in kp for i in ki for d in kd], dtype=float)
     if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid < 0):
@@ -271,6 +279,8 @@ def grid_search_pid(
     hist = run_trials(venv, agent, 1, seed=seed, keep="none")
     rms = hist.rms_true[0]
     best = int(np.argmin(rms))
-    table = [{"kp": g[0], "ki": g[1], "kd": g[2], "rms_true": float(r)}
-             for g, r in zip(grid, rms, strict=True)]
+    table = [
+        {"kp": g[0], "ki": g[1], "kd": g[2], "rms_true": float(r)}
+        for g, r in zip(grid, rms, strict=True)
+    ]
     return GridPIDResult(*map(float, grid[best]), float(rms[best]), hist.env_steps, table)

@@ -153,6 +153,20 @@ class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
                 f"got {render_mode!r}"
             )
         self.render_mode = render_mode
+        #: the constructor's keyword arguments (to build the same plant elsewhere, e.g. a tuner)
+        self.env_kwargs: dict[str, Any] = {
+            "params": params,
+            "sensor": sensor,
+            "disturbance": disturbance,
+            "randomize": randomize,
+            "reference": reference,
+            "reference_kwargs": reference_kwargs,
+            "duration": duration,
+            "dt": dt,
+            "substeps": substeps,
+            "init_error_std": init_error_std,
+            "error_scale": error_scale,
+        }
         self.nominal_params = PlantParams() if params is None else params
         if not isinstance(self.nominal_params, PlantParams):
             raise ValueError(f"params must be a PlantParams, got {type(params).__name__}")

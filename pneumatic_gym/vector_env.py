@@ -72,6 +72,19 @@ class PneumaticServoVectorEnv(VectorEnv):
             )
         self.num_envs = int(num_envs)
         self.render_mode = None
+        #: the constructor's keyword arguments other than num_envs and params
+        self.env_kwargs: dict[str, Any] = {
+            "sensor": sensor,
+            "disturbance": disturbance,
+            "randomize": randomize,
+            "reference": reference,
+            "reference_kwargs": reference_kwargs,
+            "duration": duration,
+            "dt": dt,
+            "substeps": substeps,
+            "init_error_std": init_error_std,
+            "error_scale": error_scale,
+        }
         if params is None or isinstance(params, PlantParams):
             plist = [PlantParams() if params is None else params] * self.num_envs
         else:

@@ -73,7 +73,7 @@ def test_pid_anti_windup_and_derivative_filter() -> None:
     pid.reset(1)
     out = [pid(np.array([e]))[0] for e in (0.0, 1e-3, 1e-3, 1e-3)]
     assert out[1] == pytest.approx((1e-3 / 1e-3) * (1e-3 / 6e-3))  # filtered, not a raw jump
-    with pytest.raises(ValueError, match="PID.kp"):
+    with pytest.raises(ValueError, match=r"PID\.kp"):
         PID(kp=float("nan"))
 
 
