@@ -239,6 +239,9 @@ class FuzzyPD:
     ``e_max`` [m] and ``de_max`` [m per sample] normalize the inputs, ``u_max`` [command] the
     output; ``n_out`` (odd, ≥ 3) is the number of points of the discretized output universe.
 
+    Attributes: ``chromosome`` (read-only float[6] or float[B, 6]), ``batched``, ``e_max``,
+    ``de_max``, ``u_max``, ``n_out``.
+
     Stateless: the caller forms Δe_k(t) = e_k(t) − e_k(t−1) (for example 0 at the first sample).
 
     Cost per step (numba 0.68, one core, time.perf_counter over 5 x 20 000 calls after warm-up,
@@ -272,7 +275,12 @@ class FuzzyPD:
                     f"FuzzyPD chromosome gene {name}{where} must be finite and in "
                     f"[{lo}, {hi}], got {chrom[bad[0], g]!r}"
                 )
-        if isinstance(n_out, bool) or int(n_out) != n_out or n_out < 3 or n_out % 2 == 0:
+        if (
+            isinstance(n_out, bool)
+            or not isinstance(n_out, int | np.integer)
+            or n_out < 3
+            or not n_out % 2
+        ):
             raise ValueError(f"FuzzyPD.n_out must be an odd integer ≥ 3, got {n_out!r}")
         self.e_max = _positive("e_max", e_max, "m")
         self.de_max = _positive("de_max", de_max, "m per sample")
@@ -337,6 +345,8 @@ class FuzzyPD:
             )
         shape = e.shape
         e, de = e.reshape(-1), de.reshape(-1)
+        if not (e.flags.writeable and de.flags.writeable):  # read-only arrays would make numba
+            e, de = e.copy(), de.copy()  # compile (and cache) a second specialization
         return self._run(e, de, self._plants(e.shape[0])).reshape(shape)
 
     def surface(self, e_grid: np.ndarray, de_grid: np.ndarray) -> np.ndarray:
@@ -346,8 +356,7 @@ class FuzzyPD:
         de_g = np.asarray(de_grid, dtype=np.float64).reshape(-1)
         n_p, n_e, n_de = self._chrom.shape[0], e_g.size, de_g.size
         ee, dd = np.meshgrid(e_g, de_g, indexing="ij")
-        e = np.ascontiguousarray(np.broadcast_to(ee, (n_p, n_e, n_de))).reshape(-1)
-        de = np.ascontiguousarray(np.broadcast_to(dd, (n_p, n_e, n_de))).reshape(-1)
+        e, de = np.tile(ee.reshape(-1), n_p), np.tile(dd.reshape(-1), n_p)  # writable copies
         plant = np.repeat(np.arange(n_p), n_e * n_de)
         u = self._run(e, de, plant).reshape(n_p, n_e, n_de)
         return u if self.batched else u[0]

@@ -305,7 +305,7 @@ def test_bad_normalization_is_named(name: str, value: float) -> None:
         FuzzyPD(EQ24, **{name: value})
 
 
-@pytest.mark.parametrize("n_out", [2, 200, 1, 201.5])
+@pytest.mark.parametrize("n_out", [2, 200, 1, 201.5, 201.0, np.nan, "201", True])
 def test_bad_output_grid(n_out) -> None:
     with pytest.raises(ValueError, match="n_out must be an odd integer"):
         FuzzyPD(EQ24, n_out=n_out)
@@ -321,5 +321,9 @@ def test_bad_inputs() -> None:
         f(np.zeros(3), np.zeros(3))
     with pytest.raises(ValueError, match="same shape"):
         FuzzyPD(EQ24)(np.zeros(3), np.zeros(2))
+    ro = np.zeros(2)
+    ro.flags.writeable = False
+    np.testing.assert_array_equal(f(ro, ro), 0.0)  # read-only inputs are fine
+    assert FuzzyPD(EQ24, n_out=np.int64(11))(np.ones(1), np.ones(1))[0] > 0.5
     with pytest.raises(ValueError, match="variable must be"):
         f.membership("y", [0.0])
