@@ -1,0 +1,144 @@
+"""A small real-coded genetic algorithm (paper §3.3) and the fuzzy-PD tuner built on it.
+
+Why hand-written rather than DEAP or pygad: the fitness of a whole population is one batched
+vector-env run (B = population), and each individual's noise must be seeded from
+(seed, generation, index) so the result does not depend on how the population is batched.
+DEAP evaluates individuals through a per-individual ``map``; pygad calls a fitness function per
+solution or per fixed-size batch with its own RNG handling. Both would need adapters larger than
+the ~60 lines below, which are plain textbook operators:
+
+* tournament selection (size 2), BLX-0.5 blend crossover (probability 0.9), Gaussian mutation
+  (σ = 10 % of each gene's range, probability 1/n_genes per gene), genes clipped to their bounds;
+* elitism: the best ``n_elite`` individuals pass unchanged and keep their fitness (they are not
+  re-evaluated, so no env steps are spent on them twice).
+
+Fitness is minimized (eq.(22): the minimum RMS over k trials).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["GAResult", "genetic_minimize"]
+
+
+@dataclass
+class GAResult:
+    """Outcome of :func:`genetic_minimize`.
+
+    Attributes:
+        best: float64[n_genes] best individual found; best_fitness its fitness.
+        history: per generation (0 = the initial population): ``best``, ``mean`` fitness and
+            the ``best_individual``.
+        evaluations: individuals evaluated (fitness calls × batch sizes).
+    """
+
+    best: np.ndarray
+    best_fitness: float
+    history: list[dict[str, object]] = field(default_factory=list)
+    evaluations: int = 0
+    population: np.ndarray | None = None
+    fitness: np.ndarray | None = None
+
+
+def _check_bounds(bounds: Sequence[tuple[float, float]]) -> np.ndarray:
+    b = np.asarray(bounds, dtype=float)
+    if b.ndim != 2 or b.shape[1] != 2 or not np.all(np.isfinite(b)) or np.any(b[:, 0] >= b[:, 1]):
+        raise ValueError("bounds must be a sequence of (low, high) pairs with low < high")
+    return b
+
+
+def _tournament(rng: np.random.Generator, pop: np.ndarray, fit: np.ndarray) -> np.ndarray:
+    """Tournament selection of size 2: the fitter of two random individuals."""
+    a, c = rng.integers(0, len(pop), 2)
+    return pop[a] if fit[a] <= fit[c] else pop[c]
+
+
+def genetic_minimize(
+    fitness: Callable[[np.ndarray, int, np.ndarray], np.ndarray],
+    bounds: Sequence[tuple[float, float]],
+    *,
+    population: int = 20,
+    generations: int = 5,
+    n_elite: int = 2,
+    crossover_rate: float = 0.9,
+    mutation_scale: float = 0.1,
+    seed: int = 0,
+    initial: np.ndarray | None = None,
+    on_generation: Callable[[int, dict[str, object]], None] | None = None,
+) -> GAResult:
+    """Minimize ``fitness`` over the box ``bounds`` with a real-coded GA.
+
+    Args:
+        fitness: ``fitness(individuals float[P, n_genes], generation, index int[P]) ->
+            float[P]``; ``index`` is each individual's slot in its generation's population, for
+            seeding (evaluate all P at once: one batched run).
+        bounds: (low, high) per gene.
+        population: P ≥ 4; generations: generations after the initial one (paper: 5).
+        n_elite: individuals carried over unchanged each generation (0 ≤ n_elite < P).
+        initial: optional float[m, n_genes] individuals to seed the first population with.
+        on_generation: called with (generation, stats) after each generation (progress bars).
+    """
+    b = _check_bounds(bounds)
+    if population < 4:
+        raise ValueError(f"population must be ≥ 4, got {population!r}")
+    if generations < 0:
+        raise ValueError(f"generations must be ≥ 0, got {generations!r}")
+    if not 0 <= n_elite < population:
+        raise ValueError(f"n_elite must be in [0, population), got {n_elite!r}")
+    if not 0.0 <= crossover_rate <= 1.0 or not mutation_scale >= 0.0:
+        raise ValueError("crossover_rate must be in [0, 1] and mutation_scale ≥ 0")
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x6A]))
+    lo, hi = b[:, 0], b[:, 1]
+    n_genes = len(b)
+    pop = lo + (hi - lo) * rng.random((population, n_genes))
+    if initial is not None:
+        init = np.atleast_2d(np.asarray(initial, dtype=float))
+        if init.shape[1] != n_genes or len(init) > population:
+            raise ValueError(f"initial must have shape (≤ {population}, {n_genes})")
+        pop[: len(init)] = np.clip(init, lo, hi)
+    fit = np.asarray(fitness(pop, 0, np.arange(population)), dtype=float)
+    evaluations = population
+    history: list[dict[str, object]] = []
+
+    def record(g: int) -> None:
+        i = int(np.argmin(fit))
+        stats = {
+            "generation": g,
+            "best": float(fit[i]),
+            "mean": float(np.mean(fit)),
+            "best_individual": pop[i].tolist(),
+        }
+        history.append(stats)
+        if on_generation is not None:
+            on_generation(g, stats)
+
+    record(0)
+    for g in range(1, generations + 1):
+        order = np.argsort(fit, kind="stable")
+        elite, elite_fit = pop[order[:n_elite]], fit[order[:n_elite]]
+        n_child = population - n_elite
+
+        children = np.empty((n_child, n_genes))
+        for j in range(n_child):
+            p1, p2 = _tournament(rng, pop, fit), _tournament(rng, pop, fit)
+            if rng.random() < crossover_rate:  # BLX-0.5
+                span = np.abs(p1 - p2)
+                low = np.minimum(p1, p2) - 0.5 * span
+                children[j] = low + rng.random(n_genes) * (2.0 * span)
+            else:
+                children[j] = p1
+            mutate = rng.random(n_genes) < 1.0 / n_genes
+            children[j] += mutate * rng.normal(0.0, mutation_scale * (hi - lo))
+        children = np.clip(children, lo, hi)
+        idx = np.arange(n_elite, population)
+        child_fit = np.asarray(fitness(children, g, idx), dtype=float)
+        evaluations += n_child
+        pop = np.vstack([elite, children])
+        fit = np.concatenate([elite_fit, child_fit])
+        record(g)
+    i = int(np.argmin(fit))
+    return GAResult(pop[i].copy(), float(fit[i]), history, evaluations, pop, fit)
