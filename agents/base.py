@@ -102,15 +102,22 @@ class History:
         return self.rms_true.min(axis=0)
 
 
-def trial_seeds(seed: int, n_trials: int, batch: int, *extra: int) -> np.ndarray:
-    """Seeds int64[n_trials, B]: seed of plant i in trial j from SeedSequence((seed, *extra, j, i)).
+def trial_seeds(
+    seed: int, n_trials: int, batch: int, *extra: int, indices: Sequence[int] | None = None
+) -> np.ndarray:
+    """Seeds int64[n_trials, B]: plant i of trial j gets SeedSequence((seed, *extra, j, idx_i))
+    with idx_i = ``indices[i]`` (default i).
 
-    Independent of how plants are batched: plant i's noise depends only on its own key.
+    Independent of how plants are batched: a plant's noise depends only on its own key, e.g.
+    (seed, generation, index) for a GA individual.
     """
+    idx = list(range(batch)) if indices is None else [int(i) for i in indices]
+    if len(idx) != batch:
+        raise ValueError(f"indices has {len(idx)} entries, expected batch = {batch}")
     out = np.empty((n_trials, batch), dtype=np.int64)
     for j in range(n_trials):
-        for i in range(batch):
-            key = [int(seed), *map(int, extra), j, i]
+        for i, key_i in enumerate(idx):
+            key = [int(seed), *map(int, extra), j, key_i]
             out[j, i] = np.random.SeedSequence(key).generate_state(1, np.uint32)[0]
     return out
 

@@ -142,3 +142,111 @@ def genetic_minimize(
         record(g)
     i = int(np.argmin(fit))
     return GAResult(pop[i].copy(), float(fit[i]), history, evaluations, pop, fit)
+
+
+# ---- the paper's use: tuning the fuzzy PD of the WILC (§3.3, eq.(22)-(24)) --------------------
+@dataclass
+class FuzzyGAResult:
+    """Outcome of :func:`tune_fuzzy_pd_ga`.
+
+    Attributes:
+        chromosome: float64[6] best [S_I1, S_I2, S_O1, D_I1, D_I2, D_O1] (eq.(23)).
+        fitness: its eq.(22) fitness, the minimum RMS over ``k_trials`` trials [m].
+        history: per generation: best and mean fitness [m], best individual.
+        env_steps: env steps of the GA's trials; zn_steps: of the ZN tuning before it.
+        e_max, de_max: the fuzzy normalization used (see :func:`agents.wilc.fuzzy_for_plant`).
+    """
+
+    chromosome: np.ndarray
+    fitness: float
+    history: list[dict[str, object]]
+    env_steps: int
+    zn_steps: int
+    e_max: float
+    de_max: float
+    k_trials: int
+    alpha: float
+
+
+def tune_fuzzy_pd_ga(
+    env_id: str = "PneumaticServo-v0",
+    env_kwargs: dict[str, object] | None = None,
+    *,
+    generations: int = 5,
+    population: int = 20,
+    k_trials: int = 8,
+    alpha: float = 1.0,
+    seed: int = 0,
+    progress: bool = False,
+) -> FuzzyGAResult:
+    """GA over the fuzzy PD chromosome eq.(23) (SF ∈ [0.1, 1], DC ∈ [0.5, 0.999]) of the WILC.
+
+    Fitness of an individual = eq.(22): the minimum RMS of the true position over ``k_trials``
+    WILC trials with learning gain ``alpha``, trial 1 run by the plant's ZN-PID (Remark 4, so
+    every individual starts from the same RMS). Each generation's individuals are evaluated in
+    one vector-env run (B = individuals to evaluate); the noise of individual ``index`` in
+    ``generation`` is seeded from (seed, generation, index, trial), so the result does not depend
+    on the batching. The first population includes the paper's chromosome eq.(24).
+    """
+    from agents.base import run_trials, trial_seeds
+    from agents.fuzzy_pd import DC_RANGE, PAPER_CHROMOSOME, SF_RANGE
+    from agents.pid import PID, ziegler_nichols
+    from agents.wilc import WILCAgent, fuzzy_for_plant
+    from pneumatic_gym import PneumaticServoVectorEnv
+
+    if env_id != "PneumaticServo-v0":
+        raise ValueError(f"env_id must be 'PneumaticServo-v0', got {env_id!r}")
+    if k_trials < 2:
+        raise ValueError(f"k_trials must be ≥ 2 (trial 1 is the PID), got {k_trials!r}")
+    kw = dict(env_kwargs or {})
+    zn_kw = {k: v for k, v in kw.items() if k not in ("reference", "reference_kwargs", "duration")}
+    zn = ziegler_nichols(zn_kw)
+    ref_fuzzy = fuzzy_for_plant(zn)
+    dt = float(kw.get("dt", 1.0e-3))  # type: ignore[arg-type]
+    steps = 0
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=generations + 1, desc="GA", unit="gen", leave=False)
+
+    def fitness(ind: np.ndarray, generation: int, index: np.ndarray) -> np.ndarray:
+        nonlocal steps
+        from agents.fuzzy_pd import FuzzyPD
+
+        fz = FuzzyPD(ind, e_max=ref_fuzzy.e_max, de_max=ref_fuzzy.de_max)
+        agent = WILCAgent(fz, alpha=alpha, first_trial=PID(zn.kp, zn.ki, zn.kd, dt=dt))
+        venv = PneumaticServoVectorEnv(len(ind), **kw)  # type: ignore[arg-type]
+        seeds = trial_seeds(seed, k_trials, len(ind), generation, indices=index)
+        hist = run_trials(venv, agent, k_trials, seed=seeds, keep="none")
+        steps += hist.env_steps
+        return hist.best_rms  # eq.(22)
+
+    def tick(g: int, stats: dict[str, object]) -> None:
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(best=f"{stats['best']:.3g}")
+
+    bounds = [SF_RANGE] * 3 + [DC_RANGE] * 3
+    res = genetic_minimize(
+        fitness,
+        bounds,
+        population=population,
+        generations=generations,
+        seed=seed,
+        initial=PAPER_CHROMOSOME[None],
+        on_generation=tick,
+    )
+    if bar is not None:
+        bar.close()
+    return FuzzyGAResult(
+        res.best,
+        res.best_fitness,
+        res.history,
+        steps,
+        zn.env_steps,
+        ref_fuzzy.e_max,
+        ref_fuzzy.de_max,
+        k_trials,
+        alpha,
+    )
