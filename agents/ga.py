@@ -176,6 +176,7 @@ def tune_fuzzy_pd_ga(
     population: int = 20,
     k_trials: int = 8,
     alpha: float = 1.0,
+    level: int = 8,
     seed: int = 0,
     progress: bool = False,
 ) -> FuzzyGAResult:
@@ -184,7 +185,7 @@ def tune_fuzzy_pd_ga(
     Fitness of an individual = eq.(22): the minimum RMS of the true position over ``k_trials``
     WILC trials with learning gain ``alpha``, trial 1 run by the plant's ZN-PID (Remark 4, so
     every individual starts from the same RMS). Each generation's individuals are evaluated in
-    one vector-env run (B = individuals to evaluate); the noise of individual ``index`` in
+    one vector-env run (B = individuals to evaluate); W* keeps ``level`` levels. The noise of individual ``index`` in
     ``generation`` is seeded from (seed, generation, index, trial), so the result does not depend
     on the batching. The first population includes the paper's chromosome eq.(24).
     """
@@ -215,7 +216,7 @@ def tune_fuzzy_pd_ga(
         from agents.fuzzy_pd import FuzzyPD
 
         fz = FuzzyPD(ind, e_max=ref_fuzzy.e_max, de_max=ref_fuzzy.de_max)
-        agent = WILCAgent(fz, alpha=alpha, first_trial=PID(zn.kp, zn.ki, zn.kd, dt=dt))
+        agent = WILCAgent(fz, alpha=alpha, first_trial=PID(zn.kp, zn.ki, zn.kd, dt=dt), level=level)
         venv = PneumaticServoVectorEnv(len(ind), **kw)  # type: ignore[arg-type]
         seeds = trial_seeds(seed, k_trials, len(ind), generation, indices=index)
         hist = run_trials(venv, agent, k_trials, seed=seeds, keep="none")
