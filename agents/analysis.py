@@ -6,12 +6,17 @@ on the plant of this package and picks the level from it, for any sample time:
 
 1. :func:`linearize` eq.(1) about the rest state at mid-stroke, by central finite differences of
    the physics kernel (``dynamics.state_derivative``) on :func:`smooth_variant` of the plant;
+   :func:`compare_with_kernel` checks it against ``dynamics.simulate``;
 2. the ZOH-sampled plant G(z) (:func:`frequency_response`) and the fuzzy PD linearized at the
    origin, C(z) = K_P + K_D (1 − z⁻¹) (eq.(21), :func:`pd_response`);
 3. eq.(17): ρ(ω) = |1 + GC − αGC| / |1 + GC| = |1 − αT|, T = GC/(1 + GC) (:func:`contraction`);
    learning contracts where ρ < 1, and the learning bandwidth f_c is the highest frequency below
    which it does everywhere (:func:`learning_bandwidth`);
-4. the shallowest level whose nominal pass band fs/2^(n+1) lies below f_c (:func:`choose_level`).
+4. the nominal level: the shallowest whose band fs/2^(n+1) lies below f_c (:func:`choose_level`);
+5. the safe level: with W* of gain w(ω) in eq.(5) the learned profile changes per trial by
+   |1 − α w T| (:func:`filtered_contraction`); where Re T < 0 every w > 0 makes that exceed 1,
+   so W* must be ≈ 0 there, which its gradual roll-off does only some levels deeper
+   (:func:`filtered_peaks`, with W*'s measured gain :func:`wavelet_gain`).
 
 About (A1). From valve command to position the plant is type-1 (the valve sets a flow, i.e.
 roughly a velocity): G(jω) ≈ K_v/(jω)·(1 − jωΣτ) at low frequency, so Re G(jω) → −K_v·Στ < 0 and
@@ -19,20 +24,31 @@ roughly a velocity): G(jω) ≈ K_v/(jω)·(1 − jωΣτ) at low frequency, so 
 ρ < 1 ⟺ 2 Re T > α|T|², so Re T > 0 ("(A1) for T") is the α → 0 limit of the condition, and the
 (A1)-band of T is the supremum of f_c over α. Both are reported by :func:`analyze`.
 
-Run ``python -m agents.analysis`` for the summary table.
+Findings on the default plant (``python -m agents.analysis`` prints them): with the ZN-normalized
+fuzzy PD the linear loop has a closed-loop pole pair at 11.3 Hz with ζ ≈ 0.01 (|T| ≈ 27 there,
+Re T < 0). f_c ≈ 8.6 Hz at α = 1, so the nominal level is 6 at 1 kHz (band 7.8 Hz, four times the
+paper's 2 Hz); but the gain W* keeps at 11.4 Hz (2e-2 at level 6, 5e-3 at level 7) lets that
+frequency grow by 50 % and 12 % per trial, and level 8 (6e-6) is the shallowest safe level at
+1 kHz: the paper's choice. Levels shift by one per doubling of fs. The nonlinear plant is better
+damped (its dead band and Coulomb friction lower the loop gain: ZN finds K_u = 81 /m against the
+linear model's 32 /m), so these margins are those of its smooth, worst-damped linearization.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Mapping, Sequence
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
+import pywt
 from scipy import linalg, optimize, signal
 
 from agents.fuzzy_pd import PAPER_CHROMOSOME
 from agents.pid import ZNResult, ziegler_nichols
+from agents.wavelet import gain_at, passband_hz
+from agents.wilc import fuzzy_for_plant
 from pneumatic_gym import dynamics
 from pneumatic_gym.params import PlantParams
 
@@ -42,8 +58,11 @@ __all__ = [
     "choose_level",
     "closed_loop_poles",
     "compare_with_kernel",
+    "complementary_sensitivity",
     "contraction",
     "discretize",
+    "filtered_contraction",
+    "filtered_peaks",
     "frequency_response",
     "learning_bandwidth",
     "linearize",
@@ -55,6 +74,7 @@ __all__ = [
     "smooth_variant",
     "ultimate_gain",
     "velocity_gain",
+    "wavelet_gain",
 ]
 
 #: the paper's decomposition level (§4: 8 levels at 1 kHz)
@@ -62,6 +82,10 @@ PAPER_LEVEL = 8
 #: frequency grid: points per sweep, and its lowest frequency [Hz]
 N_GRID = 3000
 F_MIN = 1.0e-2
+#: frequencies at which W*'s gain is measured (it is smooth in log f)
+N_GAIN = 120
+#: largest growth per trial, max |1 − α w T| − 1, that :func:`analyze`'s safe_level accepts
+SAFE_GROWTH = 1.0e-3
 
 Response = Callable[[np.ndarray], np.ndarray]
 
@@ -221,8 +245,23 @@ def contraction(G: np.ndarray, C: np.ndarray, alpha: float) -> np.ndarray:
     """eq.(17): ρ(ω) = |1 + GC − αGC| / |1 + GC| = |1 − αT|, T = GC/(1 + GC), float[F], from
     the plant G and controller C responses complex[F]. At α = 1 it is eq.(18), 1/|1 + GC|.
     (Meaningful where the feedback loop is stable: see :func:`closed_loop_poles`.)"""
+    return np.abs(1.0 - alpha * complementary_sensitivity(G, C))
+
+
+def complementary_sensitivity(G: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """T = GC/(1 + GC), complex[F]: the closed loop from y_d to y."""
     gc = np.asarray(G) * np.asarray(C)
-    return np.abs(1.0 - alpha * gc / (1.0 + gc))
+    return gc / (1.0 + gc)
+
+
+def filtered_contraction(
+    G: np.ndarray, C: np.ndarray, alpha: float, w: np.ndarray | float
+) -> np.ndarray:
+    """Per-trial factor |1 − α w T| float[F] of the learned profile with W* of gain ``w`` (float[F]
+    or scalar, real: zero phase) in eq.(5). From eq.(4)-(6): e_k = (y_d − G u_k^l)/(1 + GC), so
+    u_{k+1}^l = (1 − α W T) u_k^l + α W C y_d/(1 + GC); w = 1 gives eq.(17)'s ρ. Where Re T < 0
+    every w > 0 makes it exceed 1: W* must be ≈ 0 there, not only outside the nominal band."""
+    return np.abs(1.0 - alpha * np.asarray(w) * complementary_sensitivity(G, C))
 
 
 # ---- crossings on a frequency grid ------------------------------------------------------------
@@ -264,7 +303,8 @@ def learning_bandwidth(
     A: np.ndarray, B: np.ndarray, C: np.ndarray, kp: float, kd: float, alpha: float, dt: float
 ) -> float:
     """f_c [Hz]: the highest frequency below which eq.(17)'s ρ < 1 everywhere (Nyquist if
-    always). Below it Re T > 0 holds too ((A1) for T), since ρ < 1 ⟺ 2 Re T > α|T|²."""
+    always). Below it Re T > 0 holds too ((A1) for T), since ρ < 1 ⟺ 2 Re T > α|T|².
+    Meaningful only for a stable feedback loop (check :func:`closed_loop_poles`)."""
     gc = _loop(A, B, C, kp, kd, dt)
     return positive_band(lambda f: 1.0 - contraction(gc(f), 1.0, alpha), _grid(dt))
 
@@ -293,21 +333,57 @@ def ultimate_gain(A: np.ndarray, B: np.ndarray, C: np.ndarray, dt: float) -> tup
 
 
 # ---- the wavelet level ------------------------------------------------------------------------
-def _passband_hz(fs: float, level: int) -> float:
-    """Nominal pass band of a level-n approximation, fs/2^(n+1) [Hz] (as wavelet.passband_hz)."""
-    return fs / 2.0 ** (level + 1)
-
-
 def choose_level(fs: float, f_c: float) -> int:
-    """Shallowest level n ≥ 1 whose nominal pass band fs/2^(n+1) [Hz] is ≤ ``f_c`` [Hz], so W*
-    passes only where learning contracts; level n − 1 would pass above f_c. Doubling fs adds one
-    level."""
+    """Shallowest level n ≥ 1 whose nominal pass band fs/2^(n+1) [Hz] (``wavelet.passband_hz``)
+    is ≤ ``f_c`` [Hz], so W* nominally passes only where learning contracts; level n − 1 would
+    pass above f_c. One deeper than ``wavelet.level_for_cutoff`` unless a band edge equals f_c.
+    Doubling fs adds one level."""
     if not (f_c > 0.0 and np.isfinite(f_c) and fs > 0.0):
         raise ValueError(f"need fs > 0 and a finite f_c > 0 Hz, got fs={fs!r}, f_c={f_c!r}")
     n = 1
-    while _passband_hz(fs, n) > f_c:
+    while passband_hz(fs, n) > f_c:
         n += 1
     return n
+
+
+@lru_cache(maxsize=64)
+def _measured_gain(fs: float, level: int, wavelet: str) -> tuple[np.ndarray, np.ndarray]:
+    n = 4 * 2**level * pywt.Wavelet(wavelet).dec_len  # interior n/2 clear of the kernel's reach
+    f = np.geomspace(F_MIN, fs / 2.0, N_GAIN)
+    w = np.array([gain_at(fi, fs, n, edge=n // 4, level=level, wavelet=wavelet) for fi in f])
+    f.flags.writeable = w.flags.writeable = False
+    return f, w
+
+
+def wavelet_gain(freqs_hz: np.ndarray, fs: float, level: int, wavelet: str = "db4") -> np.ndarray:
+    """Gain float[F] in [0, 1] of W* (``agents.wavelet.lowpass``, stationary transform: linear,
+    zero-phase) at ``freqs_hz`` [Hz] for ``level`` at ``fs`` [Hz], away from the trial ends:
+    ``wavelet.gain_at`` on a record whose interior the end extension does not reach, at N_GAIN
+    log-spaced frequencies (cached), interpolated in log f. The ends of a finite trial are not
+    described by a frequency response and are left out (gain_at on a 4 s trial at 1 kHz, level 8,
+    shows an end-effect floor of ≈ 0.002-0.003 above 5 Hz)."""
+    f, w = _measured_gain(float(fs), int(level), wavelet)
+    return np.interp(np.log(np.asarray(freqs_hz, float)), np.log(f), w)
+
+
+def filtered_peaks(
+    A: np.ndarray,
+    B: np.ndarray,
+    C: np.ndarray,
+    kp: float,
+    kd: float,
+    alpha: float,
+    dt: float,
+    levels: Sequence[int],
+) -> dict[int, float]:
+    """max over f of :func:`filtered_contraction` |1 − α w_n T| for each level n in ``levels``
+    with w_n = :func:`wavelet_gain`: ≤ 1 means the learned profile contracts (or holds) at every
+    frequency, 1 + ε that it grows by ε per trial at the worst one."""
+    grid = _grid(dt)
+    t = complementary_sensitivity(_loop(A, B, C, kp, kd, dt)(grid), 1.0)
+    return {
+        n: float(np.max(np.abs(1.0 - alpha * wavelet_gain(grid, 1.0 / dt, n) * t))) for n in levels
+    }
 
 
 # ---- check against the kernel -------------------------------------------------------------------
@@ -350,8 +426,6 @@ def compare_with_kernel(
 # ---- summary ----------------------------------------------------------------------------------
 def _gains(zn: ZNResult, chromosome: np.ndarray, dt: float) -> tuple[float, float]:
     """(K_P [1/m], K_D [s/m]) of the fuzzy PD normalized on the ZN result (agents.wilc)."""
-    from agents.wilc import fuzzy_for_plant
-
     kp, kd_sample = fuzzy_for_plant(zn, chromosome, dt=dt).effective_gains()
     return float(kp), float(kd_sample) * dt
 
@@ -366,25 +440,32 @@ def analyze(
     gains: tuple[float, float] | None = None,
     sample_times: Sequence[float] = (1.0e-3, 5.0e-4, 2.0e-3),
 ) -> dict[str, Any]:
-    """The whole analysis for the plant of ``env_kwargs`` (its ``params``, default plant).
+    """The whole analysis for the plant of ``env_kwargs`` (its ``params``; default plant).
 
     Feedback gains: ``gains`` = (K_P [1/m], K_D [s/m]) if given; else the fuzzy PD with
-    ``chromosome`` normalized on a Ziegler-Nichols result (``zn``, or run
-    ``agents.pid.ziegler_nichols(env_kwargs)`` on the nonlinear plant), linearized at the origin
-    (eq.(21)). K_D is carried across sample times in s/m (per sample: K_D/dt), as
-    ``agents.wilc.fuzzy_for_plant`` does.
+    ``chromosome`` normalized on a Ziegler-Nichols result (``zn``, or
+    ``agents.pid.ziegler_nichols(env_kwargs)`` run on the nonlinear plant at the env's own sample
+    time) by ``agents.wilc.fuzzy_for_plant`` and linearized at the origin (eq.(21)). K_D is
+    carried across sample times in s/m (K_D/dt per sample), as ``fuzzy_for_plant`` does. W*
+    filters trials of ``env_kwargs["duration"]`` (default 4 s).
 
-    Returns a dict; frequencies in Hz:
-        K_P [1/m], K_D [s/m], K_D_sample [per (m per sample)], K_u/T_u (ZN, None if ``gains``),
-        poles (complex, continuous minimal model [1/s]), resonance_hz, resonance_damping,
-        velocity_gain [m/s per command], linear_K_u [1/m], linear_T_u [s] (the linear model's own
-        ZN point), closed_loop_hz, closed_loop_damping, closed_loop_max_abs_z (dominant pole of
-        the sampled PD loop), sensitivity_peak (max 1/|1 + GC|) and its frequency;
-        a1_G_hz (band of Re G > 0 from 0 Hz; 0.0 = (A1) fails for G), re_G_low (Re G at F_MIN
-        [m]), re_G_positive_from_hz (first f with Re G > 0), a1_T_hz (band of Re T > 0);
-        alpha, rho_crossings_hz, f_c, level, band_hz, rho_max_in_band, paper_level, paper_band_hz,
-        rho_max_in_paper_band (all at ``dt``); levels: {dt_i: {fs, f_c, level, band_hz}} for
-        ``sample_times``.
+    Returns a dict (frequencies in Hz):
+
+    * gains: K_P [1/m], K_D [s/m], K_D_sample [per (m per sample)] at ``dt``; K_u [1/m], T_u [s]
+      of ZN (None if ``gains``);
+    * plant: poles (minimal model, [1/s]), resonance_hz, resonance_damping, velocity_gain
+      [m/s per command], linear_K_u, linear_T_u (the linear model's own ZN point);
+    * loop at ``dt``: closed_loop_max_abs_z, closed_loop_hz, closed_loop_damping (dominant pole),
+      sensitivity_peak = max 1/|1 + GC| (eq.(18)), sensitivity_peak_hz;
+    * (A1): a1_G_hz (band of Re G > 0 from 0 Hz: 0.0 = it fails), re_G_low (Re G at F_MIN [m]),
+      re_G_positive_from_hz, a1_T_hz (band of Re T > 0);
+    * learning at ``dt``: alpha, rho_crossings_hz, f_c, level, band_hz, rho_max_in_band,
+      paper_level, paper_band_hz, rho_max_in_paper_band;
+    * levels: {dt_i: row} for ``sample_times``, row = fs, f_c, level, band_hz, max_abs_z, stable,
+      filtered_peak ({n: max_f |1 − α w_n T|} from level − 1 to the deepest level the trial
+      allows, :func:`filtered_peaks`), safe_level (the shallowest n whose peak is ≤ 1 +
+      SAFE_GROWTH: W*'s measured gain, not its nominal band; None if none is or the loop is
+      unstable at that rate).
     """
     kw = dict(env_kwargs or {})
     params = kw.get("params") or PlantParams()
@@ -394,30 +475,31 @@ def analyze(
     else:
         kp, kd = (float(g) for g in gains)
     A, B, C = linearize(params)
+    poles = np.linalg.eigvals(minimal_realization(A, B, C)[0])
+    pair = poles[np.argmax(poles.imag)]
+    k_u, t_u = ultimate_gain(A, B, C, dt)
     out: dict[str, Any] = {
         "K_P": kp,
         "K_D": kd,
         "K_D_sample": kd / dt,
         "K_u": None if gains is not None else float(zn.K_u),
         "T_u": None if gains is not None else float(zn.T_u),
-    }
-    poles = np.linalg.eigvals(minimal_realization(A, B, C)[0])
-    pair = poles[np.argmax(poles.imag)]
-    out |= {
         "poles": np.sort_complex(poles),
         "resonance_hz": abs(pair) / (2 * np.pi),
         "resonance_damping": -pair.real / abs(pair),
         "velocity_gain": velocity_gain(A, B),
+        "linear_K_u": k_u,
+        "linear_T_u": t_u,
     }
-    out["linear_K_u"], out["linear_T_u"] = ultimate_gain(A, B, C, dt)
 
-    z = closed_loop_poles(A, B, C, kp, kd / dt, dt)
-    dom = np.log(z[np.argmax(np.abs(z))].astype(complex)) / dt
     grid = _grid(dt)
     g = _response(A, B, C, dt)
-    gc = _loop(A, B, C, kp, kd / dt, dt)
-    sens = np.abs(1.0 / (1.0 + gc(grid)))
     re_g = lambda f: g(f).real  # noqa: E731
+    gc = _loop(A, B, C, kp, kd / dt, dt)
+    t = complementary_sensitivity(gc(grid), 1.0)
+    z = closed_loop_poles(A, B, C, kp, kd / dt, dt)
+    dom = np.log(complex(z[np.argmax(np.abs(z))])) / dt
+    sens = np.abs(1.0 - t)
     out |= {
         "closed_loop_max_abs_z": float(np.max(np.abs(z))),
         "closed_loop_hz": abs(dom.imag) / (2 * np.pi),
@@ -426,17 +508,36 @@ def analyze(
         "sensitivity_peak_hz": float(grid[np.argmax(sens)]),
         "a1_G_hz": positive_band(re_g, grid),
         "re_G_low": float(re_g(grid[:1])[0]),
-        "re_G_positive_from_hz": float(next(iter(_roots(re_g, grid)), np.nan)),
-        "a1_T_hz": positive_band(lambda f: (gc(f) / (1.0 + gc(f))).real, grid),
+        "re_G_positive_from_hz": next((float(f) for f in _roots(re_g, grid)), None),
+        "a1_T_hz": positive_band(lambda f: complementary_sensitivity(gc(f), 1.0).real, grid),
     }
 
-    def level_at(dt_i: float) -> dict[str, float]:
-        f_c = learning_bandwidth(A, B, C, kp, kd / dt_i, alpha, dt_i)
-        n = choose_level(1.0 / dt_i, f_c)
-        return {"fs": 1.0 / dt_i, "f_c": f_c, "level": n, "band_hz": _passband_hz(1.0 / dt_i, n)}
+    duration = float(kw.get("duration", 4.0))
 
-    here = level_at(dt)
-    rho = contraction(gc(grid), 1.0, alpha)
+    def row(dt_i: float) -> dict[str, Any]:
+        fs, f_c = 1.0 / dt_i, learning_bandwidth(A, B, C, kp, kd / dt_i, alpha, dt_i)
+        n, n_samples = choose_level(fs, f_c), round(duration / dt_i)
+        deepest = pywt.dwt_max_level(n_samples, pywt.Wavelet("db4").dec_len)
+        peaks = filtered_peaks(
+            A, B, C, kp, kd / dt_i, alpha, dt_i, range(max(n - 1, 1), deepest + 1)
+        )
+        z_max = float(np.max(np.abs(closed_loop_poles(A, B, C, kp, kd / dt_i, dt_i))))
+        safe = next((k for k, v in peaks.items() if v <= 1.0 + SAFE_GROWTH), None)
+        return {
+            "fs": fs,
+            "f_c": f_c,
+            "level": n,
+            "band_hz": passband_hz(fs, n),
+            "max_abs_z": z_max,
+            "stable": z_max < 1.0,
+            "filtered_peak": peaks,
+            "safe_level": safe if z_max < 1.0 else None,
+        }
+
+    rows = {float(dt_i): row(float(dt_i)) for dt_i in sample_times}
+    here = rows.get(float(dt)) or row(dt)
+    rho = np.abs(1.0 - alpha * t)
+    paper_band = passband_hz(1.0 / dt, PAPER_LEVEL)
     out |= {
         "alpha": alpha,
         "rho_crossings_hz": rho_crossings(A, B, C, kp, kd / dt, alpha, dt),
@@ -445,59 +546,59 @@ def analyze(
         "band_hz": here["band_hz"],
         "rho_max_in_band": float(rho[grid <= here["band_hz"]].max()),
         "paper_level": PAPER_LEVEL,
-        "paper_band_hz": _passband_hz(1.0 / dt, PAPER_LEVEL),
-        "rho_max_in_paper_band": float(rho[grid <= _passband_hz(1.0 / dt, PAPER_LEVEL)].max()),
-        "levels": {float(t): level_at(float(t)) for t in sample_times},
+        "paper_band_hz": paper_band,
+        "rho_max_in_paper_band": float(rho[grid <= paper_band].max()),
+        "levels": rows,
     }
     return out
 
 
 def main() -> None:
-    """Print the summary for the default plant (α = 0.3, 1, 1.8) as a short table."""
+    """Print the summary for the default plant at 1 kHz (α = 0.3, 1, 1.8) as a short table."""
     zn = ziegler_nichols()
     runs = [analyze(alpha=a, zn=zn) for a in (0.3, 1.0, 1.8)]
-    r = runs[0]
-    poles = ", ".join(f"{p.real:.1f}{p.imag:+.1f}j" if p.imag else f"{p.real:.1f}" for p in
-                      r["poles"][r["poles"].imag >= 0])  # fmt: skip
-    u = np.full(300, 0.01)
-    y_lin, y_odd, y_even = compare_with_kernel(u)
+    r = runs[1]  # alpha = 1
+    y_lin, y_odd, y_even = compare_with_kernel(np.full(300, 0.01))
     err = np.max(np.abs(y_odd - y_lin)) / np.max(np.abs(y_lin))
-    print("Linear plant about mid-stroke (overlap 0, viscous friction only), fs = 1 kHz")
-    print(f"  poles [1/s]: {poles} (and the conjugate)")
-    print(f"  resonance {r['resonance_hz']:.2f} Hz, ζ = {r['resonance_damping']:.3f}; "
-          f"velocity gain {r['velocity_gain']:.3f} m/s per command")  # fmt: skip
-    print(
-        f"  vs kernel, ±0.01 step for 0.3 s: odd part within {100 * err:.2f} % "
-        f"(even part {100 * np.max(np.abs(y_even)) / np.max(np.abs(y_odd)):.0f} %)"
-    )
-    print(
-        f"  ZN on the plant: K_u = {zn.K_u:.1f} /m, T_u = {zn.T_u:.3f} s; linear model: "
-        f"K_u = {r['linear_K_u']:.1f} /m, T_u = {r['linear_T_u']:.3f} s"
-    )
-    print(
-        f"  fuzzy PD: K_P = {r['K_P']:.1f} /m, K_D = {r['K_D']:.3f} s/m; closed loop "
-        f"{r['closed_loop_hz']:.1f} Hz, ζ = {r['closed_loop_damping']:.3f}, "
-        f"max 1/|1+GC| = {r['sensitivity_peak']:.1f}"
-    )
-    print(
-        f"  (A1) for G: Re G < 0 from 0 Hz (Re G -> {r['re_G_low']:.2e} m) up to "
-        f"{r['re_G_positive_from_hz']:.1f} Hz; for T: Re T > 0 below {r['a1_T_hz']:.2f} Hz"
-    )
-    print()
-    print(
-        "alpha   f_c [Hz]  rho=1 at [Hz]    level(band) 1 kHz  2 kHz        500 Hz"
-        "       level 8 at 1 kHz"
-    )
+    asym = np.max(np.abs(y_even)) / np.max(np.abs(y_odd))
+    poles = ", ".join(f"{p:.1f}" if p.imag else f"{p.real:.1f}" for p in r["poles"] if p.imag >= 0)
+    rates = (1e-3, 5e-4, 2e-3)
+    lines = [
+        "Linear plant at mid-stroke (no overlap, viscous friction only):",
+        f"  poles {poles} 1/s; resonance {r['resonance_hz']:.2f} Hz, "
+        f"zeta {r['resonance_damping']:.3f}; velocity gain {r['velocity_gain']:.3f} m/s",
+        f"  vs kernel (+-0.01 step, 0.3 s): odd part within {100 * err:.1f} %, "
+        f"even part {100 * asym:.1f} %",
+        f"  K_u, T_u: ZN on the plant {zn.K_u:.1f} /m, {zn.T_u:.3f} s; "
+        f"linear model {r['linear_K_u']:.1f} /m, {r['linear_T_u']:.3f} s",
+        f"Fuzzy PD: K_P {r['K_P']:.1f} /m, K_D {r['K_D']:.3f} s/m; closed loop "
+        f"{r['closed_loop_hz']:.1f} Hz, zeta {r['closed_loop_damping']:.3f}, "
+        f"max |S| {r['sensitivity_peak']:.1f}; stable at 1k/2k/500 Hz: "
+        + "/".join("yes" if r["levels"][t]["stable"] else "NO" for t in rates),
+        f"(A1) G: Re G < 0 up to {r['re_G_positive_from_hz']:.1f} Hz (fails); "
+        f"T: Re T > 0 below {r['a1_T_hz']:.2f} Hz",
+        "",
+        "levels: 'nominal' = band fs/2^(n+1) below f_c; 'safe' = measured W* gain keeps"
+        f" max|1 - alpha w T| <= 1 + {SAFE_GROWTH:g} (per trial)",
+        "alpha  f_c [Hz]  rho=1 at [Hz]  nominal 1k/2k/500  safe 1k/2k/500  "
+        "max|1 - alpha w T| - 1 at 1 kHz, level 5..9",
+    ]
     for r in runs:
         cross = ", ".join(f"{f:.1f}" for f in r["rho_crossings_hz"])
-        lv = r["levels"]
-        cells = "  ".join(
-            f"{lv[t]['level']} ({lv[t]['band_hz']:.2f} Hz)" for t in (1e-3, 5e-4, 2e-3)
+        nominal = "/".join(str(r["levels"][t]["level"]) for t in rates)
+        safe = "/".join(str(r["levels"][t]["safe_level"] or "-") for t in rates)
+        peaks = r["levels"][1e-3]["filtered_peak"]
+        growth = " ".join(f"{peaks[n] - 1:.0e}" if n in peaks else "-" for n in range(5, 10))
+        lines.append(
+            f"{r['alpha']:<6.1f} {r['f_c']:<9.2f} {cross:<14} {nominal:<18} {safe:<15} {growth}"
         )
-        print(
-            f"{r['alpha']:<7.1f} {r['f_c']:<9.2f} {cross:<16} {cells}  "
-            f"{r['paper_band_hz']:.2f} Hz, max rho {r['rho_max_in_paper_band']:.2f}"
-        )
+    r = runs[1]
+    lines.append(
+        f"alpha = 1 at 1 kHz: level 8 keeps 0-{r['paper_band_hz']:.2f} Hz (max rho "
+        f"{r['rho_max_in_paper_band']:.2f}), the nominal level {r['level']} 0-{r['band_hz']:.2f} "
+        f"Hz (max rho {r['rho_max_in_band']:.2f})"
+    )
+    print("\n".join(lines))
 
 
 if __name__ == "__main__":

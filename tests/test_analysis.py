@@ -118,6 +118,16 @@ def test_contraction_is_eq17_as_printed(model):
     np.testing.assert_allclose(an.contraction(g, c, 1.0), 1 / np.abs(1 + g * c), rtol=1e-12)
 
 
+def test_filtered_contraction_limits(model):
+    f = np.geomspace(0.1, 400, 50)
+    g, c = loop(model, 48.8, 689.0, f)
+    np.testing.assert_allclose(an.filtered_contraction(g, c, 1.3, 1.0), an.contraction(g, c, 1.3))
+    np.testing.assert_allclose(an.filtered_contraction(g, c, 1.3, 0.0), 1.0)
+    t = an.complementary_sensitivity(g, c)
+    grows = an.filtered_contraction(g, c, 1.0, 1e-3) > 1.0
+    np.testing.assert_array_equal(grows, t.real < 0.0)  # small w: grows exactly where Re T < 0
+
+
 def test_learning_contracts_at_low_frequency(model, summary):
     kp, kd = summary["K_P"], summary["K_D_sample"]
     g, c = loop(model, kp, kd, np.array([0.05, 0.5]))
@@ -171,6 +181,29 @@ def test_choose_level_band_below_f_c_and_one_shallower_above(fs, f_c):
 def test_choose_level_rejects_nonpositive_f_c():
     with pytest.raises(ValueError):
         an.choose_level(1000.0, 0.0)
+
+
+def test_wavelet_gain_passes_its_band_and_rolls_off():
+    fs, n = 1000.0, 6
+    band = fs / 2 ** (n + 1)
+    w = an.wavelet_gain(np.array([0.1 * band, band, 4 * band, 0.45 * fs]), fs, n)
+    assert w[0] > 0.99 and 0.3 < w[1] < 0.7 and w[2] < 0.05 and w[3] < 1e-3
+    # the stationary transform is dyadic: level n + 1 at 2 fs is level n at fs
+    f = np.geomspace(0.1, 100, 30)
+    w_fine, w_coarse = an.wavelet_gain(f, 2 * fs, n + 1), an.wavelet_gain(f, fs, n)
+    np.testing.assert_allclose(w_fine, w_coarse, atol=5e-3)  # interpolation error ≈ 3e-3
+
+
+def test_safe_level_is_deeper_than_the_nominal_one(summary):
+    for dt in (1e-3, 5e-4):
+        row = summary["levels"][dt]
+        peaks, safe = row["filtered_peak"], row["safe_level"]
+        assert row["stable"] and safe is not None and safe > row["level"]
+        assert all(peaks[k] > 1 + an.SAFE_GROWTH for k in peaks if k < safe)
+        assert peaks[safe] <= 1 + an.SAFE_GROWTH
+        assert peaks[row["level"]] > 1.1  # the nominal band leaks at the closed-loop resonance
+    assert summary["levels"][5e-4]["safe_level"] == summary["levels"][1e-3]["safe_level"] + 1
+    assert summary["levels"][1e-3]["safe_level"] == an.PAPER_LEVEL  # measured: 8
 
 
 def test_summary_levels_for_three_sample_times(summary):
