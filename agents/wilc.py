@@ -36,10 +36,22 @@ from agents.wavelet import lowpass
 
 __all__ = ["FuzzyFeedback", "WILCAgent", "fuzzy_for_plant", "plant_kwargs"]
 
-#: W*'s boundary handling in the learning loop, chosen by the closed-loop measurement in the
-#: WILCAgent docstring (edge errors accumulate over trials, so this matters more than for one
-#: pass of the filter)
-WILC_MODE = "periodization"
+#: W*'s boundary handling in the learning loop: the wavelet module's default. Edge errors
+#: accumulate over trials, so the mode was also measured in closed loop (WILC, paper chromosome
+#: with ZN normalization, ZN-PID trial 1, α = 1, level 8, default task, mean of 3 seeds; RMS of
+#: the true position [mm], best trial / mean of trials 9-12):
+#:
+#: ===========  =============  ==========  =============  ==========  ===========
+#: transform    slope-reflect  odd-pad     symmetric      periodiz.   smooth
+#: ===========  =============  ==========  =============  ==========  ===========
+#: swt          0.877 / 0.881  0.871/0.876 0.876 / 0.887  0.916/0.926 1.05 / 1.58
+#: dwt          0.920 / 0.989  0.907/0.932 0.915 / 0.931  0.928/0.933 1.09 / 2.58
+#: ===========  =============  ==========  =============  ==========  ===========
+#:
+#: 'smooth' (linear extrapolation at the ends) makes the learned profile drift at the trial ends
+#: and the learning curve climb again; the reflecting extensions on the stationary transform are
+#: best and within 1 % of each other (3 seeds cannot separate them).
+WILC_MODE = "slope-reflect"
 
 
 class FuzzyFeedback:
