@@ -17,15 +17,15 @@ command range [-1, 1] (a saturated valve cannot use more). All arrays are batch-
 from __future__ import annotations
 
 from abc import abstractmethod
-from collections.abc import Mapping
-from typing import Protocol
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 from scipy.signal import butter, filtfilt
 
 from agents.base import EpisodicAgent, TrialRecord
 
-__all__ = ["Feedback", "FeedbackILCAgent", "PILCAgent", "QILCAgent", "lead_shift"]
+__all__ = ["Feedback", "FeedbackILCAgent", "PILCAgent", "QILCAgent", "lead_shift", "tune_ilc"]
 
 
 class Feedback(Protocol):
@@ -178,3 +178,70 @@ class QILCAgent(FeedbackILCAgent):
             num, den = butter(self.order, fc[i], fs=1.0 / self.dt)
             out[i] = filtfilt(num, den, raw[i], method="gust")  # Gustafsson: edge-matched
         return out
+
+
+def tune_ilc(
+    kind: str,
+    feedback_factory: Callable[[int], Feedback],
+    env_kwargs: Mapping[str, Any] | None = None,
+    *,
+    gammas: Sequence[float] = (5.0, 10.0, 20.0, 40.0, 80.0),
+    cutoffs: Sequence[float] = (1.0, 2.0, 5.0, 10.0),
+    leads: Sequence[int] = (1, 10),
+    trials: int = 8,
+    first_trial: Feedback | None = None,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """Grid-tune a P-ILC (``kind="p"``: γ × lead) or Q-ILC (``kind="q"``: γ × cut-off × lead)
+    with a stated budget: every grid point runs ``trials`` trials, all points at once in one
+    vector env; the point with the lowest RMS at the last trial wins.
+
+    ``feedback_factory(B)`` builds the feedback law for B plants (the same loop as the WILC's).
+    Returns the best hyperparameters, its learning curve [m], the whole table and env steps.
+    """
+    from agents.base import run_trials
+    from pneumatic_gym import PneumaticServoVectorEnv
+
+    if kind not in ("p", "q"):
+        raise ValueError(f"kind must be 'p' or 'q', got {kind!r}")
+    pts = (
+        [(g, 0.0, ld) for g in gammas for ld in leads]
+        if kind == "p"
+        else [(g, c, ld) for g in gammas for c in cutoffs for ld in leads]
+    )
+    if not pts:
+        raise ValueError("the grid is empty")
+    grid = np.array(pts, dtype=float)
+    b = len(grid)
+    rms = np.empty((trials, b))
+    steps = 0
+    for ld in sorted({int(x) for x in grid[:, 2]}):  # lead is per agent, gains per plant
+        sel = np.flatnonzero(grid[:, 2] == ld)
+        fb = feedback_factory(len(sel))
+        if kind == "p":
+            agent: FeedbackILCAgent = PILCAgent(
+                fb, gamma=grid[sel, 0], lead=ld, first_trial=first_trial
+            )
+        else:
+            dt = float(dict(env_kwargs or {}).get("dt", 1.0e-3))
+            agent = QILCAgent(
+                fb, gamma=grid[sel, 0], cutoff=grid[sel, 1], lead=ld, dt=dt, first_trial=first_trial
+            )
+        venv = PneumaticServoVectorEnv(len(sel), **dict(env_kwargs or {}))
+        hist = run_trials(venv, agent, trials, seed=seed, keep="none")
+        rms[:, sel] = hist.rms_true
+        steps += hist.env_steps
+    best = int(np.argmin(rms[-1]))
+    names = ("gamma", "cutoff", "lead")
+    table = [
+        dict(zip(names, map(float, g), strict=True)) | {"rms_final": float(r)}
+        for g, r in zip(grid, rms[-1], strict=True)
+    ]
+    return {
+        "kind": kind,
+        "best": table[best],
+        "curve": rms[:, best].tolist(),
+        "table": table,
+        "env_steps": steps,
+        "trials": trials,
+    }

@@ -8,7 +8,7 @@ import pytest
 
 import pneumatic_gym  # noqa: F401
 from agents.base import run_trials, trial_seeds
-from agents.ilc import PILCAgent, QILCAgent, lead_shift
+from agents.ilc import PILCAgent, QILCAgent, lead_shift, tune_ilc
 from agents.pid import PID, PIDAgent, _oscillation, grid_search_pid, ziegler_nichols
 from pneumatic_gym import PneumaticServoVectorEnv, SensorParams
 
@@ -153,3 +153,22 @@ def test_ilc_bad_hyperparameters() -> None:
         QILCAgent(PID(1.0), gamma=1.0, cutoff=600.0)
     with pytest.raises(ValueError, match="lead"):
         PILCAgent(PID(1.0), gamma=1.0, lead=-1)
+
+
+def test_tune_ilc_grid_and_budget() -> None:
+    res = tune_ilc(
+        "q",
+        lambda b: PID(np.full(b, 20.0), 0.0, 0.5),
+        SHORT,
+        gammas=(5.0, 20.0),
+        cutoffs=(2.0, 5.0),
+        leads=(1,),
+        trials=3,
+    )
+    assert len(res["table"]) == 4 and res["env_steps"] == 4 * 3 * 500
+    assert res["best"]["rms_final"] == min(r["rms_final"] for r in res["table"])
+    assert len(res["curve"]) == 3
+    p = tune_ilc("p", lambda b: PID(20.0, 0.0, 0.5), SHORT, gammas=(5.0,), leads=(1, 2), trials=2)
+    assert len(p["table"]) == 2
+    with pytest.raises(ValueError, match="kind"):
+        tune_ilc("x", lambda b: PID(1.0), SHORT)
