@@ -3,11 +3,14 @@ and the plant's physics, eq.(17)-(18), the learning bandwidth and the wavelet le
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
 from agents import analysis as an
+from agents.base import run_trials
 from agents.pid import ziegler_nichols
+from agents.wilc import WILCAgent
 from pneumatic_gym import dynamics
 from pneumatic_gym.params import PlantParams
 
@@ -215,3 +218,19 @@ def test_summary_levels_for_three_sample_times(summary):
     assert n[5e-4] == n[1e-3] + 1 and n[2e-3] == n[1e-3] - 1
     for row in levels.values():
         assert row["band_hz"] <= row["f_c"] < 2 * row["band_hz"]
+
+
+def test_level_verdict_holds_on_the_kernel_near_the_operating_point(zn):
+    # WILC on the smooth kernel, 1 mm sine about mid-stroke (where the model was linearized):
+    # the nominal level 6 leaks at the closed-loop resonance and the error grows again after
+    # trial 4 (measured RMS 376 → 539 µm by trial 12), the safe level 8 keeps converging
+    # (99 µm at trial 3 → 13 µm)
+    rms = {}
+    for level in (6, 8):
+        env = gym.make(
+            "PneumaticServo-v0", params=an.smooth_variant(), reference_kwargs={"amplitude": 1e-3}
+        )
+        agent = WILCAgent.from_env(env, alpha=1.0, zn=zn, level=level)
+        rms[level] = run_trials(env, agent, 12, keep="none").rms_true[:, 0]
+    assert rms[6][-1] > 1.3 * rms[6].min()
+    assert rms[8][-1] == rms[8].min() and rms[8][-1] < 0.3 * rms[8][2]
