@@ -36,8 +36,8 @@ samples wide (db4), so the ends of W*x depend on how the signal is continued pas
 is free of edge error. Choices: any PyWavelets mode (passed to wavedec for ``dwt``; for ``swt``
 the signal is extended once with ``pywt.pad``), or one of two extensions made here before the
 transform (both linear in x; the end slope/value come from a least-squares polynomial fit over
-the last ``end_window`` samples at each end, weighted by the half-Hann cos²(πk/2m), k = 0 at the
-end sample, so that one noisy end sample does not steer the result):
+the last M = ``end_window`` samples at each end, weighted by the half-Hann cos²(πk/2M), k = 0 at
+the end sample, so that one noisy end sample does not steer the result):
 
 * ``"slope-reflect"`` (default): whole-sample mirror image with the end slope restored,
   x(-k) = x(k) - 2 b k (b = fitted end slope, quadratic fit, default window 2^(level+1)). The
