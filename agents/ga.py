@@ -185,9 +185,10 @@ def tune_fuzzy_pd_ga(
     Fitness of an individual = eq.(22): the minimum RMS of the true position over ``k_trials``
     WILC trials with learning gain ``alpha``, trial 1 run by the plant's ZN-PID (Remark 4, so
     every individual starts from the same RMS). Each generation's individuals are evaluated in
-    one vector-env run (B = individuals to evaluate); W* keeps ``level`` levels. The noise of individual ``index`` in
-    ``generation`` is seeded from (seed, generation, index, trial), so the result does not depend
-    on the batching. The first population includes the paper's chromosome eq.(24).
+    one vector-env run (B = individuals to evaluate); W* keeps ``level`` levels. The noise of
+    individual ``index`` in ``generation`` is seeded from (seed, generation, index, trial), so
+    the result does not depend on the batching. The first population includes the paper's
+    chromosome eq.(24).
     """
     from agents.base import run_trials, trial_seeds
     from agents.fuzzy_pd import DC_RANGE, PAPER_CHROMOSOME, SF_RANGE

@@ -63,3 +63,38 @@ def test_ruff_clean() -> None:
         [ruff, "check", "."], cwd=ROOT, capture_output=True, text=True, check=False
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_paper_figures_smoke(tmp_path: Path) -> None:
+    from benchmarks.paper_figures import main as figures
+
+    res = figures(
+        [
+            "--out",
+            str(tmp_path),
+            "--generations",
+            "1",
+            "--population",
+            "4",
+            "--k-trials",
+            "2",
+            "--trials",
+            "8",
+            "--duration",
+            "1.024",
+            "--level",
+            "6",
+        ]
+    )
+    for name in (
+        "ga_history",
+        "fig6_membership",
+        "fig7_learning_curves",
+        "fig8_response",
+        "fig9_efforts",
+    ):
+        assert (tmp_path / f"{name}.png").stat().st_size > 5000
+    saved = json.loads((tmp_path / "paper_figures.json").read_text())
+    assert len(saved["rms_true_m"]["ga_best"]) == 6 and len(saved["rms_true_m"]["ga_best"][0]) == 8
+    assert saved["ga"]["fitness_m"] == res["ga"]["fitness_m"] > 0
+    assert "alpha1_converged_by_trial6" in saved["claims_ga_best"]

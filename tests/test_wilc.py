@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -92,7 +94,7 @@ def test_genetic_minimize_on_a_quadratic() -> None:
     res = genetic_minimize(f, [(-1, 1)] * 3, population=30, generations=30, seed=1)
     assert np.sum((res.best - target) ** 2) < 1e-3
     bests = [h["best"] for h in res.history]
-    assert all(b2 <= b1 for b1, b2 in zip(bests, bests[1:], strict=False))  # elitism
+    assert all(b2 <= b1 for b1, b2 in itertools.pairwise(bests))  # elitism
     assert np.all(res.population >= -1) and np.all(res.population <= 1)
     again = genetic_minimize(f, [(-1, 1)] * 3, population=30, generations=30, seed=1)
     np.testing.assert_array_equal(res.best, again.best)
