@@ -9,6 +9,8 @@
 5. Fig. 8: the response at trial 8 (α = 1); Fig. 9: u, u^l, u^f at trial 8.
 6. The paper's claims checked on our plant: α = 1 converges fastest; converged by trial 6;
    u^l ≈ u at trial 8. Also the paper's own chromosome eq.(24) for comparison.
+7. Baselines under the same runner, tuned with stated budgets: ZN-PID, grid-best PID, and
+   P-ILC / Q-ILC grid-tuned over 8 trials with the same fuzzy-PD loop and ZN-PID trial 1.
 
 Writes PNGs and ``paper_figures.json`` (all numbers) to ``--out``.
 """
@@ -89,6 +91,54 @@ def claims(rms: np.ndarray, rec8: Any, i_alpha1: int) -> dict[str, Any]:
         "trial8_norm_u_minus_ul_over_norm_u": float(np.linalg.norm(u - ul) / np.linalg.norm(u)),
         "trial8_rms_uf_over_rms_ul": float(np.std(rec8.efforts["u_f"][i_alpha1]) / np.std(ul)),
     }
+
+
+def run_baselines(
+    zn: Any, ga: Any, env_kwargs: dict[str, Any], *, seed: int
+) -> dict[str, dict[str, Any]]:
+    """ZN-PID, grid PID, P-ILC and Q-ILC on the task: RMS at trial 8 [m] and tuning budgets."""
+    import gymnasium as gym
+
+    from agents.base import run_trials
+    from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
+    from agents.ilc import tune_ilc
+    from agents.pid import PID, grid_search_pid
+    from agents.wilc import FuzzyFeedback
+
+    env = gym.make("PneumaticServo-v0", **env_kwargs)
+    out: dict[str, dict[str, Any]] = {}
+    h = run_trials(env, zn.agent(), 8, seed=seed, keep="none")
+    out["ZN-PID"] = {
+        "rms_trial8": float(h.rms_true[7, 0]),
+        "tuning_steps": zn.env_steps,
+        "gains": [zn.kp, zn.ki, zn.kd],
+    }
+    g = grid_search_pid(env_kwargs, seed=seed)
+    h = run_trials(env, g.agent(), 8, seed=seed, keep="none")
+    out["grid PID"] = {
+        "rms_trial8": float(h.rms_true[7, 0]),
+        "tuning_steps": g.env_steps,
+        "gains": [g.kp, g.ki, g.kd],
+    }
+    dt = float(env_kwargs.get("dt", 1.0e-3))
+
+    def loop(b: int) -> FuzzyFeedback:
+        return FuzzyFeedback(
+            FuzzyPD(np.tile(PAPER_CHROMOSOME, (b, 1)), e_max=ga.e_max, de_max=ga.de_max)
+        )
+
+    for kind, name in (("p", "P-ILC"), ("q", "Q-ILC")):
+        r = tune_ilc(
+            kind, loop, env_kwargs, trials=8, seed=seed, first_trial=PID(zn.kp, zn.ki, zn.kd, dt=dt)
+        )
+        out[name] = {
+            "rms_trial8": r["curve"][-1],
+            "tuning_steps": r["env_steps"],
+            "best": r["best"],
+            "curve": r["curve"],
+            "grid_points": len(r["table"]),
+        }
+    return out
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
@@ -206,6 +256,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     fig.savefig(args.out / "fig9_efforts.png", dpi=110)
     plt.close(fig)
 
+    baselines = run_baselines(zn, ga, env_kwargs, seed=args.seed)
     res: dict[str, Any] = {
         "settings": vars(args) | {"out": str(args.out), "env_kwargs": env_kwargs},
         "zn": {
@@ -235,6 +286,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         },
         "claims_ga_best": claims(rms, rec8, i1),
         "claims_paper_chromosome": claims(hist_paper.rms_true, hist_paper.records[7], i1),
+        "baselines": baselines,
+        "wilc_trial8_rms_m": {
+            "ga_best": float(rms[7, i1]),
+            "paper_chromosome": float(hist_paper.rms_true[7, i1]),
+        },
     }
     (args.out / "paper_figures.json").write_text(json.dumps(res, indent=2, default=float))
     print(f"ZN: K_u = {zn.K_u:.1f} /m, T_u = {zn.T_u:.3f} s")
@@ -246,6 +302,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     for j, a in enumerate(ALPHAS):
         print(f"  α = {a:<4g} " + " ".join(f"{1e3 * v:6.3f}" for v in rms[:, j]))
     print("claims:", json.dumps(res["claims_ga_best"]))
+    print(
+        "trial-8 RMS [mm]: "
+        + ", ".join(
+            [f"{k} {1e3 * v['rms_trial8']:.3f}" for k, v in baselines.items()]
+            + [
+                f"WILC paper rules {1e3 * float(hist_paper.rms_true[7, i1]):.3f}",
+                f"WILC GA rules {1e3 * float(rms[7, i1]):.3f}",
+            ]
+        )
+    )
     print(f"wrote {args.out}")
     return res
 
