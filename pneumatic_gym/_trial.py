@@ -209,6 +209,27 @@ class TrialSetup:
         return params
 
 
+class TrialProperties:
+    """The trial's timing and reference, shared by the single and the vector env."""
+
+    setup: TrialSetup
+
+    @property
+    def dt(self) -> float:
+        """Sample time [s]."""
+        return self.setup.dt
+
+    @property
+    def n_steps(self) -> int:
+        """Steps per trial N."""
+        return self.setup.n_steps
+
+    @property
+    def reference(self) -> np.ndarray:
+        """The reference y_d of every trial, float64[N+1] [m] (a copy)."""
+        return self.setup.reference.copy()
+
+
 def trial_rms(ep: np.ndarray, k: int) -> tuple[float, float]:
     """eq.(22): RMS of y_d − y over samples 1…k of the episode rows ``ep``, for the true and
     the measured position [m]; NaN before the first step."""

@@ -11,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 
 from pneumatic_gym import dynamics as d
-from pneumatic_gym._trial import TrialSetup, trial_rms
+from pneumatic_gym._trial import TrialProperties, TrialSetup, trial_rms
 from pneumatic_gym.params import DisturbanceParams, PlantParams, SensorParams
 
 __all__ = ["PneumaticServoEnv", "action_value", "observation_space"]
@@ -38,7 +38,7 @@ def action_value(action: Any) -> float:
     return u
 
 
-class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
+class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
     """
     ## Description
 
@@ -252,21 +252,6 @@ class PneumaticServoEnv(gym.Env[np.ndarray, np.ndarray]):
         }
 
     # ---- extras for agents and users --------------------------------------------------------
-    @property
-    def dt(self) -> float:
-        """Sample time [s]."""
-        return self.setup.dt
-
-    @property
-    def n_steps(self) -> int:
-        """Steps per trial N."""
-        return self.setup.n_steps
-
-    @property
-    def reference(self) -> np.ndarray:
-        """The reference y_d of every trial, float64[N+1] [m] (a copy)."""
-        return self.setup.reference.copy()
-
     @property
     def state(self) -> np.ndarray:
         """The plant state (x_p, v_p, P_a, P_b, x_v, held) in SI units (a copy)."""

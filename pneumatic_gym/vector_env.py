@@ -12,7 +12,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from pneumatic_gym import dynamics as d
-from pneumatic_gym._trial import TrialSetup, trial_rms
+from pneumatic_gym._trial import TrialProperties, TrialSetup, trial_rms
 from pneumatic_gym.env import observation_space
 from pneumatic_gym.params import DisturbanceParams, PlantParams, SensorParams
 
@@ -23,7 +23,7 @@ PARALLEL_MIN_ENVS = 32
 _INFO_NAMES = (*d.INFO_KEYS, *("_" + key for key in d.INFO_KEYS))
 
 
-class PneumaticServoVectorEnv(VectorEnv):
+class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
     """``num_envs`` independent plants on the kernel of :mod:`pneumatic_gym.dynamics`.
 
     Spaces, reward and info are those of :class:`~pneumatic_gym.env.PneumaticServoEnv`, batched
@@ -237,21 +237,6 @@ class PneumaticServoVectorEnv(VectorEnv):
             ]
         )
         return self._info_from(cols, mask, np.zeros(m, dtype=bool))
-
-    @property
-    def dt(self) -> float:
-        """Sample time [s]."""
-        return self.setup.dt
-
-    @property
-    def n_steps(self) -> int:
-        """Steps per trial N."""
-        return self.setup.n_steps
-
-    @property
-    def reference(self) -> np.ndarray:
-        """The reference y_d of every trial, float64[N+1] [m] (a copy)."""
-        return self.setup.reference.copy()
 
     @property
     def states(self) -> np.ndarray:
