@@ -1,4 +1,9 @@
-"""Command line: ``pneumatic-servo demo`` runs a few ILC-style trials of the env with a PID."""
+"""Command line of pneumatic_gym.
+
+* ``pneumatic-servo bench [...]``: the WILC-vs-PPO benchmark (``benchmarks.wilc_vs_ppo``; see
+  ``pneumatic-servo bench --help``).
+* ``pneumatic-servo demo``: a few trials of the env under a PID, per-trial RMS.
+"""
 
 from __future__ import annotations
 
@@ -58,7 +63,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_demo = sub.add_parser("demo", help="a few trials of the env under a PID, per-trial RMS")
     p_demo.add_argument("--trials", type=_positive_int, default=3, help="number of trials (3)")
     p_demo.add_argument("--seed", type=int, default=0, help="seed of the first trial (0)")
-    args = parser.parse_args(argv)
+    sub.add_parser(
+        "bench",
+        add_help=False,
+        help="WILC vs PPO and the baselines (see: pneumatic-servo bench --help)",
+    )
+    args, rest = parser.parse_known_args(argv)
+    if args.command == "bench":
+        from benchmarks.wilc_vs_ppo import main as bench
+
+        return bench(rest)
+    if rest:
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
     if args.command == "demo":
         return demo(args.trials, args.seed)
     return 2  # pragma: no cover - argparse rejects unknown commands
