@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -178,6 +179,7 @@ def tune_fuzzy_pd_ga(
     alpha: float = 1.0,
     level: int = 8,
     seed: int = 0,
+    zn: Any = None,
     progress: bool = False,
 ) -> FuzzyGAResult:
     """GA over the fuzzy PD chromosome eq.(23) (SF ∈ [0.1, 1], DC ∈ [0.5, 0.999]) of the WILC.
@@ -187,7 +189,9 @@ def tune_fuzzy_pd_ga(
     every individual starts from the same RMS). Each generation's individuals are evaluated in
     one vector-env run (B = individuals to evaluate); W* keeps ``level`` levels. The noise of
     individual ``index`` in ``generation`` is seeded from (seed, generation, index, trial), so
-    the result does not depend on the batching. The first population includes the paper's
+    the result does not depend on the batching. ``zn`` (a ZNResult) reuses a Ziegler-Nichols
+    tuning; otherwise one is run with ``seed`` and its steps are ``zn_steps``. The first
+    population includes the paper's
     chromosome eq.(24).
     """
     from agents.base import run_trials, trial_seeds
@@ -202,7 +206,10 @@ def tune_fuzzy_pd_ga(
         raise ValueError(f"k_trials must be ≥ 2 (trial 1 is the PID), got {k_trials!r}")
     kw = dict(env_kwargs or {})
     zn_kw = {k: v for k, v in kw.items() if k not in ("reference", "reference_kwargs", "duration")}
-    zn = ziegler_nichols(zn_kw)
+    zn_steps = 0
+    if zn is None:  # tune here (counted); pass ``zn`` to share one ZN result with evaluation
+        zn = ziegler_nichols(zn_kw, seed=seed)
+        zn_steps = zn.env_steps
     ref_fuzzy = fuzzy_for_plant(zn)
     dt = float(kw.get("dt", 1.0e-3))  # type: ignore[arg-type]
     steps = 0
@@ -246,7 +253,7 @@ def tune_fuzzy_pd_ga(
         res.best_fitness,
         res.history,
         steps,
-        zn.env_steps,
+        zn_steps,
         ref_fuzzy.e_max,
         ref_fuzzy.de_max,
         k_trials,

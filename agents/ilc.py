@@ -168,6 +168,14 @@ class QILCAgent(FeedbackILCAgent):
             raise ValueError("lead must be ≥ 0 samples and order ≥ 1")
         self.lead, self.order, self.dt = int(lead), int(order), float(dt)
 
+    def begin_trial(self, batch: int, n_steps: int, dt: float) -> None:
+        if dt != self.dt:
+            raise ValueError(
+                f"QILCAgent was built for dt = {self.dt} s but the env runs at "
+                f"dt = {dt} s: pass dt=env.unwrapped.dt"
+            )
+        super().begin_trial(batch, n_steps, dt)
+
     def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
         b, n = u_l.shape
         g = np.broadcast_to(self.gamma, (b,))

@@ -2,8 +2,9 @@
 
 * :class:`SB3VecEnv`: an SB3 ``VecEnv`` over the native vector env (SB3 2.x does not accept a
   Gymnasium ``VectorEnv``). SB3 resets a finished sub-env in the same step and wants the last
-  observation in ``info["terminal_observation"]``; trial ends are truncations
-  (``info["TimeLimit.truncated"] = True``), so PPO bootstraps the value there.
+  observation in ``info["terminal_observation"]``. A trial end is reported as a real end
+  (``done``, not ``TimeLimit.truncated``): the phase k/N is observed, so the end is part of the
+  state (Pardo et al. 2018, "Time limits in RL") and PPO does not bootstrap past it.
 * :func:`train_ppo`: PPO with ``VecNormalize`` (observations and rewards), evaluated during
   training on fresh deterministic trials (RMS vs env steps); TensorBoard logs when installed.
 * :class:`PPOAgent`: a trained policy as an :class:`~agents.base.EpisodicAgent`, so the same
@@ -41,7 +42,7 @@ from agents.base import EpisodicAgent, run_trials, trial_seeds
 try:  # the extra: clear message when missing
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 except ImportError as exc:  # pragma: no cover - exercised only without the extra
     raise ImportError(
         "the RL baseline needs stable-baselines3 and torch: pip install torch==2.13.0 -e '.[rl]'"
@@ -96,9 +97,11 @@ class SB3VecEnv(VecEnv):
         if done.any():
             ended = np.flatnonzero(done)
             for i in ended:
+                # the trial end is a real end of the task and its time is observed (the phase
+                # k/N): not a time-limit truncation (Pardo et al. 2018), no bootstrap past it
                 infos[i] = {
                     "terminal_observation": obs[i].copy(),
-                    "TimeLimit.truncated": bool(trunc[i] and not term[i]),
+                    "TimeLimit.truncated": False,
                     "rms_true": float(info["rms_true"][i]),
                 }
             new_obs, _ = self.venv.reset(options={"reset_mask": done})
@@ -279,7 +282,9 @@ def train_ppo(
     kw = dict(env_kwargs or {})
     vec = SB3VecEnv(n_envs, **kw)
     vec.seed(seed)
-    vecnorm = VecNormalize(vec, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=hp["gamma"])
+    vecnorm = VecNormalize(
+        VecMonitor(vec), norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=hp["gamma"]
+    )
     if tensorboard_log is not None:
         try:
             import tensorboard  # noqa: F401

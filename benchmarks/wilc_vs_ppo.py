@@ -274,6 +274,7 @@ def run_method(
             k_trials=args.trials,
             level=args.level,
             seed=seed,
+            zn=zn,
             progress=not args.no_progress,
         )
         fz = FuzzyPD(ga.chromosome, e_max=ga.e_max, de_max=ga.de_max)
@@ -373,16 +374,27 @@ def summarize(rows: list[dict[str, Any]], target: float) -> dict[str, Any]:
     return out
 
 
+def _median(values: list[int | None]) -> int | None:
+    """Median over seeds; a seed that never reached the target counts as infinitely many."""
+    v = sorted(np.inf if x is None else x for x in values)
+    m = float(np.median(v))
+    return None if not np.isfinite(m) else int(m)
+
+
 def table(summary: dict[str, Any], target: float) -> str:
     lines = [
         f"| method | final RMS [mm] | IAE [mm s] | max abs e [mm] | env steps total "
-        f"(incl. tuning) | steps to RMS ≤ {target * 1e3:g} mm (w/o / with tuning) | wall [s] |",
+        f"(incl. tuning) | steps to RMS ≤ {target * 1e3:g} mm, median of seeds "
+        "(w/o / with tuning) | wall [s] |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
     for m, s in summary.items():
         if m == "headline":
             continue
-        reach = s["steps_to_target"][0]
+        reach = {
+            k: _median([r[k] for r in s["steps_to_target"]])
+            for k in ("without_tuning", "with_tuning")
+        }
 
         def fmt(v: int | None) -> str:
             return f"{v:,}" if v is not None else "not reached"

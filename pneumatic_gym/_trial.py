@@ -26,6 +26,13 @@ V_SCALE = 1.0  # [m/s]
 #: time constant of the first-order filter on the differenced measured position
 VELOCITY_FILTER_TAU = 5.0e-3  # [s]
 
+#: the longest RK4 sub-step allowed [s]: 1 ms stayed finite under bang-bang commands on the
+#: default plant; the default is 0.1 ms (10 sub-steps of a 1 ms sample)
+MAX_SUBSTEP = 1.0e-3
+#: fields that cannot be randomized per trial (the reference and the observation scaling
+#: depend on them)
+FIXED_FIELDS = frozenset({"cylinder.stroke"})
+
 RESET_OPTION_KEYS = frozenset({"reference", "reference_kwargs", "duration"})
 
 
@@ -76,6 +83,12 @@ class TrialSetup:
         self.substeps = _positive("substeps", substeps, integer=True)
         if self.substeps > 1000:
             raise ValueError(f"substeps = {substeps!r} is outside the allowed range [1, 1000]")
+        if self.dt / self.substeps > MAX_SUBSTEP:
+            raise ValueError(
+                f"dt / substeps = {self.dt / self.substeps:.3g} s is too coarse for RK4 on this "
+                f"plant (at most {MAX_SUBSTEP:g} s): raise substeps to at least "
+                f"{math.ceil(self.dt / MAX_SUBSTEP)}"
+            )
         self.error_scale = _positive("error_scale", error_scale)
         if (
             isinstance(init_error_std, bool)
@@ -134,13 +147,27 @@ class TrialSetup:
             self.set_reference(ref, kwargs, options.get("duration", self.duration))
 
     def check_randomize(self, base: PlantParams) -> None:
-        """Raise ValueError if a ``randomize`` path is unknown or a range end is invalid."""
-        for path, (lo, hi) in self.randomize.items():
-            for value in (lo, hi):
-                try:
-                    replace_path(base, {path: value})
-                except ValueError as exc:
-                    raise ValueError(f"randomize[{path!r}]: {exc}") from None
+        """Raise ValueError if a ``randomize`` path is unknown or fixed, or if any corner of the
+        box of ranges is an invalid plant. The cross-field constraints (static ≥ coulomb,
+        rod < bore, overlap < k_v, P_s > P_atm) are linear, so checking the corners checks
+        every draw."""
+        import itertools
+
+        for path in self.randomize:
+            if path in FIXED_FIELDS:
+                raise ValueError(f"randomize[{path!r}]: {path} cannot vary between trials")
+            replace_path(base, {path: self.randomize[path][0]})  # unknown path -> error
+        items = list(self.randomize.items())
+        if len(items) > 12:
+            raise ValueError("randomize at most 12 fields at once")
+        for corner in itertools.product(*[(lo, hi) for _, (lo, hi) in items]):
+            try:
+                replace_path(base, {k: v for (k, _), v in zip(items, corner, strict=True)})
+            except ValueError as exc:
+                desc = ", ".join(f"{k}={v:g}" for (k, _), v in zip(items, corner, strict=True))
+                raise ValueError(
+                    f"randomize ranges admit an invalid plant at {desc}: {exc}"
+                ) from None
 
     def config(self, params: PlantParams) -> np.ndarray:
         """Kernel config vector float64[N_CONFIG]: packed params + env settings."""

@@ -225,10 +225,18 @@ def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) ->
         # stick (Karnopp): the velocity crossed zero, or came within the change that static
         # friction makes in one sub-step (h F_s / M), and the force cannot break the seal free.
         # The band keeps a fixed-step RK4 from chattering across v = 0, where F_f jumps.
-        crossed = (v > 0.0 and vn <= 0.0) or (v < 0.0 and vn >= 0.0)
-        near = abs(vn) <= h * p[P_FS] / p[P_M]
-        if not smooth and not bounced and (crossed or near):
-            if _holds(xn, piston_force(xn, pan, pbn, f_load, p), p):
+        if not smooth and not bounced:
+            crossed = (v > 0.0 and vn <= 0.0) or (v < 0.0 and vn >= 0.0)
+            near = False
+            if not crossed and abs(vn) <= h * p[P_FS] / p[P_M]:
+                # only if friction is decelerating the piston fast enough to stop it within
+                # one sub-step (an accelerating piston must not be caught by the band)
+                fpn = piston_force(xn, pan, pbn, f_load, p)
+                vs = vn / p[P_VS]
+                ff = p[P_FC] + (p[P_FS] - p[P_FC]) * math.exp(-vs * vs)
+                dec = ff + p[P_B] * abs(vn) - math.copysign(1.0, vn) * fpn
+                near = dec > 0.0 and abs(vn) <= h * dec / p[P_M]
+            if (crossed or near) and _holds(xn, piston_force(xn, pan, pbn, f_load, p), p):
                 held = True
                 vn = 0.0
     s[S_X], s[S_V], s[S_PA], s[S_PB], s[S_XV] = xn, vn, pan, pbn, xvn
@@ -370,7 +378,8 @@ def env_step_one(
 ) -> float:
     """One env step from sample k to k+1: physics, sensor, observer, observation (into ``obs``).
 
-    Returns the reward −(e_meas / e_scale)² of the measured error at k+1.
+    Returns the reward −(e_meas / e_scale)² of the measured error at k+1, or NaN if the state
+    became non-finite (too coarse a sub-step for the parameters).
     """
     dt = c[C_DT]
     u = advance(s, u, ep[E_LOAD, k], dt, int(c[C_NSUB]), c)
@@ -386,6 +395,13 @@ def env_step_one(
     de = e - s[S_EPREV]
     s[S_EPREV], s[S_YPREV], s[S_UPREV] = e, ym, u
     _observe(s, ep, c, k1, e, de, obs)
+    if not (
+        math.isfinite(s[S_X])
+        and math.isfinite(s[S_V])
+        and math.isfinite(s[S_PA])
+        and math.isfinite(s[S_PB])
+    ):
+        return math.nan  # the caller raises: the integration diverged
     r = e / c[C_ESCALE]
     return -r * r
 

@@ -228,6 +228,12 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
             raise RuntimeError("the trial has ended (or never started): call reset() first")
         u = action_value(action)
         obs, reward = d.env_step(self._s, self._ep, self._c, k, u)
+        if reward != reward:  # NaN: the state went non-finite
+            self._k = -1
+            raise RuntimeError(
+                "the integration diverged (non-finite state): use more substeps "
+                "per sample or check the plant parameters"
+            )
         k += 1
         self._k = k
         info = self._info(k)

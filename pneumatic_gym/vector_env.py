@@ -20,6 +20,10 @@ __all__ = ["PneumaticServoVectorEnv"]
 
 #: batches at least this large are stepped on all cores (numba prange); smaller ones serially
 PARALLEL_MIN_ENVS = 32
+_DIVERGED = (
+    "the integration diverged (non-finite state): use more substeps per sample or "
+    "check the plant parameters"
+)
 _INFO_NAMES = (*d.INFO_KEYS, *("_" + key for key in d.INFO_KEYS))
 
 
@@ -190,6 +194,9 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
         u = np.ascontiguousarray(u.reshape(m), dtype=np.float64)
         if self._k.min() < 0:
             raise RuntimeError("call reset() before step()")
+        if not np.all(np.isfinite(u)):  # before any autoreset draws from the RNGs
+            bad = int(np.flatnonzero(~np.isfinite(u))[0])
+            raise ValueError(f"actions must be finite; got {u[bad]!r} for sub-env {bad}")
         skip = self._autoreset
         if skip.any():
             for i in np.flatnonzero(skip):
@@ -197,8 +204,10 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
         bad, obs, rew, truncated, cols = d.env_step_batch(
             self._s, self._ep, self._c, self._k, u, skip, self._obs0, m >= PARALLEL_MIN_ENVS
         )
-        if bad >= 0:
+        if bad >= 0:  # pragma: no cover - checked above; the kernel checks again
             raise ValueError(f"actions must be finite; got {u[bad]!r} for sub-env {bad}")
+        if np.isnan(rew).any():
+            raise RuntimeError(_DIVERGED)
         info = self._info_from(cols, np.ones(m, dtype=bool), truncated)
         self._autoreset = truncated
         return obs, rew, np.zeros(m, dtype=bool), truncated, info

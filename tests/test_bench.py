@@ -130,6 +130,6 @@ def test_sb3_adapter_resets_finished_envs_at_once() -> None:
         vec.step_async(np.zeros((2, 1), np.float32))
         obs, _rew, done, infos = vec.step_wait()
         assert done.all() == (k == 9)
-    assert infos[0]["TimeLimit.truncated"] and "terminal_observation" in infos[0]
+    assert not infos[0]["TimeLimit.truncated"] and "terminal_observation" in infos[0]
     assert obs[0, 8] == 0.0  # phase of the new trial: the env was reset in the same step
     assert infos[0]["terminal_observation"][8] == 1.0

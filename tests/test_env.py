@@ -345,3 +345,18 @@ def test_render_rgb_array() -> None:
     assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
     assert img.std() > 5  # something was drawn
     env.close()
+
+
+def test_randomize_ranges_checked_jointly_and_stroke_fixed() -> None:
+    with pytest.raises(ValueError, match="invalid plant"):
+        PneumaticServoEnv(
+            **SHORT, randomize={"friction.coulomb": (30.0, 50.0), "friction.static": (40.0, 60.0)}
+        )
+    with pytest.raises(ValueError, match=r"cylinder\.stroke"):
+        PneumaticServoEnv(**SHORT, randomize={"cylinder.stroke": (0.08, 0.1)})
+
+
+def test_too_coarse_substep_is_refused() -> None:
+    with pytest.raises(ValueError, match="substeps"):
+        PneumaticServoEnv(dt=0.02, substeps=1)
+    PneumaticServoEnv(dt=0.02, substeps=20)  # 1 ms sub-steps are allowed

@@ -243,3 +243,14 @@ def test_coarse_integration_is_measurably_worse() -> None:
         not np.all(np.isfinite(coarse)) or np.sqrt(np.mean((fine[:, 0] - coarse[:, 0]) ** 2)) > 1e-6
     )
     assert bad
+
+
+def test_an_accelerating_slow_piston_is_not_caught_by_the_stick_band() -> None:
+    """Near v = 0 the Karnopp band may only stop a piston friction is decelerating: a light
+    piston moving at 21 mm/s with 50 N behind it (more than the sliding friction there) must
+    speed up, even though 50 N is below the static friction."""
+    params = PlantParams(cylinder=dataclasses.replace(PlantParams().cylinder, mass=0.2))
+    pa, pb = params.rest_pressures()
+    s = np.array([0.1, 0.0208, pa + 50.0 / params.cylinder.A_a, pb, 0.0, 0.0])
+    traj = run(params, np.zeros(3), state=s)
+    assert np.all(np.diff(traj[:, 1]) > 0) and np.all(traj[:, 5] == 0.0)

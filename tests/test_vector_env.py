@@ -154,3 +154,17 @@ def test_bad_vector_actions(actions: object, match: str) -> None:
 def test_bad_vector_kwargs(kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         PneumaticServoVectorEnv(**kwargs)
+
+
+def test_rejected_action_does_not_consume_an_autoreset() -> None:
+    kw = {"duration": 0.01, "disturbance": DisturbanceParams(pulse_rate=50.0)}
+    venv, ref = PneumaticServoVectorEnv(1, **kw), PneumaticServoVectorEnv(1, **kw)
+    venv.reset(seed=2)
+    ref.reset(seed=2)
+    a = np.zeros((1, 1), np.float32)
+    for _ in range(10):  # to the end of the trial: the next step autoresets
+        venv.step(a)
+        ref.step(a)
+    with pytest.raises(ValueError, match="finite"):
+        venv.step(np.full((1, 1), np.nan))
+    np.testing.assert_array_equal(venv.step(a)[0], ref.step(a)[0])
