@@ -9,8 +9,9 @@
 5. Fig. 8: the response at trial 8 (α = 1); Fig. 9: u, u^l, u^f at trial 8.
 6. The paper's claims checked on our plant: α = 1 converges fastest; converged by trial 6;
    u^l ≈ u at trial 8. Also the paper's own chromosome eq.(24) for comparison.
-7. Baselines under the same runner, tuned with stated budgets: ZN-PID, grid-best PID, and
-   P-ILC / Q-ILC grid-tuned over 8 trials with the same fuzzy-PD loop and ZN-PID trial 1.
+7. Baselines under the same runner, tuned with stated budgets and evaluated on fresh trials
+   exactly as in ``benchmarks.wilc_vs_ppo``: ZN-PID, grid-best PID, and P-ILC / Q-ILC
+   grid-tuned over 8 trials with the same fuzzy-PD loop and ZN-PID trial 1.
 
 Writes PNGs and ``paper_figures.json`` (all numbers) to ``--out``.
 """
@@ -94,56 +95,37 @@ def claims(rms: np.ndarray, rec8: Any, i_alpha1: int) -> dict[str, Any]:
 
 
 def run_baselines(
-    zn: Any, ga: Any, env_kwargs: dict[str, Any], *, seed: int
+    zn: Any, env_kwargs: dict[str, Any], *, seed: int, level: int
 ) -> dict[str, dict[str, Any]]:
-    """ZN-PID, grid PID, P-ILC and Q-ILC on the task: RMS at trial 8 [m] and tuning budgets."""
-    import gymnasium as gym
+    """ZN-PID, grid PID, P-ILC and Q-ILC exactly as the WILC-vs-PPO benchmark runs them
+    (:func:`benchmarks.wilc_vs_ppo.run_method`): tuned with their stated budgets, then
+    evaluated on 8 fresh trials with other seeds. RMS at trial 8 [m] and the budgets."""
+    import argparse
 
-    from agents.base import run_trials
-    from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
-    from agents.ilc import tune_ilc
-    from agents.pid import PID, grid_search_pid
-    from agents.wilc import FuzzyFeedback
+    from benchmarks.wilc_vs_ppo import run_method
 
-    env = gym.make("PneumaticServo-v0", **env_kwargs)
+    args = argparse.Namespace(trials=8, level=level, no_progress=True)
+    cache = {"zn": zn}
     out: dict[str, dict[str, Any]] = {}
-    h = run_trials(env, zn.agent(), 8, seed=seed, keep="none")
-    out["ZN-PID"] = {
-        "rms_trial8": float(h.rms_true[7, 0]),
-        "tuning_steps": zn.env_steps,
-        "gains": [zn.kp, zn.ki, zn.kd],
-    }
-    g = grid_search_pid(env_kwargs, seed=seed)
-    h = run_trials(env, g.agent(), 8, seed=seed, keep="none")
-    out["grid PID"] = {
-        "rms_trial8": float(h.rms_true[7, 0]),
-        "tuning_steps": g.env_steps,
-        "gains": [g.kp, g.ki, g.kd],
-    }
-    dt = float(env_kwargs.get("dt", 1.0e-3))
-
-    def loop(b: int) -> FuzzyFeedback:
-        return FuzzyFeedback(
-            FuzzyPD(np.tile(PAPER_CHROMOSOME, (b, 1)), e_max=ga.e_max, de_max=ga.de_max)
-        )
-
-    for kind, name in (("p", "P-ILC"), ("q", "Q-ILC")):
-        r = tune_ilc(
-            kind, loop, env_kwargs, trials=8, seed=seed, first_trial=PID(zn.kp, zn.ki, zn.kd, dt=dt)
-        )
+    for method, name in (
+        ("zn-pid", "ZN-PID"),
+        ("grid-pid", "grid PID"),
+        ("p-ilc", "P-ILC"),
+        ("q-ilc", "Q-ILC"),
+    ):
+        row, _ = run_method(method, seed, args, env_kwargs, cache)
         out[name] = {
-            "rms_trial8": r["curve"][-1],
-            "tuning_steps": r["env_steps"],
-            "best": r["best"],
-            "curve": r["curve"],
-            "grid_points": len(r["table"]),
+            "rms_trial8": row["final_rms_m"],
+            "rms_per_trial": row["rms_per_trial_m"],
+            "tuning_steps": row["tuning_steps"],
+            "info": row["info"],
         }
     return out
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("benchmarks/results/paper"))
+    parser.add_argument("--out", type=Path, default=Path("results/paper"))
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--generations", type=int, default=5)
     parser.add_argument("--population", type=int, default=20)
@@ -175,6 +157,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         k_trials=args.k_trials,
         seed=args.seed,
         level=args.level,
+        zn=zn,
         progress=True,
     )
     t_ga = time.perf_counter() - t0
@@ -256,7 +239,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     fig.savefig(args.out / "fig9_efforts.png", dpi=110)
     plt.close(fig)
 
-    baselines = run_baselines(zn, ga, env_kwargs, seed=args.seed)
+    baselines = run_baselines(zn, env_kwargs, seed=args.seed, level=args.level)
     res: dict[str, Any] = {
         "settings": vars(args) | {"out": str(args.out), "env_kwargs": env_kwargs},
         "zn": {
