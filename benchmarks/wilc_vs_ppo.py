@@ -32,17 +32,9 @@ from typing import Any
 
 import numpy as np
 
+from pneumatic_gym.cli import _positive_int
+
 METHODS = ("zn-pid", "grid-pid", "p-ilc", "q-ilc", "wilc-paper", "wilc-ga", "ppo")
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {v}")
-    return v
 
 
 def _positive_float(text: str) -> float:
