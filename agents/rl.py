@@ -12,8 +12,8 @@
 
 The observation already holds what PPO needs to anticipate the reference: the next target
 y_d(k+1) and the trial phase k/N, and since the reference is the same every trial the phase
-determines the whole future of y_d. Action repeat is not used (it did not help in trials here
-and would coarsen the 1 ms loop the other controllers run at).
+determines the whole future of y_d. Action repeat is not offered: it was not tried, and it
+would coarsen the 1 ms loop every other controller here runs at.
 
 Hyperparameters (:data:`PPO_DEFAULTS`): SB3's PPO defaults, which are the PPO paper's MuJoCo
 settings (Schulman et al. 2017: lr 3e-4, GAE λ 0.95, γ 0.99, clip 0.2, 10 epochs), with the

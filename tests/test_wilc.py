@@ -116,3 +116,27 @@ def test_tune_fuzzy_pd_ga_small_run_is_reproducible() -> None:
     assert np.all(a.chromosome[:3] >= 0.1) and np.all(a.chromosome[3:] <= 0.999)
     with pytest.raises(ValueError, match="k_trials"):
         tune_fuzzy_pd_ga(env_kwargs=kw, k_trials=1)
+
+
+def test_population_split_into_batches_gives_the_same_fitness(zn) -> None:
+    """Seeds keyed by (seed, generation, index): evaluating a population in one vector env or
+    in two batches gives bitwise the same per-individual RMS."""
+    kw = {"duration": 0.512}
+    rng = np.random.default_rng(0)
+    pop = np.column_stack([rng.uniform(0.1, 1, (4, 3)), rng.uniform(0.5, 0.999, (4, 3))])
+    fz = fuzzy_for_plant(zn)
+
+    def evaluate(idx: np.ndarray) -> np.ndarray:
+        agent = WILCAgent(
+            FuzzyPD(pop[idx], e_max=fz.e_max, de_max=fz.de_max),
+            level=5,
+            first_trial=PID(zn.kp, zn.ki, zn.kd),
+        )
+        seeds = trial_seeds(7, 2, len(idx), 3, indices=idx)
+        return run_trials(
+            PneumaticServoVectorEnv(len(idx), **kw), agent, 2, seed=seeds, keep="none"
+        ).best_rms
+
+    whole = evaluate(np.arange(4))
+    split = np.concatenate([evaluate(np.array([0, 1])), evaluate(np.array([2, 3]))])
+    np.testing.assert_array_equal(whole, split)
