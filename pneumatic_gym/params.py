@@ -357,3 +357,34 @@ def replace_path(params: PlantParams, changes: Mapping[str, float]) -> PlantPara
     return dataclasses.replace(
         params, **{g: dataclasses.replace(getattr(params, g), **kw) for g, kw in groups.items()}
     )
+
+
+#: Ranges of the plant parameters that the property tests and the soak benchmark draw from
+#: (uniform; SI units): wide, physically plausible industrial cylinders and valves. Every draw
+#: is a valid PlantParams (the cross-field constraints hold at every corner of the box).
+SAMPLE_RANGES: dict[str, tuple[float, float]] = {
+    "gas.P_s": (3.0e5, 1.0e6),  # 2-9 bar g supply
+    "gas.beta": (1.0 / 1.4, 1.0),  # isothermal ... adiabatic
+    "cylinder.bore": (0.016, 0.063),
+    "cylinder.mass": (0.5, 10.0),
+    "cylinder.dead_volume_a": (2.0e-6, 5.0e-5),
+    "cylinder.dead_volume_b": (2.0e-6, 5.0e-5),
+    "valve.tau": (1.0e-3, 1.0e-2),
+    "valve.w": (1.0e-3, 1.0e-2),  # effective area 0.7-7e-6 m^2 with C_d 0.75
+    "valve.overlap": (0.0, 0.1e-3),
+    "friction.coulomb": (0.0, 60.0),
+    "friction.static": (60.0, 100.0),
+    "friction.viscous": (10.0, 300.0),
+}
+
+
+def sample_params(
+    rng: np.random.Generator, ranges: Mapping[str, tuple[float, float]] | None = None
+) -> PlantParams:
+    """A random PlantParams: each field of ``ranges`` (default :data:`SAMPLE_RANGES`) drawn
+    uniformly, in sorted order, from ``rng``; the rod diameter scales with the bore (3/8)."""
+    ranges = SAMPLE_RANGES if ranges is None else ranges
+    values = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in sorted(ranges.items())}
+    if "cylinder.bore" in values:
+        values["cylinder.rod"] = 0.375 * values["cylinder.bore"]
+    return replace_path(PlantParams(), values)
