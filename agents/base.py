@@ -162,6 +162,7 @@ def run_trials(
     keep: Literal["all", "last", "none"] = "all",
     progress: bool = False,
     desc: str | None = None,
+    start_trial: int = 0,
 ) -> History:
     """Run ``n_trials`` ILC trials of ``agent`` on ``env`` (a single env or a vector env).
 
@@ -173,18 +174,27 @@ def run_trials(
             int array [n_trials, B] of explicit seeds.
         keep: which :class:`TrialRecord` objects to return (memory: ≈ 40·B·N bytes each).
         progress: show a tqdm progress bar over trials.
+        start_trial: trials already done (a resumed run: with an int ``seed`` the trials get
+            the seeds they would have had in an uninterrupted run, and 1-based numbers from
+            ``start_trial + 1``).
 
     Returns:
         A :class:`History`.
     """
     if isinstance(n_trials, bool) or not isinstance(n_trials, (int, np.integer)) or n_trials < 1:
         raise ValueError(f"n_trials must be a positive integer, got {n_trials!r}")
+    if (
+        isinstance(start_trial, bool)
+        or not isinstance(start_trial, (int, np.integer))
+        or start_trial < 0
+    ):
+        raise ValueError(f"start_trial must be an integer ≥ 0, got {start_trial!r}")
     if keep not in ("all", "last", "none"):
         raise ValueError(f"keep must be 'all', 'last' or 'none', got {keep!r}")
     be = _Batched(env)
     b, n = be.batch, be.n_steps
     if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-        seeds = trial_seeds(int(seed), int(n_trials), b)
+        seeds = trial_seeds(int(seed), start_trial + int(n_trials), b)[start_trial:]
     else:
         seeds = np.asarray(seed)
         if seeds.shape != (n_trials, b):
@@ -216,7 +226,7 @@ def run_trials(
             raise RuntimeError("the env did not end the trial after n_steps steps")
         rms_t[j], rms_m[j] = info["rms_true"], info["rms_meas"]
         rec = TrialRecord(
-            j + 1,
+            start_trial + j + 1,
             t_axis,
             y_ref,
             y_true,
