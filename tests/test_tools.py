@@ -98,3 +98,26 @@ def test_paper_figures_smoke(tmp_path: Path) -> None:
     assert len(saved["rms_true_m"]["ga_best"]) == 6 and len(saved["rms_true_m"]["ga_best"][0]) == 8
     assert saved["ga"]["fitness_m"] == res["ga"]["fitness_m"] > 0
     assert "alpha1_converged_by_trial6" in saved["claims_ga_best"]
+
+
+def test_robustness_smoke(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import benchmarks.robustness as rob
+    from pneumatic_gym import SensorParams
+
+    monkeypatch.setattr(
+        rob, "VARIANTS", {"nominal": {}, "noisy": {"sensor": SensorParams(noise_std=30e-6)}}
+    )
+    res = rob.main(
+        ["--out", str(tmp_path), "--trials", "2", "--ga-generations", "0", "--ga-population", "4"]
+    )
+    assert set(res["rms_true_m"]) == {
+        "zn-pid",
+        "grid-pid",
+        "p-ilc",
+        "q-ilc",
+        "wilc-paper",
+        "wilc-ga",
+    }
+    assert all(len(v["noisy"]) == 2 for v in res["rms_true_m"].values())
+    assert "| wilc-ga |" in (tmp_path / "robustness.md").read_text()
+    assert (tmp_path / "robustness.png").stat().st_size > 5000
