@@ -129,6 +129,11 @@ class WILCAgent(FeedbackILCAgent):
         self.alpha = a
         self.wavelet, self.level, self.mode = wavelet, int(level), mode
 
+    def begin_trial(self, batch: int, n_steps: int, dt: float) -> None:
+        if self.trials_done == 0:  # W* settings vs the trial length: fail before the trial
+            lowpass(np.zeros(n_steps), wavelet=self.wavelet, level=self.level, mode=self.mode)
+        super().begin_trial(batch, n_steps, dt)
+
     def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
         a = self.alpha.reshape(-1, 1) if self.alpha.ndim else self.alpha
         w = lowpass(u_f, wavelet=self.wavelet, level=self.level, mode=self.mode)

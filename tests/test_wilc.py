@@ -140,3 +140,12 @@ def test_population_split_into_batches_gives_the_same_fitness(zn) -> None:
     whole = evaluate(np.arange(4))
     split = np.concatenate([evaluate(np.array([0, 1])), evaluate(np.array([2, 3]))])
     np.testing.assert_array_equal(whole, split)
+
+
+def test_bad_wavelet_settings_fail_before_the_first_trial(zn) -> None:
+    env = gym.make("PneumaticServo-v0", duration=0.512)
+    agent = WILCAgent(fuzzy_for_plant(zn), level=8)  # too deep for 512 samples
+    with pytest.raises(ValueError, match="level"):
+        run_trials(env, agent, 1)
+    with pytest.raises(ValueError, match="mode"):
+        run_trials(env, WILCAgent(fuzzy_for_plant(zn), level=5, mode="mirror-ish"), 1)
