@@ -58,7 +58,11 @@ def demo(trials: int, seed: int) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="pneumatic-servo", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="pneumatic-servo",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     p_demo = sub.add_parser("demo", help="a few trials of the env under a PID, per-trial RMS")
     p_demo.add_argument("--trials", type=_positive_int, default=3, help="number of trials (3)")
