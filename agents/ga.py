@@ -181,6 +181,7 @@ def tune_fuzzy_pd_ga(
     seed: int = 0,
     zn: Any = None,
     progress: bool = False,
+    executor: Any = None,
 ) -> FuzzyGAResult:
     """GA over the fuzzy PD chromosome eq.(23) (SF ∈ [0.1, 1], DC ∈ [0.5, 0.999]) of the WILC.
 
@@ -194,11 +195,9 @@ def tune_fuzzy_pd_ga(
     population includes the paper's
     chromosome eq.(24).
     """
-    from agents.base import run_trials, trial_seeds
     from agents.fuzzy_pd import DC_RANGE, PAPER_CHROMOSOME, SF_RANGE
-    from agents.pid import PID, ziegler_nichols
-    from agents.wilc import WILCAgent, fuzzy_for_plant
-    from pneumatic_gym import PneumaticServoVectorEnv
+    from agents.pid import ziegler_nichols
+    from agents.wilc import fuzzy_for_plant
 
     if env_id != "PneumaticServo-v0":
         raise ValueError(f"env_id must be 'PneumaticServo-v0', got {env_id!r}")
@@ -219,17 +218,31 @@ def tune_fuzzy_pd_ga(
 
         bar = tqdm(total=generations + 1, desc="GA", unit="gen", leave=False)
 
+    common = {
+        "e_max": ref_fuzzy.e_max,
+        "de_max": ref_fuzzy.de_max,
+        "alpha": alpha,
+        "pid": (zn.kp, zn.ki, zn.kd, dt),
+        "level": level,
+        "env_kwargs": kw,
+        "seed": seed,
+        "k_trials": k_trials,
+    }
+
     def fitness(ind: np.ndarray, generation: int, index: np.ndarray) -> np.ndarray:
         nonlocal steps
-        from agents.fuzzy_pd import FuzzyPD
-
-        fz = FuzzyPD(ind, e_max=ref_fuzzy.e_max, de_max=ref_fuzzy.de_max)
-        agent = WILCAgent(fz, alpha=alpha, first_trial=PID(zn.kp, zn.ki, zn.kd, dt=dt), level=level)
-        venv = PneumaticServoVectorEnv(len(ind), **kw)  # type: ignore[arg-type]
-        seeds = trial_seeds(seed, k_trials, len(ind), generation, indices=index)
-        hist = run_trials(venv, agent, k_trials, seed=seeds, keep="none")
-        steps += hist.env_steps
-        return hist.best_rms  # eq.(22)
+        n_batches = 1 if executor is None else min(executor.workers, len(ind))
+        parts = np.array_split(np.arange(len(ind)), n_batches)
+        units = [
+            common | {"ind": ind[p], "index": index[p], "generation": generation} for p in parts
+        ]
+        results = (
+            [evaluate_batch(u) for u in units]
+            if executor is None
+            else executor.map(evaluate_batch, units)
+        )
+        steps += sum(r[1] for r in results)
+        return np.concatenate([r[0] for r in results])  # eq.(22)
 
     def tick(g: int, stats: dict[str, object]) -> None:
         if bar is not None:
@@ -259,3 +272,27 @@ def tune_fuzzy_pd_ga(
         k_trials,
         alpha,
     )
+
+
+def evaluate_batch(unit: dict[str, Any]) -> tuple[np.ndarray, int]:
+    """GA work unit: eq.(22) fitness of the individuals ``unit["ind"]`` float[P, 6] (global
+    indices ``unit["index"]`` in generation ``unit["generation"]``), one vector-env run.
+    Returns (fitness float[P] [m], env steps). Top-level so it pickles for process pools/Ray."""
+    from agents.base import run_trials, trial_seeds
+    from agents.fuzzy_pd import FuzzyPD
+    from agents.pid import PID
+    from agents.wilc import WILCAgent
+    from pneumatic_gym import PneumaticServoVectorEnv
+
+    ind = np.asarray(unit["ind"])
+    kp, ki, kd, dt = unit["pid"]
+    fz = FuzzyPD(ind, e_max=unit["e_max"], de_max=unit["de_max"])
+    agent = WILCAgent(
+        fz, alpha=unit["alpha"], first_trial=PID(kp, ki, kd, dt=dt), level=unit["level"]
+    )
+    venv = PneumaticServoVectorEnv(len(ind), **unit["env_kwargs"])
+    seeds = trial_seeds(
+        unit["seed"], unit["k_trials"], len(ind), unit["generation"], indices=unit["index"]
+    )
+    hist = run_trials(venv, agent, unit["k_trials"], seed=seeds, keep="none")
+    return hist.best_rms, hist.env_steps

@@ -80,6 +80,24 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--level", type=_positive_int, default=8, help="W* levels of WILC (8)")
     p.add_argument("--out", type=Path, default=Path("results"), help="output folder (results/)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="where the (method, seed) units run: local (default) or ray",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="an existing Ray cluster (host:port or 'auto'); with --backend ray",
+    )
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="parallel units: local process pool size (default 1: in this "
+        "process) or Ray CPUs of a local instance (default: all)",
+    )
     return p
 
 
@@ -103,6 +121,20 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
         probe.unlink()
     except OSError as exc:
         ap.error(f"--out {str(args.out)!r} cannot be written: {exc}")
+    if args.address is not None and args.backend != "ray":
+        ap.error("--address needs --backend ray")
+    if args.backend == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            ap.error("--backend ray needs Ray: pip install torch==2.13.0 -e '.[distributed]'")
+        if args.address is not None:
+            from agents.executor import _check_address
+
+            try:
+                _check_address(args.address)
+            except (ConnectionError, ValueError) as exc:
+                ap.error(str(exc))
     if "ppo" in methods:
         try:
             import stable_baselines3  # noqa: F401
@@ -311,6 +343,24 @@ def run_method(
     return out, rec
 
 
+_ZN_CACHE: dict[tuple[int, str], Any] = {}
+
+
+def bench_unit(unit: tuple[str, int, argparse.Namespace, dict[str, Any]]) -> tuple[Any, Any]:
+    """One work unit: (method, seed, args, env_kwargs) -> (result row, best trial record).
+
+    The ZN tuning of a seed is cached per process (it is deterministic, so every worker that
+    recomputes it gets the same numbers)."""
+    method, seed, args, env_kwargs = unit
+    key = (seed, json.dumps(env_kwargs, sort_keys=True, default=str))
+    cache: dict[str, Any] = {}
+    if key in _ZN_CACHE:
+        cache["zn"] = _ZN_CACHE[key]
+    out = run_method(method, seed, args, env_kwargs, cache)
+    _ZN_CACHE[key] = cache["zn"]
+    return out
+
+
 def steps_to_target(row: dict[str, Any], target: float) -> dict[str, int | None]:
     """Env steps to first reach RMS ≤ target, without and with the tuning budget."""
     n = row["n_steps_per_trial"]
@@ -477,26 +527,35 @@ def main(argv: list[str] | None = None) -> int:
     path = args.out / "results.json"
     records: dict[str, Any] = {}
     best_rms: dict[str, float] = {}
+    from agents.executor import UnitFailed, make_executor
+
+    units = [(m, seed, args, env_kwargs) for seed in range(args.seeds) for m in args.methods]
+    order = {(m, seed): i for i, (m, seed, _, _) in enumerate(units)}
+    executor = make_executor(args.backend, address=args.address, workers=args.workers)
     try:
-        for seed in range(args.seeds):
-            cache: dict[str, Any] = {}
-            for m in args.methods:
-                print(f"[seed {seed}] {m} ...", flush=True)
-                row, rec = run_method(m, seed, args, env_kwargs, cache)
-                results["runs"].append(row)
-                rms_best = min(row["rms_per_trial_m"])
-                if rms_best < best_rms.get(m, np.inf):
-                    best_rms[m], records[m] = rms_best, rec
-                results["summary"] = summarize(results["runs"], target)
-                _write_json(path, results)
-                print(
-                    f"[seed {seed}] {m}: final RMS {1e3 * row['final_rms_m']:.3f} mm, "
-                    f"{row['total_steps']:,} env steps, {row['wall_s']:.1f} s",
-                    flush=True,
-                )
+        for _, (row, rec) in executor.imap(bench_unit, units):
+            results["runs"].append(row)
+            results["runs"].sort(key=lambda r: order[(r["method"], r["seed"])])
+            m = row["method"]
+            rms_best = min(row["rms_per_trial_m"])
+            if rms_best < best_rms.get(m, np.inf):
+                best_rms[m], records[m] = rms_best, rec
+            results["summary"] = summarize(results["runs"], target)
+            _write_json(path, results)
+            print(
+                f"[seed {row['seed']}] {m}: final RMS {1e3 * row['final_rms_m']:.3f} mm, "
+                f"{row['total_steps']:,} env steps, {row['wall_s']:.1f} s",
+                flush=True,
+            )
         results["complete"] = True
     except KeyboardInterrupt:
         print("interrupted: keeping the finished runs", file=sys.stderr)
+    except UnitFailed as exc:
+        m, seed = units[exc.index][:2]
+        results["failed"] = {"method": m, "seed": seed, "error": str(exc)}
+        print(f"method {m!r}, seed {seed} failed after a retry: {exc}", file=sys.stderr)
+    finally:
+        executor.close()
     results["summary"] = summarize(results["runs"], target)
     _write_json(path, results)
     md = table(results["summary"], target)

@@ -1,0 +1,158 @@
+"""Where independent work units run: in-process (the default), a local process pool, or Ray.
+
+A unit is a picklable top-level function applied to one argument (a batch of GA individuals,
+one seed of one method, one plant variant). Units are seeded by their own keys, never by the
+worker that runs them, so every backend returns the same results (tested result for result).
+
+* :class:`LocalExecutor` (``workers=1``: in this process; ``workers>1``: a process pool).
+* :class:`RayExecutor`: Ray tasks on a local instance or an existing cluster (``address``).
+  Ray is an optional extra (``pip install -e '.[distributed]'``). A task whose worker dies is
+  retried once (Ray's ``max_retries=1``); if it fails again the run stops with
+  :class:`UnitFailed`, which names the unit and carries the results finished so far.
+
+Why not ``ray.util.multiprocessing`` or joblib: the benchmark consumes results as they finish
+(to write them incrementally) and needs one error type naming the failed unit across backends;
+both fit in the ~100 lines below.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any
+
+__all__ = ["LocalExecutor", "RayExecutor", "UnitFailed", "make_executor"]
+
+RAY_INSTALL = "pip install torch==2.13.0 -e '.[distributed]'"
+
+
+class UnitFailed(RuntimeError):
+    """A work unit failed (after its retry); ``done`` maps unit index -> finished result."""
+
+    def __init__(self, index: int, cause: BaseException, done: dict[int, Any]) -> None:
+        super().__init__(f"work unit {index} failed: {type(cause).__name__}: {cause}")
+        self.index, self.done = index, done
+
+
+class LocalExecutor:
+    """Units in this process (``workers=1``, the default) or in a process pool."""
+
+    backend = "local"
+
+    def __init__(self, workers: int = 1) -> None:
+        if workers < 1:
+            raise ValueError(f"workers must be ≥ 1, got {workers!r}")
+        self.workers = int(workers)
+
+    def imap(self, fn: Callable[[Any], Any], units: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        """Yield (index, result) as units finish (in order when ``workers=1``)."""
+        done: dict[int, Any] = {}
+        if self.workers == 1:
+            for i, u in enumerate(units):
+                try:
+                    done[i] = fn(u)
+                except Exception as exc:
+                    raise UnitFailed(i, exc, done) from exc
+                yield i, done[i]
+            return
+        with ProcessPoolExecutor(self.workers) as pool:
+            futures = {pool.submit(fn, u): i for i, u in enumerate(units)}
+            pending = set(futures)
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    i = futures[f]
+                    try:
+                        done[i] = f.result()
+                    except Exception as exc:
+                        raise UnitFailed(i, exc, done) from exc
+                    yield i, done[i]
+
+    def map(self, fn: Callable[[Any], Any], units: Sequence[Any]) -> list[Any]:
+        """Results in unit order."""
+        out = dict(self.imap(fn, units))
+        return [out[i] for i in range(len(units))]
+
+    def close(self) -> None:
+        pass
+
+
+def _check_address(address: str, timeout: float = 3.0) -> None:
+    """Fail fast (seconds, not Ray's tens of seconds) if a ``host:port`` does not answer."""
+    if address in ("auto", "local"):
+        return
+    hostport = address.split("://", 1)[-1]
+    host, _, port = hostport.rpartition(":")
+    if not host or not port.isdigit():
+        raise ValueError(f"--address must be host:port (or 'auto'), got {address!r}")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            pass
+    except OSError as exc:
+        raise ConnectionError(
+            f"no Ray cluster answers at {address!r} ({exc}); check the "
+            "address, or leave --address out to start a local instance"
+        ) from None
+
+
+class RayExecutor:
+    """Units as Ray tasks (1 CPU each); a local instance unless ``address`` is given."""
+
+    backend = "ray"
+
+    def __init__(self, address: str | None = None, workers: int | None = None) -> None:
+        try:
+            import ray
+        except ImportError:
+            raise ImportError(f"--backend ray needs Ray: {RAY_INSTALL}") from None
+        if address is not None:
+            _check_address(address)
+        self.ray = ray
+        self._owner = not ray.is_initialized()
+        if self._owner:
+            kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+            if address is None:
+                kw["num_cpus"] = workers or os.cpu_count() or 1
+            else:
+                kw["address"] = address
+            ray.init(**kw)
+        self.workers = int(workers or ray.cluster_resources().get("CPU", 1))
+
+    def imap(self, fn: Callable[[Any], Any], units: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        ray = self.ray
+        remote = ray.remote(num_cpus=1, max_retries=1, retry_exceptions=False)(fn)
+        refs = {remote.remote(u): i for i, u in enumerate(units)}
+        pending, done = list(refs), {}
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            i = refs[ready[0]]
+            try:
+                done[i] = ray.get(ready[0])
+            except Exception as exc:
+                for r in pending:
+                    ray.cancel(r)
+                raise UnitFailed(i, exc, done) from exc
+            yield i, done[i]
+
+    def map(self, fn: Callable[[Any], Any], units: Sequence[Any]) -> list[Any]:
+        out = dict(self.imap(fn, units))
+        return [out[i] for i in range(len(units))]
+
+    def close(self) -> None:
+        if self._owner and self.ray.is_initialized():
+            self.ray.shutdown()
+
+
+def make_executor(
+    backend: str = "local", *, address: str | None = None, workers: int | None = None
+) -> LocalExecutor | RayExecutor:
+    """``backend`` "local" (in-process, or a process pool with ``workers`` > 1) or "ray"."""
+    if backend == "local":
+        if address is not None:
+            raise ValueError("--address needs --backend ray")
+        return LocalExecutor(workers or 1)
+    if backend == "ray":
+        return RayExecutor(address, workers)
+    raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")

@@ -1,0 +1,131 @@
+"""The executor seam: local and Ray backends give the same results; bad input fails fast."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents.executor import LocalExecutor, UnitFailed, make_executor
+from agents.ga import tune_fuzzy_pd_ga
+
+KW = {"duration": 0.512}
+GA = {"env_kwargs": KW, "generations": 1, "population": 4, "k_trials": 2, "level": 5, "seed": 1}
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def _boom(x: int) -> int:
+    if x == 2:
+        raise ValueError("unit two is broken")
+    return x
+
+
+def _die_once(path: str) -> str:
+    """Kill the worker process the first time (a dying worker), succeed on the retry."""
+    marker = Path(path)
+    if not marker.exists():
+        marker.write_text("died once")
+        os._exit(1)
+    return "ok"
+
+
+def test_local_backends_agree_and_name_failed_units() -> None:
+    assert LocalExecutor().map(_square, [1, 2, 3]) == [1, 4, 9]
+    assert LocalExecutor(2).map(_square, [1, 2, 3]) == [1, 4, 9]
+    with pytest.raises(UnitFailed, match="work unit 2") as err:
+        list(LocalExecutor().imap(_boom, [0, 1, 2, 3]))
+    assert err.value.done == {0: 0, 1: 1}
+
+
+def test_ga_split_over_a_process_pool_equals_one_batch() -> None:
+    one = tune_fuzzy_pd_ga(**GA)
+    pool = tune_fuzzy_pd_ga(**GA, executor=LocalExecutor(2))
+    np.testing.assert_array_equal(one.chromosome, pool.chromosome)
+    assert one.fitness == pool.fitness and one.env_steps == pool.env_steps
+
+
+def test_bad_backend_and_address() -> None:
+    with pytest.raises(ValueError, match="backend"):
+        make_executor("dask")
+    with pytest.raises(ValueError, match="--address"):
+        make_executor("local", address="127.0.0.1:6379")
+
+
+ray = pytest.importorskip("ray")
+
+
+@pytest.fixture(scope="module")
+def ray_exec():
+    import sys
+
+    # this test module is not importable on Ray's workers: ship its helpers by value
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    ex = make_executor("ray", workers=2)
+    yield ex
+    ex.close()
+
+
+def test_ray_matches_local_result_for_result(ray_exec) -> None:
+    assert ray_exec.map(_square, list(range(6))) == LocalExecutor().map(_square, list(range(6)))
+    one = tune_fuzzy_pd_ga(**GA)
+    on_ray = tune_fuzzy_pd_ga(**GA, executor=ray_exec)
+    np.testing.assert_array_equal(one.chromosome, on_ray.chromosome)
+    assert one.fitness == on_ray.fitness and one.history == on_ray.history
+
+
+def test_ray_retries_a_dead_worker_once_then_names_the_unit(ray_exec, tmp_path: Path) -> None:
+    assert ray_exec.map(_die_once, [str(tmp_path / "m")]) == ["ok"]
+    with pytest.raises(UnitFailed, match="work unit 2"):
+        list(ray_exec.imap(_boom, [0, 1, 2]))
+
+
+def test_unreachable_address_fails_within_seconds() -> None:
+    t0 = time.perf_counter()
+    with pytest.raises(ConnectionError, match="no Ray cluster"):
+        make_executor("ray", address="127.0.0.1:1")
+    assert time.perf_counter() - t0 < 10
+
+
+def test_bench_on_ray_equals_local(ray_exec, tmp_path: Path) -> None:
+    import json
+
+    from benchmarks.wilc_vs_ppo import main as bench
+
+    tiny = [
+        "--methods",
+        "zn-pid,wilc-paper",
+        "--seeds",
+        "2",
+        "--trials",
+        "2",
+        "--duration",
+        "0.512",
+        "--level",
+        "5",
+        "--no-progress",
+    ]
+    assert bench([*tiny, "--out", str(tmp_path / "local")]) == 0
+    assert bench([*tiny, "--out", str(tmp_path / "ray"), "--backend", "ray"]) == 0
+    runs = [
+        json.loads((tmp_path / d / "results.json").read_text())["runs"] for d in ("local", "ray")
+    ]
+    assert [(r["method"], r["seed"], r["rms_per_trial_m"]) for r in runs[0]] == [
+        (r["method"], r["seed"], r["rms_per_trial_m"]) for r in runs[1]
+    ]
+
+
+def test_bench_address_checks(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from benchmarks.wilc_vs_ppo import main as bench
+
+    with pytest.raises(SystemExit):
+        bench(["--out", str(tmp_path), "--address", "127.0.0.1:1"])
+    assert "--backend ray" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        bench(["--out", str(tmp_path), "--backend", "ray", "--address", "127.0.0.1:1"])
+    assert "no Ray cluster" in capsys.readouterr().err
