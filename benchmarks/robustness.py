@@ -113,6 +113,27 @@ def agents_for(t: dict[str, Any], ppo: Any) -> dict[str, Any]:
     return out
 
 
+def variant_unit(unit: tuple[Any, ...]) -> dict[str, list[float]]:
+    """One work unit: every method on one plant variant -> {method: RMS per trial [m]}."""
+    import gymnasium as gym
+
+    import pneumatic_gym  # noqa: F401
+    from agents.base import run_trials, trial_seeds
+
+    _, kw, t, ppo_model, seed, trials = unit
+    ppo = None
+    if ppo_model is not None:
+        from agents.rl import PPOAgent
+
+        ppo = PPOAgent.load(ppo_model)
+    env = gym.make("PneumaticServo-v0", **kw)
+    seeds = trial_seeds(seed, trials, 1, 0xB0B)
+    return {
+        m: run_trials(env, a, trials, seed=seeds, keep="none").rms_true[:, 0].tolist()
+        for m, a in agents_for(t, ppo).items()
+    }
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("results/robustness"))
@@ -121,32 +142,43 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap.add_argument("--trials", type=int, default=8)
     ap.add_argument("--ga-generations", type=int, default=5)
     ap.add_argument("--ga-population", type=int, default=20)
+    ap.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="where the variants run (one unit each)",
+    )
+    ap.add_argument("--address", default=None, help="an existing Ray cluster (host:port)")
+    ap.add_argument("--workers", type=int, default=None, help="parallel variants")
     args = ap.parse_args(argv)
     if args.trials < 2 or args.ga_generations < 0 or args.ga_population < 4:
         ap.error("need --trials ≥ 2, --ga-generations ≥ 0, --ga-population ≥ 4")
     args.out.mkdir(parents=True, exist_ok=True)
-    ppo = None
-    if args.ppo_model is not None:
+    if args.ppo_model is not None:  # fail before any work if it cannot be loaded
         from agents.rl import PPOAgent
 
-        ppo = PPOAgent.load(args.ppo_model)
-    import gymnasium as gym
+        PPOAgent.load(args.ppo_model)
 
-    import pneumatic_gym  # noqa: F401
-    from agents.base import run_trials, trial_seeds
+    from agents.executor import make_executor
 
     t = tune(args.seed, args.ga_generations, args.ga_population)
+    units = [
+        (vname, kw, t, args.ppo_model, args.seed, args.trials) for vname, kw in VARIANTS.items()
+    ]
     table: dict[str, dict[str, list[float]]] = {}
-    for vname, kw in VARIANTS.items():
-        env = gym.make("PneumaticServo-v0", **kw)
-        seeds = trial_seeds(args.seed, args.trials, 1, 0xB0B)
-        for mname, agent in agents_for(t, ppo).items():
-            hist = run_trials(env, agent, args.trials, seed=seeds, keep="none")
-            table.setdefault(mname, {})[vname] = hist.rms_true[:, 0].tolist()
-        print(
-            f"{vname}: " + ", ".join(f"{m} {1e3 * v[vname][-1]:.3f}" for m, v in table.items()),
-            flush=True,
-        )
+    executor = make_executor(args.backend, address=args.address, workers=args.workers)
+    try:
+        for i, rows in executor.imap(variant_unit, units):
+            vname = units[i][0]
+            for mname, curve in rows.items():
+                table.setdefault(mname, {})[vname] = curve
+            print(
+                f"{vname}: " + ", ".join(f"{m} {1e3 * c[-1]:.3f}" for m, c in rows.items()),
+                flush=True,
+            )
+    finally:
+        executor.close()
+    table = {m: {v: row[v] for v in VARIANTS if v in row} for m, row in table.items()}
     names = list(VARIANTS)
     md = ["| method | " + " | ".join(names) + " |", "|---|" + "---:|" * len(names)]
     for m, row in table.items():

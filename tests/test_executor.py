@@ -129,3 +129,18 @@ def test_bench_address_checks(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     with pytest.raises(SystemExit):
         bench(["--out", str(tmp_path), "--backend", "ray", "--address", "127.0.0.1:1"])
     assert "no Ray cluster" in capsys.readouterr().err
+
+
+def test_robustness_variants_on_ray_equal_local(
+    ray_exec, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import benchmarks.robustness as rob
+    from pneumatic_gym import SensorParams
+
+    monkeypatch.setattr(
+        rob, "VARIANTS", {"nominal": {}, "noisy": {"sensor": SensorParams(noise_std=30e-6)}}
+    )
+    small = ["--trials", "2", "--ga-generations", "0", "--ga-population", "4"]
+    a = rob.main([*small, "--out", str(tmp_path / "l")])
+    b = rob.main([*small, "--out", str(tmp_path / "r"), "--backend", "ray"])
+    assert a["rms_true_m"] == b["rms_true_m"]
