@@ -36,7 +36,21 @@ class UnitFailed(RuntimeError):
         self.index, self.done = index, done
 
 
-class LocalExecutor:
+class _Executor:
+    """What every backend shares: ``map`` on top of the backend's ``imap``."""
+
+    workers: int
+
+    def imap(self, fn: Callable[[Any], Any], units: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        raise NotImplementedError
+
+    def map(self, fn: Callable[[Any], Any], units: Sequence[Any]) -> list[Any]:
+        """Results in unit order."""
+        out = dict(self.imap(fn, units))
+        return [out[i] for i in range(len(units))]
+
+
+class LocalExecutor(_Executor):
     """Units in this process (``workers=1``, the default) or in a process pool."""
 
     backend = "local"
@@ -70,11 +84,6 @@ class LocalExecutor:
                         raise UnitFailed(i, exc, done) from exc
                     yield i, done[i]
 
-    def map(self, fn: Callable[[Any], Any], units: Sequence[Any]) -> list[Any]:
-        """Results in unit order."""
-        out = dict(self.imap(fn, units))
-        return [out[i] for i in range(len(units))]
-
     def close(self) -> None:
         pass
 
@@ -97,7 +106,7 @@ def _check_address(address: str, timeout: float = 3.0) -> None:
         ) from None
 
 
-class RayExecutor:
+class RayExecutor(_Executor):
     """Units as Ray tasks (1 CPU each); a local instance unless ``address`` is given."""
 
     backend = "ray"
@@ -135,10 +144,6 @@ class RayExecutor:
                     ray.cancel(r)
                 raise UnitFailed(i, exc, done) from exc
             yield i, done[i]
-
-    def map(self, fn: Callable[[Any], Any], units: Sequence[Any]) -> list[Any]:
-        out = dict(self.imap(fn, units))
-        return [out[i] for i in range(len(units))]
 
     def close(self) -> None:
         if self._owner and self.ray.is_initialized():
