@@ -6,15 +6,17 @@ the GA tuner of the fuzzy rules (eq.(22)-(24)); classical ILC baselines (P-type,
 under the same trial runner.
 
     from agents import WILCAgent, run_trials, tune_fuzzy_pd_ga
+    from agents import methods            # the registry: methods.get("wilc-ga").build(task)
 """
 
+from agents import methods
 from agents.base import EpisodicAgent, History, TrialRecord, run_trials, trial_seeds
 from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
 from agents.ga import FuzzyGAResult, genetic_minimize, tune_fuzzy_pd_ga
 from agents.ilc import PILCAgent, QILCAgent, tune_ilc
 from agents.pid import PID, PIDAgent, grid_search_pid, ziegler_nichols
 from agents.wavelet import lowpass
-from agents.wilc import FuzzyFeedback, WILCAgent, fuzzy_for_plant
+from agents.wilc import FuzzyFeedback, WILCAgent, WILCSpec, fuzzy_for_plant
 
 __all__ = [
     "PAPER_CHROMOSOME",
@@ -29,10 +31,12 @@ __all__ = [
     "QILCAgent",
     "TrialRecord",
     "WILCAgent",
+    "WILCSpec",
     "fuzzy_for_plant",
     "genetic_minimize",
     "grid_search_pid",
     "lowpass",
+    "methods",
     "run_trials",
     "trial_seeds",
     "tune_fuzzy_pd_ga",

@@ -5,8 +5,8 @@ convergence from (A1) (Re G(jω) > 0 below the cut-off ω_c) and eq.(17). This m
 on the plant of this package and picks the level from it, for any sample time:
 
 1. :func:`linearize` eq.(1) about the rest state at mid-stroke, by central finite differences of
-   the physics kernel (``dynamics.state_derivative``) on :func:`smooth_variant` of the plant;
-   :func:`compare_with_kernel` checks it against ``dynamics.simulate``;
+   the physics kernel (``plant.state_derivative``) on :func:`smooth_variant` of the plant;
+   :func:`compare_with_kernel` checks it against ``plant.simulate``;
 2. the ZOH-sampled plant G(z) (:func:`frequency_response`) and the fuzzy PD linearized at the
    origin, C(z) = K_P + K_D (1 − z⁻¹) (eq.(21), :func:`pd_response`);
 3. eq.(17): ρ(ω) = |1 + GC − αGC| / |1 + GC| = |1 − αT|, T = GC/(1 + GC) (:func:`contraction`);
@@ -43,7 +43,7 @@ model's 32 /m), so its margins are those of the smooth, worst-damped case.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from typing import Any
 
@@ -55,7 +55,8 @@ from agents.fuzzy_pd import PAPER_CHROMOSOME
 from agents.pid import ZNResult, ziegler_nichols
 from agents.wavelet import gain_at, passband_hz
 from agents.wilc import fuzzy_for_plant
-from pneumatic_gym import dynamics
+from pneumatic_gym import plant
+from pneumatic_gym.config import TrialConfig
 from pneumatic_gym.params import PlantParams
 
 __all__ = [
@@ -130,7 +131,7 @@ def linearize(
     The plant linearized is ``smooth_variant(params)`` (applied here, whatever ``params`` is).
     States (x_p [m], v_p [m/s], P_a [Pa], P_b [Pa], x_v [m]), input the command u [-], output x_p.
 
-    Central differences of ``dynamics.state_derivative``, one column per state, with the step
+    Central differences of ``plant.state_derivative``, one column per state, with the step
     ``rel_step`` times that state's range: L (stroke), 1 m/s, P_s (supply), k_v (spool travel),
     and 1 for u. One absolute step cannot serve states from 10⁻³ m to 10⁵ Pa; relative to each
     range, truncation (O(h²)) and rounding (ε/h) errors are both ~1e-10 of the entries.
@@ -155,7 +156,7 @@ def linearize(
     scale = np.array([p.cylinder.stroke, 1.0, p.gas.P_s, p.gas.P_s, p.valve.k_v])
 
     def f(state: np.ndarray, u: float) -> np.ndarray:
-        return dynamics.state_derivative(state, u, 0.0, packed)
+        return plant.state_derivative(state, u, 0.0, packed)
 
     A = np.empty((5, 5))
     for j, h in enumerate(rel_step * scale):
@@ -164,7 +165,7 @@ def linearize(
         A[:, j] = (f(s0 + dx, 0.0) - f(s0 - dx, 0.0)) / (2.0 * h)
     B = ((f(s0, rel_step) - f(s0, -rel_step)) / (2.0 * rel_step))[:, None]
     C = np.zeros((1, 5))
-    C[0, dynamics.S_X] = 1.0
+    C[0, plant.S_X] = 1.0
     return A, B, C
 
 
@@ -200,7 +201,7 @@ def minimal_realization(
 def velocity_gain(A: np.ndarray, B: np.ndarray) -> float:
     """Steady piston velocity per unit command [m/s] (the DC gain of u → v_p = lim s·G(s))."""
     c_v = np.zeros((1, A.shape[0]))
-    c_v[0, dynamics.S_V] = 1.0
+    c_v[0, plant.S_V] = 1.0
     Am, Bm, Cm = minimal_realization(A, B, c_v)
     return float(-(Cm @ np.linalg.solve(Am, Bm))[0, 0])
 
@@ -209,7 +210,7 @@ def discretize(
     A: np.ndarray, B: np.ndarray, C: np.ndarray, dt: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Zero-order-hold sampling at ``dt`` [s] (``scipy.signal.cont2discrete``) of the balanced
-    minimal realization (the env holds u over each sample, as ``dynamics.advance`` does)."""
+    minimal realization (the env holds u over each sample, as ``plant.advance`` does)."""
     Am, Bm, Cm = minimal_realization(A, B, C)
     Ad, Bd, Cd, _, _ = signal.cont2discrete((Am, Bm, Cm, np.zeros((1, 1))), dt, method="zoh")
     return Ad, Bd, Cd
@@ -402,7 +403,7 @@ def compare_with_kernel(
     substeps: int = 10,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Position deviation from the operating point [m] under the command sequence ``u`` float[T]
-    (ZOH at ``dt`` [s]): linear model vs ``dynamics.simulate`` on ``smooth_variant(params)``.
+    (ZOH at ``dt`` [s]): linear model vs ``plant.simulate`` on ``smooth_variant(params)``.
 
     The kernel runs +u and −u; its odd part (y₊ − y₋)/2 is what the linear model describes, the
     even part (y₊ + y₋)/2 is the direction asymmetry it leaves out. Both one-sided responses are
@@ -415,7 +416,7 @@ def compare_with_kernel(
     u = np.asarray(u, dtype=float)
     p = smooth_variant(params)
     s0 = operating_point(p, x0)
-    traj = dynamics.simulate(
+    traj = plant.simulate(
         np.stack([s0, s0]),
         np.stack([u, -u]),
         np.zeros((2, u.size)),
@@ -437,7 +438,7 @@ def _gains(zn: ZNResult, chromosome: np.ndarray, dt: float) -> tuple[float, floa
 
 
 def analyze(
-    env_kwargs: Mapping[str, Any] | None = None,
+    task: TrialConfig | None = None,
     *,
     alpha: float = 1.0,
     dt: float = 1.0e-3,
@@ -446,14 +447,14 @@ def analyze(
     gains: tuple[float, float] | None = None,
     sample_times: Sequence[float] = (1.0e-3, 5.0e-4, 2.0e-3),
 ) -> dict[str, Any]:
-    """The whole analysis for the plant of ``env_kwargs`` (its ``params``; default plant).
+    """The whole analysis for the plant of ``task`` (its ``params``; default: the default task).
 
     Feedback gains: ``gains`` = (K_P [1/m], K_D [s/m]) if given; else the fuzzy PD with
     ``chromosome`` normalized on a Ziegler-Nichols result (``zn``, or
-    ``agents.pid.ziegler_nichols(env_kwargs)`` run on the nonlinear plant at the env's own sample
+    ``agents.pid.ziegler_nichols(task)`` run on the nonlinear plant at the task's own sample
     time) by ``agents.wilc.fuzzy_for_plant`` and linearized at the origin (eq.(21)). K_D is
     carried across sample times in s/m (K_D/dt per sample), as ``fuzzy_for_plant`` does. W*
-    filters trials of ``env_kwargs["duration"]`` (default 4 s).
+    filters trials of the task's length (default 4 s).
 
     Returns a dict (frequencies in Hz):
 
@@ -473,10 +474,10 @@ def analyze(
       SAFE_GROWTH: W*'s measured gain, not its nominal band; None if none is or the loop is
       unstable at that rate).
     """
-    kw = dict(env_kwargs or {})
-    params = kw.get("params") or PlantParams()
+    task = TrialConfig() if task is None else task
+    params = task.params
     if gains is None:
-        zn = ziegler_nichols(kw) if zn is None else zn
+        zn = ziegler_nichols(task) if zn is None else zn
         kp, kd = _gains(zn, chromosome, dt)
     else:
         kp, kd = (float(g) for g in gains)
@@ -518,7 +519,7 @@ def analyze(
         "a1_T_hz": positive_band(lambda f: complementary_sensitivity(gc(f), 1.0).real, grid),
     }
 
-    duration = float(kw.get("duration", 4.0))
+    duration = task.n_steps * task.dt
 
     def row(dt_i: float) -> dict[str, Any]:
         fs, f_c = 1.0 / dt_i, learning_bandwidth(A, B, C, kp, kd / dt_i, alpha, dt_i)

@@ -28,7 +28,7 @@ import numpy as np
 from agents.fuzzy_pd import FuzzyPD
 from agents.ga import FuzzyGAResult
 from agents.pid import PID
-from agents.wilc import WILCAgent
+from agents.wilc import WILCAgent, WILCSpec
 
 __all__ = ["load_ga_result", "load_wilc", "save_ga_result", "save_wilc"]
 
@@ -160,35 +160,49 @@ def load_wilc(path: str | os.PathLike[str], *, n_steps: int | None = None) -> WI
 
 
 def save_ga_result(res: FuzzyGAResult, path: str | os.PathLike[str]) -> None:
-    """Save a :class:`FuzzyGAResult` (chromosome, fitness, history, budgets)."""
+    """Save a :class:`FuzzyGAResult` (chromosome, fitness, history, budgets, the WILC spec)."""
+    spec = res.spec.describe()
     meta = {
         "kind": "ga",
         "fitness": res.fitness,
         "history": res.history,
         "env_steps": res.env_steps,
         "zn_steps": res.zn_steps,
-        "e_max": res.e_max,
-        "de_max": res.de_max,
         "k_trials": res.k_trials,
-        "alpha": res.alpha,
+        "seed": res.seed,
+        "best_origin": list(res.best_origin),
+        "spec": {k: v for k, v in spec.items() if k != "alpha"},
     }
-    _write(path, meta, {"chromosome": res.chromosome})
+    _write(path, meta, {"chromosome": res.chromosome, "alpha": np.asarray(res.spec.alpha)})
 
 
 def load_ga_result(path: str | os.PathLike[str]) -> FuzzyGAResult:
     """Load what :func:`save_ga_result` wrote."""
     meta, arr = _read(path, "ga")
     try:
+        s = meta["spec"]
+        alpha = arr["alpha"]
+        spec = WILCSpec(
+            float(s["e_max"]),
+            float(s["de_max"]),
+            float(s["dt"]),
+            None if s["pid"] is None else tuple(float(g) for g in s["pid"]),  # type: ignore[arg-type]
+            float(alpha) if alpha.ndim == 0 else alpha,
+            str(s["wavelet"]),
+            int(s["level"]),
+            str(s["mode"]),
+        )
+        g, i = meta["best_origin"]
         return FuzzyGAResult(
             arr["chromosome"],
             float(meta["fitness"]),
             meta["history"],
             int(meta["env_steps"]),
             int(meta["zn_steps"]),
-            float(meta["e_max"]),
-            float(meta["de_max"]),
+            spec,
             int(meta["k_trials"]),
-            float(meta["alpha"]),
+            int(meta["seed"]),
+            (int(g), int(i)),
         )
     except KeyError as exc:
         raise ValueError(f"checkpoint {path} lacks the field {exc}") from None

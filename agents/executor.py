@@ -88,7 +88,7 @@ class LocalExecutor(_Executor):
         pass
 
 
-def _check_address(address: str, timeout: float = 3.0) -> None:
+def check_address(address: str, timeout: float = 3.0) -> None:
     """Fail fast (seconds, not Ray's tens of seconds) if a ``host:port`` does not answer."""
     if address in ("auto", "local"):
         return
@@ -117,7 +117,7 @@ class RayExecutor(_Executor):
         except ImportError:
             raise ImportError(f"--backend ray needs Ray: {RAY_INSTALL}") from None
         if address is not None:
-            _check_address(address)
+            check_address(address)
         self.ray = ray
         self._owner = not ray.is_initialized()
         if self._owner:

@@ -23,7 +23,10 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["GAResult", "genetic_minimize"]
+from agents.wilc import WILC_MODE, WILCAgent, WILCSpec
+from pneumatic_gym.config import TrialConfig
+
+__all__ = ["FuzzyGAResult", "GAResult", "genetic_minimize", "tune_fuzzy_pd_ga"]
 
 
 @dataclass
@@ -35,6 +38,8 @@ class GAResult:
         history: per generation (0 = the initial population): ``best``, ``mean`` fitness and
             the ``best_individual``.
         evaluations: individuals evaluated (fitness calls × batch sizes).
+        best_origin: (generation, index) at which the best individual was evaluated: the
+            arguments its fitness was computed with (elites keep the fitness of their origin).
     """
 
     best: np.ndarray
@@ -43,6 +48,7 @@ class GAResult:
     evaluations: int = 0
     population: np.ndarray | None = None
     fitness: np.ndarray | None = None
+    best_origin: tuple[int, int] = (0, 0)
 
 
 def _check_bounds(bounds: Sequence[tuple[float, float]]) -> np.ndarray:
@@ -102,6 +108,7 @@ def genetic_minimize(
             raise ValueError(f"initial must have shape (≤ {population}, {n_genes})")
         pop[: len(init)] = np.clip(init, lo, hi)
     fit = np.asarray(fitness(pop, 0, np.arange(population)), dtype=float)
+    origin = np.stack([np.zeros(population, int), np.arange(population)], axis=1)
     evaluations = population
     history: list[dict[str, object]] = []
 
@@ -121,6 +128,7 @@ def genetic_minimize(
     for g in range(1, generations + 1):
         order = np.argsort(fit, kind="stable")
         elite, elite_fit = pop[order[:n_elite]], fit[order[:n_elite]]
+        elite_origin = origin[order[:n_elite]]
         n_child = population - n_elite
 
         children = np.empty((n_child, n_genes))
@@ -140,9 +148,11 @@ def genetic_minimize(
         evaluations += n_child
         pop = np.vstack([elite, children])
         fit = np.concatenate([elite_fit, child_fit])
+        origin = np.vstack([elite_origin, np.stack([np.full(n_child, g), idx], axis=1)])
         record(g)
     i = int(np.argmin(fit))
-    return GAResult(pop[i].copy(), float(fit[i]), history, evaluations, pop, fit)
+    best_origin = (int(origin[i, 0]), int(origin[i, 1]))
+    return GAResult(pop[i].copy(), float(fit[i]), history, evaluations, pop, fit, best_origin)
 
 
 # ---- the paper's use: tuning the fuzzy PD of the WILC (§3.3, eq.(22)-(24)) --------------------
@@ -154,8 +164,13 @@ class FuzzyGAResult:
         chromosome: float64[6] best [S_I1, S_I2, S_O1, D_I1, D_I2, D_O1] (eq.(23)).
         fitness: its eq.(22) fitness, the minimum RMS over ``k_trials`` trials [m].
         history: per generation: best and mean fitness [m], best individual.
-        env_steps: env steps of the GA's trials; zn_steps: of the ZN tuning before it.
-        e_max, de_max: the fuzzy normalization used (see :func:`agents.wilc.fuzzy_for_plant`).
+        env_steps: env steps of the GA's trials; zn_steps: of the ZN tuning before it (0 when a
+            ZN result was passed in).
+        spec: the :class:`~agents.wilc.WILCSpec` every individual was evaluated with
+            (normalization, trial-1 PID, α, W*); :meth:`agent` builds the tuned agent from it.
+        k_trials: trials per fitness evaluation; seed: the GA's seed; best_origin: (generation,
+            index) of the best individual's evaluation (its fitness seeds are
+            ``fitness_seeds()``).
     """
 
     chromosome: np.ndarray
@@ -163,21 +178,46 @@ class FuzzyGAResult:
     history: list[dict[str, object]]
     env_steps: int
     zn_steps: int
-    e_max: float
-    de_max: float
+    spec: WILCSpec
     k_trials: int
-    alpha: float
+    seed: int = 0
+    best_origin: tuple[int, int] = (0, 0)
+
+    @property
+    def e_max(self) -> float:
+        return self.spec.e_max
+
+    @property
+    def de_max(self) -> float:
+        return self.spec.de_max
+
+    @property
+    def alpha(self) -> float | np.ndarray:
+        return self.spec.alpha
+
+    def agent(self) -> WILCAgent:
+        """A fresh WILC agent with the tuned rules, built as the GA built its individuals."""
+        return self.spec.agent(self.chromosome)
+
+    def fitness_seeds(self) -> np.ndarray:
+        """The trial seeds int64[k_trials, 1] the best individual's fitness was measured with."""
+        from agents.base import trial_seeds
+
+        g, i = self.best_origin
+        return trial_seeds(self.seed, self.k_trials, 1, g, indices=[i])
 
 
 def tune_fuzzy_pd_ga(
-    env_id: str = "PneumaticServo-v0",
-    env_kwargs: dict[str, object] | None = None,
+    task: TrialConfig | None = None,
     *,
     generations: int = 5,
     population: int = 20,
     k_trials: int = 8,
     alpha: float = 1.0,
+    wavelet: str = "db4",
     level: int = 8,
+    mode: str = WILC_MODE,
+    first_trial: str = "pid",
     seed: int = 0,
     zn: Any = None,
     progress: bool = False,
@@ -186,31 +226,36 @@ def tune_fuzzy_pd_ga(
     """GA over the fuzzy PD chromosome eq.(23) (SF ∈ [0.1, 1], DC ∈ [0.5, 0.999]) of the WILC.
 
     Fitness of an individual = eq.(22): the minimum RMS of the true position over ``k_trials``
-    WILC trials with learning gain ``alpha``, trial 1 run by the plant's ZN-PID (Remark 4, so
-    every individual starts from the same RMS). Each generation's individuals are evaluated in
-    one vector-env run (B = individuals to evaluate); W* keeps ``level`` levels. The noise of
-    individual ``index`` in ``generation`` is seeded from (seed, generation, index, trial), so
-    the result does not depend on the batching. ``zn`` (a ZNResult) reuses a Ziegler-Nichols
-    tuning; otherwise one is run with ``seed`` and its steps are ``zn_steps``. The first
-    population includes the paper's
+    WILC trials of ``task`` (default: the default task) with learning gain ``alpha`` and W*
+    (``wavelet``, ``level``, ``mode``), trial 1 run by the plant's ZN-PID (Remark 4, so every
+    individual starts from the same RMS; ``first_trial="fuzzy"`` runs the fuzzy PD instead).
+    Each generation's individuals are evaluated in one vector-env run (B = individuals to
+    evaluate), or one run per worker of ``executor``. The noise of individual ``index`` in
+    ``generation`` is seeded from (seed, generation, index, trial), so the result does not depend
+    on the batching. ``zn`` (a ZNResult) reuses a Ziegler-Nichols tuning; otherwise one is run
+    with ``seed`` and its steps are ``zn_steps``. The first population includes the paper's
     chromosome eq.(24).
     """
     from agents.fuzzy_pd import DC_RANGE, PAPER_CHROMOSOME, SF_RANGE
     from agents.pid import ziegler_nichols
-    from agents.wilc import fuzzy_for_plant
 
-    if env_id != "PneumaticServo-v0":
-        raise ValueError(f"env_id must be 'PneumaticServo-v0', got {env_id!r}")
     if k_trials < 2:
         raise ValueError(f"k_trials must be ≥ 2 (trial 1 is the PID), got {k_trials!r}")
-    kw = dict(env_kwargs or {})
-    zn_kw = {k: v for k, v in kw.items() if k not in ("reference", "reference_kwargs", "duration")}
+    task = TrialConfig() if task is None else task
     zn_steps = 0
     if zn is None:  # tune here (counted); pass ``zn`` to share one ZN result with evaluation
-        zn = ziegler_nichols(zn_kw, seed=seed)
+        zn = ziegler_nichols(task, seed=seed)
         zn_steps = zn.env_steps
-    ref_fuzzy = fuzzy_for_plant(zn)
-    dt = float(kw.get("dt", 1.0e-3))  # type: ignore[arg-type]
+    spec = WILCSpec.from_zn(
+        zn,
+        dt=task.dt,
+        alpha=alpha,
+        first_trial=first_trial,  # type: ignore[arg-type]
+        wavelet=wavelet,
+        level=level,
+        mode=mode,
+    )
+    spec.agent().begin_trial(1, task.n_steps, task.dt)  # W* vs the trial length: fail now
     steps = 0
     bar = None
     if progress:
@@ -218,16 +263,7 @@ def tune_fuzzy_pd_ga(
 
         bar = tqdm(total=generations + 1, desc="GA", unit="gen", leave=False)
 
-    common = {
-        "e_max": ref_fuzzy.e_max,
-        "de_max": ref_fuzzy.de_max,
-        "alpha": alpha,
-        "pid": (zn.kp, zn.ki, zn.kd, dt),
-        "level": level,
-        "env_kwargs": kw,
-        "seed": seed,
-        "k_trials": k_trials,
-    }
+    common = {"spec": spec, "task": task, "seed": seed, "k_trials": k_trials}
 
     def fitness(ind: np.ndarray, generation: int, index: np.ndarray) -> np.ndarray:
         nonlocal steps
@@ -267,30 +303,24 @@ def tune_fuzzy_pd_ga(
         res.history,
         steps,
         zn_steps,
-        ref_fuzzy.e_max,
-        ref_fuzzy.de_max,
+        spec,
         k_trials,
-        alpha,
+        seed,
+        res.best_origin,
     )
 
 
 def evaluate_batch(unit: dict[str, Any]) -> tuple[np.ndarray, int]:
     """GA work unit: eq.(22) fitness of the individuals ``unit["ind"]`` float[P, 6] (global
-    indices ``unit["index"]`` in generation ``unit["generation"]``), one vector-env run.
-    Returns (fitness float[P] [m], env steps). Top-level so it pickles for process pools/Ray."""
+    indices ``unit["index"]`` in generation ``unit["generation"]``), one vector-env run of
+    ``unit["task"]`` with agents built by ``unit["spec"]``. Returns (fitness float[P] [m], env
+    steps). Top-level so it pickles for process pools and Ray."""
     from agents.base import run_trials, trial_seeds
-    from agents.fuzzy_pd import FuzzyPD
-    from agents.pid import PID
-    from agents.wilc import WILCAgent
     from pneumatic_gym import PneumaticServoVectorEnv
 
     ind = np.asarray(unit["ind"])
-    kp, ki, kd, dt = unit["pid"]
-    fz = FuzzyPD(ind, e_max=unit["e_max"], de_max=unit["de_max"])
-    agent = WILCAgent(
-        fz, alpha=unit["alpha"], first_trial=PID(kp, ki, kd, dt=dt), level=unit["level"]
-    )
-    venv = PneumaticServoVectorEnv(len(ind), **unit["env_kwargs"])
+    agent = unit["spec"].agent(ind)
+    venv = PneumaticServoVectorEnv(len(ind), config=unit["task"])
     seeds = trial_seeds(
         unit["seed"], unit["k_trials"], len(ind), unit["generation"], indices=unit["index"]
     )

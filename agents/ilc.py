@@ -24,8 +24,17 @@ import numpy as np
 from scipy.signal import butter, filtfilt
 
 from agents.base import EpisodicAgent, TrialRecord
+from pneumatic_gym.config import TrialConfig
 
-__all__ = ["Feedback", "FeedbackILCAgent", "PILCAgent", "QILCAgent", "lead_shift", "tune_ilc"]
+__all__ = [
+    "Feedback",
+    "FeedbackILCAgent",
+    "PILCAgent",
+    "QILCAgent",
+    "ilc_agent",
+    "lead_shift",
+    "tune_ilc",
+]
 
 
 class Feedback(Protocol):
@@ -188,21 +197,51 @@ class QILCAgent(FeedbackILCAgent):
         return out
 
 
+def ilc_agent(
+    kind: str,
+    feedback: Feedback,
+    *,
+    gamma: float | np.ndarray,
+    lead: int,
+    cutoff: float | np.ndarray = 0.0,
+    dt: float = 1.0e-3,
+    order: int = 2,
+    first_trial: Feedback | None = None,
+) -> FeedbackILCAgent:
+    """A P-ILC (``kind="p"``) or Q-ILC (``kind="q"``, with ``cutoff`` [Hz], ``dt`` [s] and
+    ``order``): the one builder of :func:`tune_ilc`'s grid points and of the tuned agent."""
+    if kind == "p":
+        return PILCAgent(feedback, gamma=gamma, lead=lead, first_trial=first_trial)
+    if kind == "q":
+        return QILCAgent(
+            feedback,
+            gamma=gamma,
+            cutoff=cutoff,
+            lead=lead,
+            dt=dt,
+            order=order,
+            first_trial=first_trial,
+        )
+    raise ValueError(f"kind must be 'p' or 'q', got {kind!r}")
+
+
 def tune_ilc(
     kind: str,
     feedback_factory: Callable[[int], Feedback],
-    env_kwargs: Mapping[str, Any] | None = None,
+    task: TrialConfig | None = None,
     *,
     gammas: Sequence[float] = (5.0, 10.0, 20.0, 40.0, 80.0),
     cutoffs: Sequence[float] = (1.0, 2.0, 5.0, 10.0),
     leads: Sequence[int] = (1, 10),
+    order: int = 2,
     trials: int = 8,
     first_trial: Feedback | None = None,
     seed: int = 0,
 ) -> dict[str, Any]:
     """Grid-tune a P-ILC (``kind="p"``: γ × lead) or Q-ILC (``kind="q"``: γ × cut-off × lead)
-    with a stated budget: every grid point runs ``trials`` trials, all points at once in one
-    vector env; the point with the lowest RMS at the last trial wins.
+    with a stated budget: every grid point runs ``trials`` trials of ``task`` (default: the
+    default task), all points at once in one vector env; the point with the lowest RMS at the
+    last trial wins.
 
     ``feedback_factory(B)`` builds the feedback law for B plants (the same loop as the WILC's).
     Returns the best hyperparameters, its learning curve [m], the whole table and env steps.
@@ -220,22 +259,23 @@ def tune_ilc(
     if not pts:
         raise ValueError("the grid is empty")
     grid = np.array(pts, dtype=float)
+    venv_dt = (TrialConfig() if task is None else task).dt
     b = len(grid)
     rms = np.empty((trials, b))
     steps = 0
     for ld in sorted({int(x) for x in grid[:, 2]}):  # lead is per agent, gains per plant
         sel = np.flatnonzero(grid[:, 2] == ld)
-        fb = feedback_factory(len(sel))
-        if kind == "p":
-            agent: FeedbackILCAgent = PILCAgent(
-                fb, gamma=grid[sel, 0], lead=ld, first_trial=first_trial
-            )
-        else:
-            dt = float(dict(env_kwargs or {}).get("dt", 1.0e-3))
-            agent = QILCAgent(
-                fb, gamma=grid[sel, 0], cutoff=grid[sel, 1], lead=ld, dt=dt, first_trial=first_trial
-            )
-        venv = PneumaticServoVectorEnv(len(sel), **dict(env_kwargs or {}))
+        agent = ilc_agent(
+            kind,
+            feedback_factory(len(sel)),
+            gamma=grid[sel, 0],
+            cutoff=grid[sel, 1],
+            lead=ld,
+            dt=venv_dt,
+            order=order,
+            first_trial=first_trial,
+        )
+        venv = PneumaticServoVectorEnv(len(sel), config=task)
         hist = run_trials(venv, agent, trials, seed=seed, keep="none")
         rms[:, sel] = hist.rms_true
         steps += hist.env_steps

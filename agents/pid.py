@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from agents.base import EpisodicAgent
+from pneumatic_gym.config import TrialConfig
 
 
 @dataclass
@@ -151,7 +151,7 @@ def _oscillation(y: np.ndarray, dt: float, a_min: float) -> tuple[np.ndarray, np
 
 
 def ziegler_nichols(
-    env_kwargs: Mapping[str, Any] | None = None,
+    task: TrialConfig | None = None,
     *,
     k_range: tuple[float, float] = (1.0, 3000.0),
     n_gains: int = 24,
@@ -163,9 +163,9 @@ def ziegler_nichols(
     K_P = 0.6 K_u, K_I = 1.2 K_u / T_u, K_D = 0.075 K_u T_u.
 
     Each scan runs P control u = K·e on a ``step`` [m] reference step about mid-stroke for
-    ``duration`` s, all gains of a geometric grid at once in one vector env (B = n_gains), with
-    the env's default noise (``env_kwargs`` override the plant). The last 2/3 of the run is
-    judged by :func:`_oscillation`.
+    ``duration`` s, all gains of a geometric grid at once in one vector env (B = n_gains), on the
+    plant, sensor and timing of ``task`` (default: the default task; its reference is replaced
+    by the step). The last 2/3 of the run is judged by :func:`_oscillation`.
 
     Detection rule. This plant has two kinds of sustained oscillation under P control: at
     low gains a friction/dead-band limit cycle ("hunting") whose period falls steeply as K rises
@@ -185,22 +185,20 @@ def ziegler_nichols(
         raise ValueError(f"n_gains must be ≥ 4, got {n_gains!r}")
     if not (step > 0 and duration > 0.5):
         raise ValueError("step must be > 0 m and duration > 0.5 s")
-    kw = dict(env_kwargs or {})
-    if "reference" in kw or "duration" in kw:
-        raise ValueError("env_kwargs must not set reference/duration: the tuner sets its own")
-    probe = PneumaticServoVectorEnv(1, **kw)
-    dt = probe.dt
-    mid = 0.5 * probe.params[0].cylinder.stroke
+    task = TrialConfig() if task is None else task
+    dt = task.dt
+    mid = 0.5 * task.stroke
     n = round(duration / dt)
     ref = np.full(n + 1, mid + 0.5 * step)
     ref[: max(int(0.05 / dt), 1)] = mid - 0.5 * step
-    sigma = probe.setup.sensor.noise_std
+    scan_task = task.replace(reference=ref, reference_kwargs=None)
+    sigma = task.sensor.noise_std
     scan: list[dict[str, float]] = []
     steps = 0
 
     def run(gains: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         nonlocal steps
-        venv = PneumaticServoVectorEnv(len(gains), reference=ref, **kw)
+        venv = PneumaticServoVectorEnv(len(gains), config=scan_task)
         _, info = venv.reset(seed=seed)
         y = np.empty((len(gains), n))
         for k in range(n):
@@ -255,7 +253,7 @@ class GridPIDResult:
 
 
 def grid_search_pid(
-    env_kwargs: Mapping[str, Any] | None = None,
+    task: TrialConfig | None = None,
     *,
     kp: Sequence[float] = (10.0, 20.0, 40.0, 80.0),
     ki: Sequence[float] = (500.0, 1000.0, 2000.0, 4000.0),
@@ -263,7 +261,7 @@ def grid_search_pid(
     seed: int = 0,
 ) -> GridPIDResult:
     """The best PID of a gain grid on the task itself: every (kp, ki, kd) runs one trial of
-    ``PneumaticServo-v0(**env_kwargs)``, all at once in one vector env; the lowest ``rms_true``
+    ``task`` (default: the default task), all at once in one vector env; the lowest ``rms_true``
     wins. A PID does not learn, so one trial measures it (up to the trial's sensor noise).
     Default grid: 64 points, centred on the best of a wider 125-point scan of the default task
     (kp 5-80, ki 500-8000, kd 0.5-12: best kp = 20 /m, ki = 2000 /(m s), kd = 3 s/m, 1.38 mm).
@@ -274,7 +272,7 @@ def grid_search_pid(
     grid = np.array([(p, i, d) for p in kp for i in ki for d in kd], dtype=float)
     if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid < 0):
         raise ValueError("kp, ki, kd must be non-empty sequences of finite gains ≥ 0")
-    venv = PneumaticServoVectorEnv(len(grid), **dict(env_kwargs or {}))
+    venv = PneumaticServoVectorEnv(len(grid), config=task)
     agent = PIDAgent(grid[:, 0], grid[:, 1], grid[:, 2])
     hist = run_trials(venv, agent, 1, seed=seed, keep="none")
     rms = hist.rms_true[0]

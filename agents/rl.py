@@ -15,11 +15,11 @@ y_d(k+1) and the trial phase k/N, and since the reference is the same every tria
 determines the whole future of y_d. Action repeat is not offered: it was not tried, and it
 would coarsen the 1 ms loop every other controller here runs at.
 
-Hyperparameters (:data:`PPO_DEFAULTS`): SB3's PPO defaults, which are the PPO paper's MuJoCo
-settings (Schulman et al. 2017: lr 3e-4, GAE λ 0.95, γ 0.99, clip 0.2, 10 epochs), with the
-rollout split over 8 envs (8 × 512 = 4096 steps per update), minibatch 256, a [64, 64] tanh MLP
-as in the paper, and log-std initialised at −1 (σ ≈ 0.37 of the [-1, 1] command) so early
-exploration does not slam the valve; the RL-zoo's tuned MuJoCo entries use the same ranges.
+Hyperparameters (:class:`~agents.configs.PPOConfig`, :data:`PPO_DEFAULTS`): SB3's PPO
+defaults, which are the PPO paper's MuJoCo settings (Schulman et al. 2017: lr 3e-4, GAE λ 0.95,
+γ 0.99, clip 0.2, 10 epochs), with the rollout split over 8 envs (8 × 512 = 4096 steps per
+update), minibatch 256, a [64, 64] tanh MLP as in the paper, and log-std initialised at −1
+(σ ≈ 0.37 of the [-1, 1] command) so early exploration does not slam the valve.
 
 Saved models are SB3's own zip (it stores parts of the model with cloudpickle, so **load only
 files you trust**) plus the observation-normalization statistics in a plain ``.npz`` (no pickle).
@@ -38,6 +38,8 @@ import gymnasium as gym
 import numpy as np
 
 from agents.base import EpisodicAgent, run_trials, trial_seeds
+from agents.configs import PPOConfig
+from pneumatic_gym.config import TrialConfig
 
 try:  # the extra: clear message when missing
     from stable_baselines3 import PPO
@@ -50,17 +52,9 @@ except ImportError as exc:  # pragma: no cover - exercised only without the extr
 
 __all__ = ["PPO_DEFAULTS", "PPOAgent", "PPOResult", "SB3VecEnv", "train_ppo"]
 
-PPO_DEFAULTS: dict[str, Any] = {
-    "learning_rate": 3e-4,
-    "n_steps": 512,
-    "batch_size": 256,
-    "n_epochs": 10,
-    "gamma": 0.99,
-    "gae_lambda": 0.95,
-    "clip_range": 0.2,
-    "ent_coef": 0.0,
-    "policy_kwargs": {"net_arch": [64, 64], "log_std_init": -1.0},
-}
+#: SB3 keyword arguments of the default :class:`~agents.configs.PPOConfig` (its fields are the
+#: one place the defaults are written)
+PPO_DEFAULTS: dict[str, Any] = PPOConfig().sb3_kwargs()
 
 
 class SB3VecEnv(VecEnv):
@@ -70,10 +64,10 @@ class SB3VecEnv(VecEnv):
     native env's); a finished sub-env is reset at once with its own RNG stream.
     """
 
-    def __init__(self, num_envs: int, **env_kwargs: Any) -> None:
+    def __init__(self, num_envs: int, config: TrialConfig | None = None, **fields: Any) -> None:
         from pneumatic_gym import PneumaticServoVectorEnv
 
-        self.venv = PneumaticServoVectorEnv(num_envs, **env_kwargs)
+        self.venv = PneumaticServoVectorEnv(num_envs, config=config, **fields)
         self.render_mode = None
         super().__init__(
             num_envs, self.venv.single_observation_space, self.venv.single_action_space
@@ -224,17 +218,17 @@ class _EvalCallback(BaseCallback):
     def __init__(
         self,
         vecnorm: VecNormalize,
-        env_kwargs: Mapping[str, Any],
+        task: TrialConfig,
         every: int,
         seed: int,
         progress: Any,
     ) -> None:
         super().__init__()
-        self.vecnorm, self.env_kwargs, self.every = vecnorm, dict(env_kwargs), every
+        self.vecnorm, self.every = vecnorm, every
         self.seed, self.progress = seed, progress
         self.curve: list[tuple[int, float]] = []
         self._next = 0
-        self._eval_env = gym.make("PneumaticServo-v0", **self.env_kwargs)
+        self._eval_env = gym.make("PneumaticServo-v0", config=task)
 
     def evaluate(self) -> float:
         agent = PPOAgent.from_training(self.model, self.vecnorm)  # type: ignore[arg-type]
@@ -256,7 +250,7 @@ class _EvalCallback(BaseCallback):
 
 
 def train_ppo(
-    env_kwargs: Mapping[str, Any] | None = None,
+    task: TrialConfig | None = None,
     *,
     total_steps: int = 200_000,
     n_envs: int = 8,
@@ -266,7 +260,7 @@ def train_ppo(
     tensorboard_log: str | None = None,
     progress: bool = False,
 ) -> PPOResult:
-    """Train PPO on PneumaticServo-v0(**env_kwargs) for ``total_steps`` env steps.
+    """Train PPO on ``task`` (default: the default task) for ``total_steps`` env steps.
 
     ``eval_every`` (default total/10) env steps, the policy runs one fresh deterministic trial
     (not counted in ``env_steps``: evaluation, not training). TensorBoard logs go to
@@ -279,8 +273,8 @@ def train_ppo(
         raise ValueError("total_steps and n_envs must be positive")
     torch.set_num_threads(1)
     hp = {**PPO_DEFAULTS, **dict(hyperparameters or {})}
-    kw = dict(env_kwargs or {})
-    vec = SB3VecEnv(n_envs, **kw)
+    task = TrialConfig() if task is None else task
+    vec = SB3VecEnv(n_envs, config=task)
     vec.seed(seed)
     vecnorm = VecNormalize(
         VecMonitor(vec), norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=hp["gamma"]
@@ -304,7 +298,7 @@ def train_ppo(
         from tqdm.auto import tqdm
 
         bar = tqdm(total=total_steps, desc="PPO", unit="step", leave=False)
-    cb = _EvalCallback(vecnorm, kw, eval_every or max(total_steps // 10, 1), seed, bar)
+    cb = _EvalCallback(vecnorm, task, eval_every or max(total_steps // 10, 1), seed, bar)
     t0 = time.perf_counter()
     model.learn(total_timesteps=total_steps, callback=cb)
     wall = time.perf_counter() - t0

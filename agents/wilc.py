@@ -11,9 +11,9 @@ what is implemented.
 
 Trial 1 (paper §3, Remarks 4-5): the GA runs a Ziegler-Nichols PID in trial 1 so that every
 individual starts from the same RMS; once the rules are chosen the paper switches to the fuzzy
-PD. :meth:`WILCAgent.from_env` defaults to the ZN-PID in trial 1 (``first_trial="pid"``, the
-GA's setting and the issue's example); ``first_trial="fuzzy"`` runs the fuzzy PD from trial 1.
-Either way the trial-1 output is u_1^f and seeds u_2^l = α W*(u_1^f).
+PD. :meth:`WILCAgent.from_env` and :class:`WILCSpec` default to the ZN-PID in trial 1
+(``first_trial="pid"``, the GA's setting); ``first_trial="fuzzy"`` runs the fuzzy PD from
+trial 1. Either way the trial-1 output is u_1^f and seeds u_2^l = α W*(u_1^f).
 
 Normalization of the fuzzy PD (our choice; the paper does not state its universes): E_max and
 ΔE_max are set so that the paper's GA-best chromosome eq.(24), linearized at the origin, has the
@@ -24,6 +24,7 @@ chromosomes relative to a loop that is known to be stable on this plant.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import gymnasium as gym
@@ -34,23 +35,11 @@ from agents.ilc import Feedback, FeedbackILCAgent
 from agents.pid import PID, ZNResult, ziegler_nichols
 from agents.wavelet import lowpass
 
-__all__ = ["FuzzyFeedback", "WILCAgent", "fuzzy_for_plant", "plant_kwargs"]
+__all__ = ["FuzzyFeedback", "WILCAgent", "WILCSpec", "fuzzy_for_plant"]
 
-#: W*'s boundary handling in the learning loop: the wavelet module's default. Edge errors
-#: accumulate over trials, so the mode was also measured in closed loop (WILC, paper chromosome
-#: with ZN normalization, ZN-PID trial 1, α = 1, level 8, default task, mean of 3 seeds; RMS of
-#: the true position [mm], best trial / mean of trials 9-12):
-#:
-#: ===========  =============  ==========  =============  ==========  ===========
-#: transform    slope-reflect  odd-pad     symmetric      periodiz.   smooth
-#: ===========  =============  ==========  =============  ==========  ===========
-#: swt          0.877 / 0.881  0.871/0.876 0.876 / 0.887  0.916/0.926 1.05 / 1.58
-#: dwt          0.920 / 0.989  0.907/0.932 0.915 / 0.931  0.928/0.933 1.09 / 2.58
-#: ===========  =============  ==========  =============  ==========  ===========
-#:
-#: 'smooth' (linear extrapolation at the ends) makes the learned profile drift at the trial ends
-#: and the learning curve climb again; the reflecting extensions on the stationary transform are
-#: best and within 1 % of each other (3 seeds cannot separate them).
+#: W*'s boundary handling in the learning loop: the wavelet module's default, also measured in
+#: closed loop (the reflecting extensions on the stationary transform were best; 'smooth' makes
+#: the learned profile drift at the trial ends). The table is in docs/design.md.
 WILC_MODE = "slope-reflect"
 
 
@@ -70,18 +59,6 @@ class FuzzyFeedback:
         de = np.zeros_like(e) if self._prev is None else e - self._prev
         self._prev = e.copy()
         return self.fuzzy(e, de)
-
-
-def plant_kwargs(env: gym.Env | gym.vector.VectorEnv) -> dict[str, Any]:
-    """Constructor kwargs of the nominal plant behind a PneumaticServo env (single or vector),
-    without the reference (tuners set their own)."""
-    base = env.unwrapped
-    kw = dict(getattr(base, "env_kwargs", {}))
-    nominal = base.nominal_params
-    kw["params"] = nominal[0] if isinstance(nominal, list) else nominal
-    for key in ("reference", "reference_kwargs", "duration"):
-        kw.pop(key, None)
-    return kw
 
 
 def fuzzy_for_plant(
@@ -155,11 +132,11 @@ class WILCAgent(FeedbackILCAgent):
         The tuning's env steps are in ``agent.zn.env_steps``."""
         if first_trial not in ("pid", "fuzzy"):
             raise ValueError(f"first_trial must be 'pid' or 'fuzzy', got {first_trial!r}")
-        dt = float(env.unwrapped.dt)
-        zn = zn if zn is not None else ziegler_nichols(plant_kwargs(env))
-        fuzzy = fuzzy_for_plant(zn, chromosome, dt=dt)
-        first = PID(zn.kp, zn.ki, zn.kd, dt=dt) if first_trial == "pid" else None
-        agent = cls(fuzzy, alpha=alpha, first_trial=first, **kwargs)
+        zn = zn if zn is not None else ziegler_nichols(env.unwrapped.config)
+        spec = WILCSpec.from_zn(
+            zn, dt=float(env.unwrapped.dt), alpha=alpha, first_trial=first_trial, **kwargs
+        )
+        agent = spec.agent(chromosome)
         agent.zn = zn
         return agent
 
@@ -176,4 +153,77 @@ class WILCAgent(FeedbackILCAgent):
             "level": self.level,
             "mode": self.mode,
             "first_trial": "pid" if self.first_trial is not None else "fuzzy",
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class WILCSpec:
+    """Everything a :class:`WILCAgent` is built from except its fuzzy rules: one spec builds the
+    GA's individuals and the agent that is then evaluated, so what was tuned is what runs.
+
+    Attributes:
+        e_max, de_max: the fuzzy PD's input normalization [m], [m per sample]
+            (:func:`fuzzy_for_plant`).
+        dt: sample time [s] (of the trial-1 PID).
+        pid: (K_P [1/m], K_I [1/(m s)], K_D [s/m]) of the trial-1 PID; None = fuzzy PD in trial 1.
+        alpha: learning gain of eq.(5), a scalar or float[B]; wavelet, level, mode: W*.
+    """
+
+    e_max: float
+    de_max: float
+    dt: float
+    pid: tuple[float, float, float] | None
+    alpha: float | np.ndarray = 1.0
+    wavelet: str = "db4"
+    level: int = 8
+    mode: str = WILC_MODE
+
+    @classmethod
+    def from_zn(
+        cls,
+        zn: ZNResult,
+        *,
+        dt: float,
+        alpha: float | np.ndarray = 1.0,
+        first_trial: Literal["pid", "fuzzy"] = "pid",
+        wavelet: str = "db4",
+        level: int = 8,
+        mode: str = WILC_MODE,
+    ) -> WILCSpec:
+        """The spec of a plant's WILC: fuzzy normalization from the ZN gains at ``dt`` [s],
+        the ZN-PID in trial 1 unless ``first_trial="fuzzy"``."""
+        if first_trial not in ("pid", "fuzzy"):
+            raise ValueError(f"first_trial must be 'pid' or 'fuzzy', got {first_trial!r}")
+        ref = fuzzy_for_plant(zn, dt=dt)
+        pid = (zn.kp, zn.ki, zn.kd) if first_trial == "pid" else None
+        return cls(ref.e_max, ref.de_max, float(dt), pid, alpha, wavelet, int(level), mode)
+
+    def replace(self, **changes: Any) -> WILCSpec:
+        """A copy with ``changes`` (e.g. ``alpha=np.array([...])`` for a sweep)."""
+        return replace(self, **changes)
+
+    def agent(self, chromosome: np.ndarray = PAPER_CHROMOSOME) -> WILCAgent:
+        """A fresh agent with ``chromosome`` float[6] (or float[B, 6], one per plant)."""
+        first = None if self.pid is None else PID(*self.pid, dt=self.dt)
+        fuzzy = FuzzyPD(np.asarray(chromosome, dtype=float), e_max=self.e_max, de_max=self.de_max)
+        return WILCAgent(
+            fuzzy,
+            alpha=self.alpha,
+            first_trial=first,
+            wavelet=self.wavelet,
+            level=self.level,
+            mode=self.mode,
+        )
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-able settings."""
+        return {
+            "e_max": self.e_max,
+            "de_max": self.de_max,
+            "dt": self.dt,
+            "pid": None if self.pid is None else list(self.pid),
+            "alpha": np.asarray(self.alpha).tolist(),
+            "wavelet": self.wavelet,
+            "level": self.level,
+            "mode": self.mode,
         }

@@ -9,9 +9,10 @@
 5. Fig. 8: the response at trial 8 (α = 1); Fig. 9: u, u^l, u^f at trial 8.
 6. The paper's claims checked on our plant: α = 1 converges fastest; converged by trial 6;
    u^l ≈ u at trial 8. Also the paper's own chromosome eq.(24) for comparison.
-7. Baselines under the same runner, tuned with stated budgets and evaluated on fresh trials
-   exactly as in ``benchmarks.wilc_vs_ppo``: ZN-PID, grid-best PID, and P-ILC / Q-ILC
-   grid-tuned over 8 trials with the same fuzzy-PD loop and ZN-PID trial 1.
+7. Baselines built by the method registry (:mod:`agents.methods`) and evaluated on fresh trials
+   exactly as ``pneumatic-servo bench`` does (:func:`agents.bench.evaluate`): ZN-PID, grid-best
+   PID, and P-ILC / Q-ILC grid-tuned over 8 trials with the same fuzzy-PD loop and ZN-PID
+   trial 1.
 
 Writes PNGs and ``paper_figures.json`` (all numbers) to ``--out``.
 """
@@ -39,29 +40,16 @@ def _plt() -> Any:
 
 
 def learning_curves(
-    chromosome: np.ndarray,
-    ga: Any,
-    zn: Any,
-    env_kwargs: dict[str, Any],
-    *,
-    trials: int,
-    seed: int,
-    level: int,
+    chromosome: np.ndarray, ga: Any, task: Any, *, trials: int, seed: int
 ) -> tuple[Any, Any]:
-    """One batched run of WILC with fixed rules for every α of :data:`ALPHAS` (B = 6 plants)."""
+    """One batched run of WILC with fixed rules for every α of :data:`ALPHAS` (B = 6 plants),
+    built from the GA's own spec (normalization, trial-1 PID, W*) with α swept."""
     from agents.base import run_trials
-    from agents.fuzzy_pd import FuzzyPD
-    from agents.pid import PID
-    from agents.wilc import WILCAgent
     from pneumatic_gym import PneumaticServoVectorEnv
 
     b = len(ALPHAS)
-    fz = FuzzyPD(np.tile(chromosome, (b, 1)), e_max=ga.e_max, de_max=ga.de_max)
-    dt = float(env_kwargs.get("dt", 1.0e-3))
-    agent = WILCAgent(
-        fz, alpha=np.array(ALPHAS), first_trial=PID(zn.kp, zn.ki, zn.kd, dt=dt), level=level
-    )
-    venv = PneumaticServoVectorEnv(b, **env_kwargs)
+    agent = ga.spec.replace(alpha=np.array(ALPHAS)).agent(np.tile(chromosome, (b, 1)))
+    venv = PneumaticServoVectorEnv(b, config=task)
     return run_trials(
         venv, agent, trials, seed=seed, keep="all", progress=True, desc="α sweep"
     ), agent
@@ -94,18 +82,13 @@ def claims(rms: np.ndarray, rec8: Any, i_alpha1: int) -> dict[str, Any]:
     }
 
 
-def run_baselines(
-    zn: Any, env_kwargs: dict[str, Any], *, seed: int, level: int
-) -> dict[str, dict[str, Any]]:
-    """ZN-PID, grid PID, P-ILC and Q-ILC exactly as the WILC-vs-PPO benchmark runs them
-    (:func:`benchmarks.wilc_vs_ppo.run_method`): tuned with their stated budgets, then
-    evaluated on 8 fresh trials with other seeds. RMS at trial 8 [m] and the budgets."""
-    import argparse
+def run_baselines(task: Any, *, seed: int) -> dict[str, dict[str, Any]]:
+    """ZN-PID, grid PID, P-ILC and Q-ILC exactly as ``pneumatic-servo bench`` runs them: built
+    by their recipes with the default budgets, then evaluated on 8 fresh trials with other
+    seeds. RMS at trial 8 [m] and the budgets."""
+    from agents import methods
+    from agents.bench import evaluate
 
-    from benchmarks.wilc_vs_ppo import run_method
-
-    args = argparse.Namespace(trials=8, level=level, no_progress=True)
-    cache = {"zn": zn}
     out: dict[str, dict[str, Any]] = {}
     for method, name in (
         ("zn-pid", "ZN-PID"),
@@ -113,12 +96,13 @@ def run_baselines(
         ("p-ilc", "P-ILC"),
         ("q-ilc", "Q-ILC"),
     ):
-        row, _ = run_method(method, seed, args, env_kwargs, cache)
+        built = methods.get(method).build(task, seed=seed)
+        _, row = evaluate(task, built.agent, 8, seed)
         out[name] = {
             "rms_trial8": row["final_rms_m"],
             "rms_per_trial": row["rms_per_trial_m"],
-            "tuning_steps": row["tuning_steps"],
-            "info": row["info"],
+            "tuning_steps": built.tuning_steps,
+            "info": built.info,
         }
     return out
 
@@ -143,31 +127,29 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     args.out.mkdir(parents=True, exist_ok=True)
     plt = _plt()
 
+    from agents import methods
     from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
-    from agents.ga import tune_fuzzy_pd_ga
-    from agents.pid import ziegler_nichols
+    from pneumatic_gym import TrialConfig
 
-    env_kwargs: dict[str, Any] = {} if args.duration == 4.0 else {"duration": args.duration}
+    task = TrialConfig(duration=args.duration)
     t0 = time.perf_counter()
-    zn = ziegler_nichols()
-    ga = tune_fuzzy_pd_ga(
-        env_kwargs=env_kwargs,
-        generations=args.generations,
-        population=args.population,
-        k_trials=args.k_trials,
+    recipe = methods.get("wilc-ga")
+    built = recipe.build(
+        task,
+        recipe.config(
+            ga_generations=args.generations,
+            ga_population=args.population,
+            ga_trials=args.k_trials,
+            level=args.level,
+        ),
         seed=args.seed,
-        level=args.level,
-        zn=zn,
         progress=True,
     )
+    zn, ga = built.tuned["zn"], built.tuned["ga"]
     t_ga = time.perf_counter() - t0
     best = ga.chromosome
-    hist, _ = learning_curves(
-        best, ga, zn, env_kwargs, trials=args.trials, seed=args.seed, level=args.level
-    )
-    hist_paper, _ = learning_curves(
-        PAPER_CHROMOSOME, ga, zn, env_kwargs, trials=args.trials, seed=args.seed, level=args.level
-    )
+    hist, _ = learning_curves(best, ga, task, trials=args.trials, seed=args.seed)
+    hist_paper, _ = learning_curves(PAPER_CHROMOSOME, ga, task, trials=args.trials, seed=args.seed)
     rms = hist.rms_true
     i1 = ALPHAS.index(1.0)
     rec8 = hist.records[7]
@@ -239,9 +221,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     fig.savefig(args.out / "fig9_efforts.png", dpi=110)
     plt.close(fig)
 
-    baselines = run_baselines(zn, env_kwargs, seed=args.seed, level=args.level)
+    baselines = run_baselines(task, seed=args.seed)
     res: dict[str, Any] = {
-        "settings": vars(args) | {"out": str(args.out), "env_kwargs": env_kwargs},
+        "settings": vars(args) | {"out": str(args.out), "task": task.to_dict()},
         "zn": {
             "K_u": zn.K_u,
             "T_u": zn.T_u,
@@ -258,6 +240,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "zn_steps": ga.zn_steps,
             "e_max_m": ga.e_max,
             "de_max_m_per_sample": ga.de_max,
+            "best_origin": list(ga.best_origin),
             "k_trials": ga.k_trials,
             "wall_s": t_ga,
             "paper_fitness": 3.9736e-5,

@@ -5,7 +5,8 @@
 * GA generation: one generation of the fuzzy-PD GA (population 20, k = 8 trials of the default
   task), split into one batch per worker (:func:`agents.ga.tune_fuzzy_pd_ga` with
   ``generations=0``).
-* Seed sweep: WILC with the paper's rules, 8 trials, on 4 seeds as 4 work units.
+* Seed sweep: WILC with the paper's rules (ZN tuning + 8 trials), on 4 seeds as 4 work units
+  (:func:`agents.bench.bench_unit`).
 
 Results are identical across backends and worker counts (checked here too); only wall time
 changes. ``local`` with 1 worker runs in this process; more workers use a process pool.
@@ -20,18 +21,19 @@ from typing import Any
 import numpy as np
 
 
-def sweep_unit(seed: int) -> list[float]:
-    """WILC (paper rules) for 8 trials on one seed: the per-trial RMS [m]."""
-    import gymnasium as gym
+def sweep_units(seeds: list[int]) -> list[Any]:
+    """WILC with the paper's rules, tuned and evaluated for 8 trials, one unit per seed (the
+    benchmark's own work unit, so a worker needs only the installed package)."""
+    from agents import methods
+    from agents.bench import BenchUnit
+    from pneumatic_gym import TrialConfig
 
-    import pneumatic_gym  # noqa: F401
-    from agents.base import run_trials
-    from agents.wilc import WILCAgent
+    cfg = methods.get("wilc-paper").config()
+    return [BenchUnit("wilc-paper", s, TrialConfig(), cfg, 8) for s in seeds]
 
-    env = gym.make("PneumaticServo-v0")
-    return (
-        run_trials(env, WILCAgent.from_env(env), 8, seed=seed, keep="none").rms_true[:, 0].tolist()
-    )
+
+def _rms(results: list[Any]) -> list[list[float]]:
+    return [row["rms_per_trial_m"] for row, _ in results]
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
@@ -39,6 +41,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap.add_argument("--backends", default="local,ray")
     ap.add_argument("--workers", default="1,2")
     args = ap.parse_args(argv)
+    from agents.bench import bench_unit
     from agents.executor import make_executor
     from agents.ga import tune_fuzzy_pd_ga
     from agents.pid import ziegler_nichols
@@ -53,12 +56,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             except ImportError as exc:
                 print(f"skip {backend}: {exc}")
                 break
-            ex.map(sweep_unit, [0] * w)  # warm the workers (imports, numba caches)
+            ex.map(bench_unit, sweep_units([0] * w))  # warm the workers (imports, caches)
             t0 = time.perf_counter()
             ga = tune_fuzzy_pd_ga(generations=0, population=20, zn=zn, executor=ex)
             t_ga = time.perf_counter() - t0
             t0 = time.perf_counter()
-            sweep = ex.map(sweep_unit, [0, 1, 2, 3])
+            sweep = _rms(ex.map(bench_unit, sweep_units([0, 1, 2, 3])))
             t_sw = time.perf_counter() - t0
             ex.close()
             ref_ga = ga.fitness if ref_ga is None else ref_ga

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from pneumatic_gym import PneumaticServoVectorEnv
-from pneumatic_gym import dynamics as d
+from pneumatic_gym import plant as d
 from pneumatic_gym.params import sample_params
 
 

@@ -7,8 +7,8 @@ not timed), resets included where an episode ends. The single env is exactly wha
 ``gym.make("PneumaticServo-v0")`` builds: default noise, 10 RK4 sub-steps, Gymnasium's wrappers
 with the passive env checker on. The native vector env is stepped through ``venv.step`` at
 N = 1, 16, 256, 1024 and compared with ``SyncVectorEnv`` of the same N. Gymnasium's own
-``benchmark_step`` (which samples an action every step) is reported too. Targets (issue 2):
-single env ≥ 1.5× Pendulum-v1; native vector env at N = 256 ≥ 10× the single env.
+``benchmark_step`` (which samples an action every step) is reported too. Targets: single env
+≥ 1.5× Pendulum-v1; native vector env at N = 256 ≥ 10× the single env.
 """
 
 from __future__ import annotations

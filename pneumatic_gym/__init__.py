@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from gymnasium.envs.registration import register, registry
 
+from pneumatic_gym.config import TrialConfig
 from pneumatic_gym.env import PneumaticServoEnv
 from pneumatic_gym.params import (
     CylinderParams,
@@ -29,6 +30,7 @@ __all__ = [
     "PneumaticServoEnv",
     "PneumaticServoVectorEnv",
     "SensorParams",
+    "TrialConfig",
     "ValveParams",
 ]
 __version__ = "0.1.0"

@@ -3,23 +3,19 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pneumatic_gym import dynamics as d
+from pneumatic_gym import plant as pl
+from pneumatic_gym import step as d
 from pneumatic_gym._trial import TrialProperties, TrialSetup, trial_rms
-from pneumatic_gym.params import DisturbanceParams, PlantParams, SensorParams
+from pneumatic_gym.config import TrialConfig
+from pneumatic_gym.observation import OBS_DIM, markdown_table, observation_space
 
-__all__ = ["PneumaticServoEnv", "action_value", "observation_space"]
-
-
-def observation_space() -> spaces.Box:
-    """The observation Box of one env (see the table in :class:`PneumaticServoEnv`)."""
-    return spaces.Box(d.OBS_LOW, d.OBS_HIGH, dtype=np.float32)
+__all__ = ["PneumaticServoEnv", "action_value"]
 
 
 def action_value(action: Any) -> float:
@@ -46,7 +42,7 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
     by eq.(1)-(2) of Huang & Chen (WILC with fuzzy PD feedback): compressible chamber pressures
     with dead volumes, choked/unchoked orifice flow in both directions, a first-order valve spool
     with saturation and an overlap dead band, Stribeck/Coulomb/viscous friction with stiction
-    (stick-slip), an external load and hard end stops (see :mod:`pneumatic_gym.dynamics`).
+    (stick-slip), an external load and hard end stops (see :mod:`pneumatic_gym.plant`).
 
     One episode is one **iterative-learning-control trial**: the piston tracks the same reference
     y_d(t) every episode, sampled at ``dt``. The default task (pinned, so every benchmark means the
@@ -66,20 +62,9 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
 
     ``Box(low, high, (10,), float32)``; every entry is normalized and clipped into its bounds.
     e = y_d − y_meas is the *measured* tracking error, E = ``error_scale`` (default 0.01 m),
-    c = L/2, P_span = P_s − P_atm.
+    c = L/2, P_span = P_s − P_atm (the table is :data:`pneumatic_gym.observation.OBSERVATION`).
 
-    | Num | Observation                                     | Min  | Max  |
-    |-----|-------------------------------------------------|------|------|
-    | 0   | e_k / E                                          | -10  | 10   |
-    | 1   | (e_k − e_{k−1}) / (0.1 m/s · dt)                 | -10  | 10   |
-    | 2   | (y_d(k) − c) / c                                 | -1   | 1    |
-    | 3   | (y_d(k+1) − c) / c  (the next target: preview)   | -1   | 1    |
-    | 4   | (y_meas(k) − c) / c                              | -2   | 2    |
-    | 5   | velocity estimate / (1 m/s)                      | -5   | 5    |
-    | 6   | (P_a − P_atm) / P_span                           | -1   | 3    |
-    | 7   | (P_b − P_atm) / P_span                           | -1   | 3    |
-    | 8   | trial phase k / N                                | 0    | 1    |
-    | 9   | previous (clipped) command u_{k−1}               | -1   | 1    |
+    {observation_table}
 
     The velocity estimate is the differenced measured position through a first-order low-pass of
     5 ms. Pressures are read noise-free (pressure transducers are far less noisy than the
@@ -111,41 +96,26 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
     ## Arguments
 
     ```python
-    gym.make("PneumaticServo-v0", params=PlantParams(), sensor=SensorParams(),
-             disturbance=DisturbanceParams(), randomize=None, reference="sine",
-             reference_kwargs=None, duration=4.0, dt=1e-3, substeps=10,
-             init_error_std=0.0, error_scale=0.01, render_mode=None)
+    gym.make("PneumaticServo-v0", render_mode=None, config=None, **fields)
     ```
 
-    * ``params``: :class:`~pneumatic_gym.params.PlantParams` of the nominal plant.
-    * ``sensor``: position-sensor noise/quantization; ``SensorParams(noise_std=0)`` turns noise off.
-    * ``disturbance``: non-repeatable load pulses and drift; ``DisturbanceParams.typical()`` on.
-    * ``randomize``: ``{"cylinder.mass": (1.5, 3.0), "gas.P_s": (6e5, 7e5), ...}``: each trial
-      draws these fields uniformly (absolute values, SI).
-    * ``reference``: ``"sine"``, ``"s_curve"``, ``"multisine"`` or an array of N+1 positions [m];
-      ``reference_kwargs`` go to the named generator (:mod:`pneumatic_gym.references`).
-      ``reset(options={"reference": ..., "reference_kwargs": ..., "duration": ...})`` changes the
-      reference for that and every later trial; other option keys are an error.
-    * ``dt``: sample time [s]; ``substeps``: RK4 sub-steps per sample (10 → 0.1 ms).
+    ``config`` is a :class:`~pneumatic_gym.config.TrialConfig` (default: the default task) and
+    ``fields`` are its field names, applied on top: ``params=PlantParams(...)``,
+    ``sensor=SensorParams(noise_std=0)``, ``disturbance=DisturbanceParams.typical()``,
+    ``randomize={"cylinder.mass": (1.5, 3.0), "gas.P_s": (6e5, 7e5)}`` (per-trial uniform draws,
+    absolute SI values), ``reference="sine" | "s_curve" | "multisine" | array`` with
+    ``reference_kwargs`` (:mod:`pneumatic_gym.references`), ``duration`` [s], ``dt`` [s],
+    ``substeps`` (RK4 sub-steps per sample), ``init_error_std`` [m], ``error_scale`` [m].
+    Unknown names and invalid values raise ``ValueError`` naming the field.
+    ``reset(options={"reference": ..., "reference_kwargs": ..., "duration": ...})`` changes the
+    configuration for that and every later trial; other option keys are an error. The current
+    configuration is ``env.unwrapped.config``.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # noqa: RUF012
 
     def __init__(
-        self,
-        render_mode: str | None = None,
-        *,
-        params: PlantParams | None = None,
-        sensor: SensorParams | None = None,
-        disturbance: DisturbanceParams | None = None,
-        randomize: Mapping[str, tuple[float, float]] | None = None,
-        reference: str | np.ndarray | Sequence[float] = "sine",
-        reference_kwargs: Mapping[str, Any] | None = None,
-        duration: float = 4.0,
-        dt: float = 1.0e-3,
-        substeps: int = 10,
-        init_error_std: float = 0.0,
-        error_scale: float = 0.01,
+        self, render_mode: str | None = None, *, config: TrialConfig | None = None, **fields: Any
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -153,41 +123,12 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
                 f"got {render_mode!r}"
             )
         self.render_mode = render_mode
-        #: the constructor's keyword arguments (to build the same plant elsewhere, e.g. a tuner)
-        self.env_kwargs: dict[str, Any] = {
-            "params": params,
-            "sensor": sensor,
-            "disturbance": disturbance,
-            "randomize": randomize,
-            "reference": reference,
-            "reference_kwargs": reference_kwargs,
-            "duration": duration,
-            "dt": dt,
-            "substeps": substeps,
-            "init_error_std": init_error_std,
-            "error_scale": error_scale,
-        }
-        self.nominal_params = PlantParams() if params is None else params
-        if not isinstance(self.nominal_params, PlantParams):
-            raise ValueError(f"params must be a PlantParams, got {type(params).__name__}")
-        self.setup = TrialSetup(
-            sensor=sensor,
-            disturbance=disturbance,
-            randomize=randomize,
-            reference=reference,
-            reference_kwargs=reference_kwargs,
-            duration=duration,
-            dt=dt,
-            substeps=substeps,
-            init_error_std=init_error_std,
-            error_scale=error_scale,
-            stroke=self.nominal_params.cylinder.stroke,
-        )
-        self.setup.check_randomize(self.nominal_params)
+        self.setup = TrialSetup(TrialConfig.from_kwargs(config, **fields))
+        self.nominal_params = self.setup.config.params
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.observation_space = observation_space()
         self.params = self.nominal_params
-        self._cached_config = self.setup.config(self.nominal_params)
+        self._cached_config = self.setup.kernel_config(self.nominal_params)
         self._alloc()
         self._k = -1  # -1: reset needed
         self._fig: Any = None
@@ -210,12 +151,12 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
         n_before = self.setup.n_steps
         self.setup.apply_options(options)
         if self.setup.n_steps != n_before or options:
-            self._cached_config = self.setup.config(self.nominal_params)
+            self._cached_config = self.setup.kernel_config(self.nominal_params)
             self._alloc()
         self.params = self.setup.draw(
             self.np_random, self.nominal_params, self._s, self._ep, self._c, self._cached_config
         )
-        obs = np.empty(d.OBS_DIM, np.float32)
+        obs = np.empty(OBS_DIM, np.float32)
         d.env_reset_one(self._s, self._ep, self._c, obs)
         self._k = 0
         if self.render_mode == "human":
@@ -261,7 +202,7 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
     @property
     def state(self) -> np.ndarray:
         """The plant state (x_p, v_p, P_a, P_b, x_v, held) in SI units (a copy)."""
-        return self._s[: d.N_STATE].copy()
+        return self._s[: pl.N_STATE].copy()
 
     def trajectory(self) -> dict[str, np.ndarray]:
         """The trial so far (copies): ``t``, ``y_ref``, ``y_true``, ``y_meas`` (float64[k+1]) and
@@ -305,3 +246,8 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
         state = self.__dict__.copy()
         state["_fig"] = None
         return state
+
+
+PneumaticServoEnv.__doc__ = (PneumaticServoEnv.__doc__ or "").replace(
+    "{observation_table}", markdown_table().replace("\n", "\n    ")
+)

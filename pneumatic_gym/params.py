@@ -105,8 +105,8 @@ class CylinderParams:
 
     bore: float = 0.032  # [m] ISO 15552 / ISO 6432 size 32: a common industrial cylinder
     rod: float = 0.012  # [m] rod of the ISO size-32 cylinder
-    stroke: float = 0.2  # [m] L; common stroke (DESIGN range 0.2-0.3 m)
-    mass: float = 2.0  # [kg] M: piston + rod + payload (DESIGN range 1-6 kg)
+    stroke: float = 0.2  # [m] L; a common stroke (0.2-0.3 m)
+    mass: float = 2.0  # [kg] M: piston + rod + payload (public models: 1-6 kg)
     dead_volume_a: float = 1.0e-5  # [m^3] V_0a: port + tubing (≈ 1 m of 4 mm tube + port)
     dead_volume_b: float = 1.0e-5  # [m^3] V_0b: same
     # Coefficient of restitution at the hard end stops: 0 = fully inelastic (no bounce).
@@ -186,7 +186,7 @@ class FrictionParams:
     until the net driving force exceeds ``static``; then it breaks away (Karnopp-type switching).
     ``model = "smooth"`` replaces sign(v) by tanh(v / ``smooth_velocity``) and never sticks: a
     differentiable variant for reference solvers and linearization, not the default plant.
-    Defaults: a standard-seal industrial cylinder (DESIGN.md: Coulomb ≈ 34 N, static ≈ 52 N,
+    Defaults: a standard-seal industrial cylinder (Coulomb ≈ 34 N, static ≈ 52 N,
     Stribeck velocity ≈ 0.02 m/s, viscous 50-300 N s/m).
     """
 
@@ -237,8 +237,8 @@ class PlantParams:
                 raise ValueError(f"PlantParams.{name} must be a {cls.__name__}")
 
     def pack(self) -> np.ndarray:
-        """Flat float64 vector of the parameters in the kernel's layout (see ``dynamics.P_*``)."""
-        from pneumatic_gym import dynamics as d
+        """Flat float64 vector of the parameters in the kernel's layout (see ``plant.P_*``)."""
+        from pneumatic_gym import plant as d
 
         g, c, v, f = self.gas, self.cylinder, self.valve, self.friction
         p = np.zeros(d.N_PARAMS)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -11,10 +11,12 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from pneumatic_gym import dynamics as d
+from pneumatic_gym import plant as pl
+from pneumatic_gym import step as d
 from pneumatic_gym._trial import TrialProperties, TrialSetup, trial_rms
-from pneumatic_gym.env import observation_space
-from pneumatic_gym.params import DisturbanceParams, PlantParams, SensorParams
+from pneumatic_gym.config import TrialConfig, check_randomize
+from pneumatic_gym.observation import OBS_DIM, observation_space
+from pneumatic_gym.params import PlantParams
 
 __all__ = ["PneumaticServoVectorEnv"]
 
@@ -28,13 +30,17 @@ _INFO_NAMES = (*d.INFO_KEYS, *("_" + key for key in d.INFO_KEYS))
 
 
 class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
-    """``num_envs`` independent plants on the kernel of :mod:`pneumatic_gym.dynamics`.
+    """``num_envs`` independent plants on the kernel of :mod:`pneumatic_gym.plant`.
 
     Spaces, reward and info are those of :class:`~pneumatic_gym.env.PneumaticServoEnv`, batched
     with the leading axis = sub-env. Each sub-env has its own RNG (``reset(seed=s)`` seeds sub-env
     i with ``s + i``, as ``SyncVectorEnv`` does; a list gives one seed each), so sub-env i is
     bitwise identical to a single env reset with that seed, and may have its own plant
     parameters (``params`` = a sequence of ``num_envs`` :class:`PlantParams`).
+
+    Arguments: ``config`` (a :class:`~pneumatic_gym.config.TrialConfig`) and its field names, as
+    for the single env; ``params`` may also be a sequence of one :class:`PlantParams` per sub-env
+    (they share the stroke); ``env.config.params`` is then the first.
 
     Autoreset is ``AutoresetMode.NEXT_STEP``: the step after a sub-env's trial ends resets it
     (its action is ignored, its reward is 0, ``terminated``/``truncated`` are False and the
@@ -52,17 +58,9 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
         num_envs: int = 1,
         render_mode: str | None = None,
         *,
+        config: TrialConfig | None = None,
         params: PlantParams | Sequence[PlantParams] | None = None,
-        sensor: SensorParams | None = None,
-        disturbance: DisturbanceParams | None = None,
-        randomize: Mapping[str, tuple[float, float]] | None = None,
-        reference: str | np.ndarray | Sequence[float] = "sine",
-        reference_kwargs: Mapping[str, Any] | None = None,
-        duration: float = 4.0,
-        dt: float = 1.0e-3,
-        substeps: int = 10,
-        init_error_std: float = 0.0,
-        error_scale: float = 0.01,
+        **fields: Any,
     ) -> None:
         if (
             isinstance(num_envs, bool)
@@ -76,49 +74,30 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
             )
         self.num_envs = int(num_envs)
         self.render_mode = None
-        #: the constructor's keyword arguments other than num_envs and params
-        self.env_kwargs: dict[str, Any] = {
-            "sensor": sensor,
-            "disturbance": disturbance,
-            "randomize": randomize,
-            "reference": reference,
-            "reference_kwargs": reference_kwargs,
-            "duration": duration,
-            "dt": dt,
-            "substeps": substeps,
-            "init_error_std": init_error_std,
-            "error_scale": error_scale,
-        }
         if params is None or isinstance(params, PlantParams):
-            plist = [PlantParams() if params is None else params] * self.num_envs
+            plist = None
+            if params is not None:
+                fields["params"] = params
         else:
             plist = list(params)
             if len(plist) != self.num_envs:
                 raise ValueError(f"params has {len(plist)} entries, expected num_envs = {num_envs}")
-        for i, p in enumerate(plist):
-            if not isinstance(p, PlantParams):
-                raise ValueError(f"params[{i}] must be a PlantParams, got {type(p).__name__}")
-        strokes = {p.cylinder.stroke for p in plist}
-        if len(strokes) != 1:
-            raise ValueError(
-                "all sub-envs must share one cylinder stroke (they share the reference)"
-            )
+            for i, p in enumerate(plist):
+                if not isinstance(p, PlantParams):
+                    raise ValueError(f"params[{i}] must be a PlantParams, got {type(p).__name__}")
+            if len({p.cylinder.stroke for p in plist}) != 1:
+                raise ValueError(
+                    "all sub-envs must share one cylinder stroke (they share the reference)"
+                )
+            fields["params"] = plist[0]
+        cfg = TrialConfig.from_kwargs(config, **fields)
+        if plist is None:
+            plist = [cfg.params] * self.num_envs
+        else:
+            for p in {id(p): p for p in plist}.values():
+                check_randomize(cfg.randomize, p)
         self.nominal_params = plist
-        self.setup = TrialSetup(
-            sensor=sensor,
-            disturbance=disturbance,
-            randomize=randomize,
-            reference=reference,
-            reference_kwargs=reference_kwargs,
-            duration=duration,
-            dt=dt,
-            substeps=substeps,
-            init_error_std=init_error_std,
-            error_scale=error_scale,
-            stroke=strokes.pop(),
-        )
-        for p in {id(p): p for p in plist}.values():
-            self.setup.check_randomize(p)
+        self.setup = TrialSetup(cfg)
         self.single_action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.single_observation_space = observation_space()
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -130,12 +109,12 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
     def _alloc(self) -> None:
         n, m = self.setup.n_steps, self.num_envs
         self._n = n
-        self._cached = [self.setup.config(p) for p in self.nominal_params]
+        self._cached = [self.setup.kernel_config(p) for p in self.nominal_params]
         self._s = np.zeros((m, d.N_ENV_STATE))
         self._ep = np.zeros((m, d.N_EPISODE_ROWS, n + 1))
         self._c = np.stack(self._cached)
         self._k = np.full(m, -1, dtype=np.int64)
-        self._obs0 = np.zeros((m, d.OBS_DIM), np.float32)
+        self._obs0 = np.zeros((m, OBS_DIM), np.float32)
         self._autoreset = np.zeros(m, dtype=bool)
 
     def _reset_sub(self, i: int) -> None:
@@ -238,10 +217,10 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
                 k.astype(float),
                 k * self.setup.dt,
                 self._ep[rows, d.E_YREF, k],
-                self._s[:, d.S_X],
+                self._s[:, pl.S_X],
                 self._ep[rows, d.E_YMEAS, k],
-                self._s[:, d.S_PA],
-                self._s[:, d.S_PB],
+                self._s[:, pl.S_PA],
+                self._s[:, pl.S_PB],
                 np.where(k > 0, self._ep[rows, d.E_U, np.maximum(k - 1, 0)], 0.0),
             ]
         )
@@ -250,4 +229,4 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
     @property
     def states(self) -> np.ndarray:
         """Plant states float64[num_envs, 6] (x_p, v_p, P_a, P_b, x_v, held), a copy."""
-        return self._s[:, : d.N_STATE].copy()
+        return self._s[:, : pl.N_STATE].copy()

@@ -10,13 +10,13 @@ import pneumatic_gym  # noqa: F401
 from agents.base import run_trials, trial_seeds
 from agents.ilc import PILCAgent, QILCAgent, lead_shift, tune_ilc
 from agents.pid import PID, PIDAgent, _oscillation, grid_search_pid, ziegler_nichols
-from pneumatic_gym import PneumaticServoVectorEnv, SensorParams
+from pneumatic_gym import PneumaticServoVectorEnv, SensorParams, TrialConfig
 
-SHORT = {"duration": 0.5}
+SHORT = TrialConfig(duration=0.5)
 
 
 def test_run_trials_single_env_records_and_rms() -> None:
-    env = gym.make("PneumaticServo-v0", **SHORT)
+    env = gym.make("PneumaticServo-v0", config=SHORT)
     hist = run_trials(env, PIDAgent(20.0, 0.0, 0.5), 3, seed=1)
     assert hist.rms_true.shape == (3, 1) and hist.env_steps == 3 * 500
     assert len(hist.records) == 3
@@ -33,10 +33,10 @@ def test_run_trials_single_env_records_and_rms() -> None:
 def test_batch_invariance_vector_vs_single() -> None:
     """Plant i of a vector run equals a single-env run with the same seeds, bitwise."""
     seeds = trial_seeds(5, 2, 3)
-    venv = PneumaticServoVectorEnv(3, **SHORT)
+    venv = PneumaticServoVectorEnv(3, config=SHORT)
     gains = np.array([10.0, 20.0, 40.0])
     hv = run_trials(venv, PIDAgent(gains, 0.0, 0.5), 2, seed=seeds)
-    env = gym.make("PneumaticServo-v0", **SHORT)
+    env = gym.make("PneumaticServo-v0", config=SHORT)
     for i in range(3):
         hs = run_trials(env, PIDAgent(gains[i], 0.0, 0.5), 2, seed=seeds[:, i : i + 1])
         np.testing.assert_array_equal(hs.rms_true[:, 0], hv.rms_true[:, i])
@@ -51,7 +51,7 @@ def test_trial_seeds_do_not_depend_on_batch_size() -> None:
 
 
 def test_run_trials_bad_input() -> None:
-    env = gym.make("PneumaticServo-v0", **SHORT)
+    env = gym.make("PneumaticServo-v0", config=SHORT)
     with pytest.raises(ValueError, match="n_trials"):
         run_trials(env, PIDAgent(1.0), 0)
     with pytest.raises(ValueError, match="seed array"):
@@ -138,7 +138,7 @@ def test_p_ilc_without_filter_is_worse_than_q_ilc() -> None:
 
 
 def test_first_trial_controller_runs_only_once() -> None:
-    env = gym.make("PneumaticServo-v0", **SHORT)
+    env = gym.make("PneumaticServo-v0", config=SHORT)
     first = PID(0.0)  # a "controller" that does nothing: trial 1 drifts
     agent = QILCAgent(PID(20.0, 0.0, 0.5), gamma=10.0, cutoff=5.0, first_trial=first)
     hist = run_trials(env, agent, 2)

@@ -9,9 +9,8 @@ import pytest
 
 from agents import analysis as an
 from agents.base import run_trials
-from agents.pid import ziegler_nichols
 from agents.wilc import WILCAgent
-from pneumatic_gym import dynamics
+from pneumatic_gym import plant
 from pneumatic_gym.params import PlantParams
 
 DT = 1.0e-3
@@ -20,11 +19,6 @@ DT = 1.0e-3
 @pytest.fixture(scope="module")
 def model():
     return an.linearize()
-
-
-@pytest.fixture(scope="module")
-def zn():
-    return ziegler_nichols()  # ~0.7 s: once per module
 
 
 @pytest.fixture(scope="module")
@@ -104,7 +98,7 @@ def test_linear_ultimate_gain_holds_on_the_kernel(model):
         s = s0 + np.array([1e-4, 0, 0, 0, 0, 0])
         y = np.empty(3000)
         for i in range(y.size):
-            dynamics.advance(s, k * (s0[0] - s[0]), 0.0, DT, 10, packed)
+            plant.advance(s, k * (s0[0] - s[0]), 0.0, DT, 10, packed)
             y[i] = s[0] - s0[0]
         first, last = np.std(y[500:1500]), np.std(y[2000:])
         amplitude.append(last / first)

@@ -1,4 +1,4 @@
-"""The WILC-vs-PPO benchmark CLI on a tiny budget, its input checks, and the PPO wrapper."""
+"""The benchmark CLI on a tiny budget, settings that travel to the law, input checks, PPO."""
 
 from __future__ import annotations
 
@@ -8,51 +8,87 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import requires_sb3
 
 import pneumatic_gym  # noqa: F401
-from pneumatic_gym.cli import main
+from agents import methods
+from agents.base import run_trials
+from agents.cli import main, parse_bench
+from agents.wavelet import lowpass
+from pneumatic_gym import TrialConfig
 
-pytest.importorskip("stable_baselines3")
-
-TINY = [
-    "--trials",
-    "2",
-    "--duration",
-    "0.512",
-    "--level",
-    "5",
-    "--no-progress",
-    "--ppo-steps",
-    "2048",
-    "--ppo-envs",
-    "2",
-]
+TINY = ["--trials", "2", "--duration", "0.512", "--no-progress"]
+PPO_TINY = ["--ppo-steps", "2048", "--ppo-envs", "2"]
 
 
+@requires_sb3
 def test_bench_cli_tiny_run(tmp_path: Path) -> None:
-    rc = main(["bench", "--methods", "zn-pid,wilc-paper,ppo", "--out", str(tmp_path), *TINY])
+    argv = ["bench", "--methods", "zn-pid,wilc-paper,ppo", "--level", "5", *PPO_TINY, *TINY]
+    rc = main([*argv, "--out", str(tmp_path)])
     assert rc == 0
     res = json.loads((tmp_path / "results.json").read_text())
     assert res["complete"] and len(res["runs"]) == 3
     assert res["meta"]["versions"]["gymnasium"] == gym.__version__
+    assert res["meta"]["configs"]["wilc-paper"]["level"] == 5
+    assert res["meta"]["task"]["duration"] == 0.512
     for row in res["runs"]:
         assert len(row["rms_per_trial_m"]) == 2 and row["final_rms_m"] > 0
         assert row["total_steps"] >= row["eval_steps"] == 2 * 512
     ppo = next(r for r in res["runs"] if r["method"] == "ppo")
     assert ppo["tuning_steps"] >= 2048 and len(ppo["info"]["curve"]) >= 2
+    assert ppo["config"]["ppo_steps"] == 2048
     assert "| wilc-paper |" in (tmp_path / "results.md").read_text()
     for name in ("rms_vs_trial", "rms_vs_steps", "tracking_ppo", "tracking_wilc-paper"):
         assert (tmp_path / f"{name}.png").stat().st_size > 3000
+
+
+def test_cli_alpha_and_level_reach_the_learning_law() -> None:
+    """``--alpha 0.6 --level 7`` from the command line: the learned profile's increment between
+    trials is α·W*(u^f) of the previous trial with W* at level 7 (the law, measured on a run)."""
+    _, task, configs = parse_bench(
+        ["--methods", "wilc-paper", "--alpha", "0.6", "--level", "7", "--duration", "1.024"]
+    )
+    built = methods.get("wilc-paper").build(task, configs["wilc-paper"])
+    env = gym.make("PneumaticServo-v0", config=task)
+    r1, r2, r3 = run_trials(env, built.agent, 3, seed=5).records
+    for before, after in ((r1, r2), (r2, r3)):
+        step = 0.6 * lowpass(before.efforts["u_f"], level=7, mode="slope-reflect")
+        expected = np.clip(before.efforts["u_l"] + step, -1.0, 1.0)
+        np.testing.assert_allclose(after.efforts["u_l"], expected, rtol=0, atol=1e-15)
+    assert np.abs(r2.efforts["u_l"]).max() > 0.01  # it did learn something
+    # the same run at α = 1 differs: the option is not ignored
+    _, _, base = parse_bench(["--methods", "wilc-paper", "--level", "7", "--duration", "1.024"])
+    other = methods.get("wilc-paper").build(task, base["wilc-paper"]).agent
+    r2b = run_trials(env, other, 2, seed=5).records[1]
+    assert not np.allclose(r2b.efforts["u_l"], r2.efforts["u_l"])
+
+
+def test_shared_and_scoped_options() -> None:
+    _, _, cfg = parse_bench(
+        ["--methods", "wilc-paper,wilc-ga", "--alpha", "0.6", "--wilc-ga.alpha", "0.5"]
+    )
+    assert cfg["wilc-paper"].alpha == 0.6 and cfg["wilc-ga"].alpha == 0.5
+    _, _, cfg = parse_bench(["--methods", "q-ilc,p-ilc", "--ilc-gammas", "5,10", "--zn-gains", "8"])
+    assert cfg["q-ilc"].ilc_gammas == (5.0, 10.0) == cfg["p-ilc"].ilc_gammas
+    assert cfg["q-ilc"].zn_gains == 8
 
 
 @pytest.mark.parametrize(
     "args, match",
     [
         (["--methods", "wilc,sac"], "unknown method"),
-        (["--ppo-steps", "0"], "positive integer"),
+        (["--ppo-steps", "0"], "ppo_steps"),
         (["--seeds", "-1"], "positive integer"),
         (["--target-mm", "nan"], "positive number"),
         (["--trials", "1"], "trials"),
+        (["--methods", "zn-pid", "--alpha", "0.6"], "--alpha applies to wilc-paper, wilc-ga"),
+        (["--methods", "zn-pid", "--wilc-ga.level", "6"], "wilc-ga is not selected"),
+        (["--methods", "wilc-paper", "--alpha", "2.5"], "alpha"),
+        (["--methods", "wilc-paper", "--level", "30"], "too deep"),
+        (["--methods", "q-ilc", "--ilc-cutoffs", "600"], "Nyquist"),
+        (["--methods", "wilc-paper", "--mode", "mirror-ish"], "mode"),
+        (["--methods", "zn-pid", "--duration", "1e9"], "GiB"),
+        (["--methods", "zn-pid", "--dt", "0.01", "--substeps", "5"], "substeps"),
     ],
 )
 def test_bench_rejects_bad_input_before_work(
@@ -61,7 +97,7 @@ def test_bench_rejects_bad_input_before_work(
     with pytest.raises(SystemExit):
         main(["bench", "--out", str(tmp_path / "o"), *args])
     assert match in capsys.readouterr().err
-    assert not (tmp_path / "o" / "results.json").exists()
+    assert not (tmp_path / "o").exists()  # refused before any folder was made
 
 
 def test_bench_rejects_unwritable_out(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -75,29 +111,46 @@ def test_bench_rejects_unwritable_out(tmp_path: Path, capsys: pytest.CaptureFixt
 def test_interrupted_bench_keeps_finished_runs(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import benchmarks.wilc_vs_ppo as bench
+    import agents.bench as bench
 
-    real = bench.run_method
+    real = bench.bench_unit
     calls = []
 
-    def flaky(method, *a, **k):  # type: ignore[no-untyped-def]
-        calls.append(method)
+    def flaky(unit):  # type: ignore[no-untyped-def]
+        calls.append(unit.method)
         if len(calls) == 2:
             raise KeyboardInterrupt
-        return real(method, *a, **k)
+        return real(unit)
 
-    monkeypatch.setattr(bench, "run_method", flaky)
-    rc = bench.main(["--methods", "zn-pid,grid-pid", "--out", str(tmp_path), *TINY])
+    monkeypatch.setattr(bench, "bench_unit", flaky)
+    rc = main(["bench", "--methods", "zn-pid,grid-pid", "--out", str(tmp_path), *TINY])
     assert rc == 130
     res = json.loads((tmp_path / "results.json").read_text())
     assert not res["complete"] and [r["method"] for r in res["runs"]] == ["zn-pid"]
 
 
+def test_every_method_is_one_recipe() -> None:
+    assert methods.names() == (
+        "zn-pid",
+        "grid-pid",
+        "p-ilc",
+        "q-ilc",
+        "wilc-paper",
+        "wilc-ga",
+        "ppo",
+    )
+    with pytest.raises(ValueError, match="choose from"):
+        methods.get("wilc")
+    recipe = methods.get("wilc-paper")
+    with pytest.raises(ValueError, match="WILCConfig"):
+        recipe.build(TrialConfig(duration=0.512), methods.get("q-ilc").config())
+
+
+@requires_sb3
 def test_ppo_agent_save_load_round_trip(tmp_path: Path) -> None:
-    from agents.base import run_trials
     from agents.rl import PPOAgent, train_ppo
 
-    res = train_ppo({"duration": 0.256}, total_steps=1024, n_envs=2, seed=0)
+    res = train_ppo(TrialConfig(duration=0.256), total_steps=1024, n_envs=2, seed=0)
     res.agent.save(tmp_path / "m")
     loaded = PPOAgent.load(tmp_path / "m")
     np.testing.assert_array_equal(loaded.obs_mean, res.agent.obs_mean)
@@ -119,6 +172,7 @@ def test_ppo_agent_save_load_round_trip(tmp_path: Path) -> None:
         PPOAgent.load(tmp_path / "m")
 
 
+@requires_sb3
 def test_sb3_adapter_resets_finished_envs_at_once() -> None:
     from agents.rl import SB3VecEnv
 

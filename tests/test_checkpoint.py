@@ -13,15 +13,10 @@ import pneumatic_gym  # noqa: F401
 from agents.base import run_trials
 from agents.checkpoint import load_ga_result, load_wilc, save_ga_result, save_wilc
 from agents.ga import tune_fuzzy_pd_ga
-from agents.pid import ziegler_nichols
 from agents.wilc import WILCAgent
+from pneumatic_gym import TrialConfig
 
 KW = {"duration": 0.512}
-
-
-@pytest.fixture(scope="module")
-def zn():
-    return ziegler_nichols()
 
 
 def test_resume_from_trial_k_gives_the_same_curve(zn, tmp_path: Path) -> None:
@@ -77,7 +72,7 @@ def test_no_pickle_in_the_arrays(zn, tmp_path: Path) -> None:
 
 
 def test_ga_result_round_trip(tmp_path: Path) -> None:
-    res = tune_fuzzy_pd_ga(env_kwargs=KW, generations=1, population=4, k_trials=2, level=5)
+    res = tune_fuzzy_pd_ga(TrialConfig(**KW), generations=1, population=4, k_trials=2, level=5)
     save_ga_result(res, tmp_path / "ga")
     back = load_ga_result(tmp_path / "ga")
     np.testing.assert_array_equal(back.chromosome, res.chromosome)

@@ -35,8 +35,8 @@ for a in acts:
 env = gym.make("PneumaticServo-v0", duration=0.512)
 agent = WILCAgent.from_env(env, level=5)
 h.update(run_trials(env, agent, 3, seed=4).rms_true.tobytes())
-ga = tune_fuzzy_pd_ga(env_kwargs={"duration": 0.512}, generations=1, population=4, k_trials=2,
-                      level=5, seed=2)
+ga = tune_fuzzy_pd_ga(pneumatic_gym.TrialConfig(duration=0.512), generations=1, population=4,
+                      k_trials=2, level=5, seed=2)
 h.update(ga.chromosome.tobytes()); h.update(np.float64(ga.fitness).tobytes())
 print(h.hexdigest())
 """

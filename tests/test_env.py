@@ -206,7 +206,7 @@ def test_user_array_reference_and_reset_options() -> None:
     env.reset(options={"reference": "s_curve", "duration": 1.0})
     assert env.n_steps == 1000
     env.reset(options={"reference_kwargs": {"move_time": 0.3}})  # keeps s_curve, 1 s
-    assert env.n_steps == 1000 and env.setup.reference_spec == "s_curve"
+    assert env.n_steps == 1000 and env.config.reference == "s_curve"
     env.reset()  # the reference persists across resets
     assert env.n_steps == 1000
     steps = 0

@@ -8,12 +8,21 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import requires_ray
 
 from agents.executor import LocalExecutor, UnitFailed, make_executor
 from agents.ga import tune_fuzzy_pd_ga
+from pneumatic_gym import TrialConfig
 
 KW = {"duration": 0.512}
-GA = {"env_kwargs": KW, "generations": 1, "population": 4, "k_trials": 2, "level": 5, "seed": 1}
+GA = {
+    "task": TrialConfig(**KW),
+    "generations": 1,
+    "population": 4,
+    "k_trials": 2,
+    "level": 5,
+    "seed": 1,
+}
 
 
 def _square(x: int) -> int:
@@ -57,13 +66,11 @@ def test_bad_backend_and_address() -> None:
         make_executor("local", address="127.0.0.1:6379")
 
 
-ray = pytest.importorskip("ray")
-
-
 @pytest.fixture(scope="module")
 def ray_exec():
     import sys
 
+    ray = pytest.importorskip("ray")
     # this test module is not importable on Ray's workers: ship its helpers by value
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
     ex = make_executor("ray", workers=2)
@@ -85,6 +92,7 @@ def test_ray_retries_a_dead_worker_once_then_names_the_unit(ray_exec, tmp_path: 
         list(ray_exec.imap(_boom, [0, 1, 2]))
 
 
+@requires_ray
 def test_unreachable_address_fails_within_seconds() -> None:
     t0 = time.perf_counter()
     with pytest.raises(ConnectionError, match="no Ray cluster"):
@@ -95,7 +103,7 @@ def test_unreachable_address_fails_within_seconds() -> None:
 def test_bench_on_ray_equals_local(ray_exec, tmp_path: Path) -> None:
     import json
 
-    from benchmarks.wilc_vs_ppo import main as bench
+    from agents.cli import bench
 
     tiny = [
         "--methods",
@@ -120,8 +128,9 @@ def test_bench_on_ray_equals_local(ray_exec, tmp_path: Path) -> None:
     ]
 
 
+@requires_ray
 def test_bench_address_checks(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from benchmarks.wilc_vs_ppo import main as bench
+    from agents.cli import bench
 
     with pytest.raises(SystemExit):
         bench(["--out", str(tmp_path), "--address", "127.0.0.1:1"])
@@ -138,7 +147,9 @@ def test_robustness_variants_on_ray_equal_local(
     from pneumatic_gym import SensorParams
 
     monkeypatch.setattr(
-        rob, "VARIANTS", {"nominal": {}, "noisy": {"sensor": SensorParams(noise_std=30e-6)}}
+        rob,
+        "VARIANTS",
+        {"nominal": TrialConfig(), "noisy": TrialConfig(sensor=SensorParams(noise_std=30e-6))},
     )
     small = ["--trials", "2", "--ga-generations", "0", "--ga-population", "4"]
     a = rob.main([*small, "--out", str(tmp_path / "l")])

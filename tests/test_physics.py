@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from pneumatic_gym import dynamics as d
+from pneumatic_gym import plant as d
 from pneumatic_gym.params import FrictionParams, PlantParams
 
 DT = 1.0e-3

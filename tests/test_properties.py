@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from benchmarks.soak import commands, soak
-from pneumatic_gym import dynamics as d
+from pneumatic_gym import plant as d
 from pneumatic_gym.params import SAMPLE_RANGES, replace_path, sample_params
 
 

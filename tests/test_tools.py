@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from pneumatic_gym.cli import main
+from agents.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -102,10 +102,12 @@ def test_paper_figures_smoke(tmp_path: Path) -> None:
 
 def test_robustness_smoke(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import benchmarks.robustness as rob
-    from pneumatic_gym import SensorParams
+    from pneumatic_gym import SensorParams, TrialConfig
 
     monkeypatch.setattr(
-        rob, "VARIANTS", {"nominal": {}, "noisy": {"sensor": SensorParams(noise_std=30e-6)}}
+        rob,
+        "VARIANTS",
+        {"nominal": TrialConfig(), "noisy": TrialConfig(sensor=SensorParams(noise_std=30e-6))},
     )
     res = rob.main(
         ["--out", str(tmp_path), "--trials", "2", "--ga-generations", "0", "--ga-population", "4"]

@@ -12,15 +12,10 @@ import pneumatic_gym  # noqa: F401
 from agents.base import run_trials, trial_seeds
 from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
 from agents.ga import genetic_minimize, tune_fuzzy_pd_ga
-from agents.pid import PID, ziegler_nichols
+from agents.pid import PID
 from agents.wavelet import lowpass
 from agents.wilc import WILC_MODE, WILCAgent, fuzzy_for_plant
-from pneumatic_gym import PneumaticServoVectorEnv
-
-
-@pytest.fixture(scope="module")
-def zn():
-    return ziegler_nichols()
+from pneumatic_gym import PneumaticServoVectorEnv, TrialConfig
 
 
 def test_wilc_learns_on_the_default_task(zn) -> None:
@@ -105,9 +100,9 @@ def test_genetic_minimize_on_a_quadratic() -> None:
 
 
 def test_tune_fuzzy_pd_ga_small_run_is_reproducible() -> None:
-    kw = {"duration": 0.512}
-    a = tune_fuzzy_pd_ga(env_kwargs=kw, generations=1, population=4, k_trials=2, level=5, seed=3)
-    b = tune_fuzzy_pd_ga(env_kwargs=kw, generations=1, population=4, k_trials=2, level=5, seed=3)
+    task = TrialConfig(duration=0.512)
+    a = tune_fuzzy_pd_ga(task, generations=1, population=4, k_trials=2, level=5, seed=3)
+    b = tune_fuzzy_pd_ga(task, generations=1, population=4, k_trials=2, level=5, seed=3)
     np.testing.assert_array_equal(a.chromosome, b.chromosome)
     assert a.fitness == b.fitness
     assert len(a.history) == 2
@@ -115,7 +110,7 @@ def test_tune_fuzzy_pd_ga_small_run_is_reproducible() -> None:
     assert a.fitness <= a.history[0]["best"]
     assert np.all(a.chromosome[:3] >= 0.1) and np.all(a.chromosome[3:] <= 0.999)
     with pytest.raises(ValueError, match="k_trials"):
-        tune_fuzzy_pd_ga(env_kwargs=kw, k_trials=1)
+        tune_fuzzy_pd_ga(task, k_trials=1)
 
 
 def test_population_split_into_batches_gives_the_same_fitness(zn) -> None:
@@ -149,3 +144,21 @@ def test_bad_wavelet_settings_fail_before_the_first_trial(zn) -> None:
         run_trials(env, agent, 1)
     with pytest.raises(ValueError, match="mode"):
         run_trials(env, WILCAgent(fuzzy_for_plant(zn), level=5, mode="mirror-ish"), 1)
+
+
+def test_ga_result_builds_the_agent_it_tuned_at_half_a_millisecond() -> None:
+    """At dt = 0.5 ms the recipe's evaluated agent, re-run on the GA's fitness seeds, gives the
+    GA's best fitness bitwise: same rules, same dt-aware normalization, same α, same W*."""
+    from agents import methods
+
+    task = TrialConfig(duration=0.512, dt=5e-4)
+    recipe = methods.get("wilc-ga")
+    cfg = recipe.config(ga_generations=1, ga_population=4, ga_trials=2, level=5, alpha=0.7)
+    built = recipe.build(task, cfg, seed=3)
+    ga, zn = built.tuned["ga"], built.tuned["zn"]
+    env = gym.make("PneumaticServo-v0", config=task)
+    hist = run_trials(env, built.agent, ga.k_trials, seed=ga.fitness_seeds(), keep="none")
+    assert hist.best_rms[0] == ga.fitness
+    assert float(built.agent.alpha) == 0.7 and built.agent.level == 5
+    assert ga.spec.de_max == fuzzy_for_plant(zn, dt=5e-4).de_max
+    assert ga.spec.de_max != fuzzy_for_plant(zn, dt=1e-3).de_max  # the normalization follows dt

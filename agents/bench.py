@@ -1,0 +1,406 @@
+"""The benchmark: every method tuned and evaluated on one task, the same way for all of them.
+
+Each method (:mod:`agents.methods`) is tuned with its stated budget on tuning seeds, then
+*evaluated on fresh trials* (other seeds, :func:`evaluate`), so selection does not flatter it.
+Per method and seed: RMS per trial (eq.(22), true position), final RMS, IAE and max |e| of the
+final trial, env steps (evaluation trials; and the total with all tuning), trials, wall time.
+PPO does not learn between trials: its "learning curve" is RMS vs training env steps.
+
+The work units (:func:`bench_unit`, :func:`fresh_agents_unit`) live here, in the installed
+package, so a process-pool or Ray worker needs nothing else. ``pneumatic-servo bench``
+(:mod:`agents.cli`) is the command line.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.base import EpisodicAgent, History, TrialRecord, run_trials, trial_seeds
+from agents.configs import MethodConfig
+from pneumatic_gym.config import TrialConfig
+
+__all__ = [
+    "EVAL_SEED_KEY",
+    "BenchSettings",
+    "BenchUnit",
+    "bench_unit",
+    "evaluate",
+    "fresh_agents_unit",
+    "run_benchmark",
+    "summarize",
+    "table",
+]
+
+#: extra key of the evaluation trials' seeds: distinct from every tuning run's
+EVAL_SEED_KEY = 0xE7A1
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """How the benchmark runs (not what a method does: that is its config).
+
+    Attributes:
+        methods: names of :func:`agents.methods.names`, in order.
+        seeds: seeds 0…seeds-1 (tuning and evaluation seeds derive from each).
+        trials: evaluation trials per (method, seed), ≥ 2.
+        target_mm: RMS target of the sample-efficiency columns [mm].
+        out: output folder; progress: progress bars.
+        backend, address, workers: where the (method, seed) units run (:mod:`agents.executor`).
+    """
+
+    methods: tuple[str, ...]
+    seeds: int = 1
+    trials: int = 8
+    target_mm: float = 1.0
+    out: str = "results"
+    progress: bool = True
+    backend: str = "local"
+    address: str | None = None
+    workers: int | None = None
+
+    def __post_init__(self) -> None:
+        from agents import methods
+
+        if not self.methods:
+            raise ValueError("BenchSettings.methods must name at least one method")
+        for m in self.methods:
+            methods.get(m)
+        if len(set(self.methods)) != len(self.methods):
+            raise ValueError(f"BenchSettings.methods has duplicates: {self.methods}")
+        for name, low in (("seeds", 1), ("trials", 2)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise ValueError(f"BenchSettings.{name} must be an integer ≥ {low}, got {v!r}")
+        if not (np.isfinite(self.target_mm) and self.target_mm > 0):
+            raise ValueError(f"BenchSettings.target_mm must be > 0, got {self.target_mm!r}")
+        if self.backend not in ("local", "ray"):
+            raise ValueError(
+                f"BenchSettings.backend must be 'local' or 'ray', got {self.backend!r}"
+            )
+
+
+@dataclass(frozen=True)
+class BenchUnit:
+    """One (method, seed) of the benchmark: what a worker needs to tune and evaluate it."""
+
+    method: str
+    seed: int
+    task: TrialConfig
+    config: MethodConfig
+    trials: int
+    save_dir: str | None = None
+    progress: bool = False
+
+
+def _trial_metrics(rec: TrialRecord) -> dict[str, float]:
+    e = rec.y_ref[1:] - rec.y_true[0, 1:]
+    dt = float(rec.t[1] - rec.t[0])
+    return {"iae_m_s": float(np.sum(np.abs(e)) * dt), "max_abs_e_m": float(np.max(np.abs(e)))}
+
+
+def evaluate(
+    task: TrialConfig, agent: EpisodicAgent, trials: int, seed: int
+) -> tuple[History, dict[str, Any]]:
+    """``trials`` fresh evaluation trials of ``agent`` on ``task`` (seed key
+    :data:`EVAL_SEED_KEY`, distinct from every tuning run): the history and the row metrics."""
+    import gymnasium as gym
+
+    import pneumatic_gym  # noqa: F401
+
+    env = gym.make("PneumaticServo-v0", config=task)
+    seeds = trial_seeds(seed, trials, 1, EVAL_SEED_KEY)
+    hist = run_trials(env, agent, trials, seed=seeds, keep="all")
+    env.close()
+    rms = hist.rms_true[:, 0]
+    out = {
+        "rms_per_trial_m": rms.tolist(),
+        "final_rms_m": float(rms[-1]),
+        **_trial_metrics(hist.records[-1]),
+        "eval_steps": hist.env_steps,
+        "best_trial": int(np.argmin(rms)) + 1,
+    }
+    return hist, out
+
+
+def bench_unit(unit: BenchUnit) -> tuple[dict[str, Any], TrialRecord]:
+    """Tune and evaluate one (method, seed): (result row, the last evaluation trial)."""
+    from agents import methods
+
+    recipe = methods.get(unit.method)
+    t0 = time.perf_counter()
+    built = recipe.build(unit.task, unit.config, seed=unit.seed, progress=unit.progress)
+    if unit.save_dir is not None and hasattr(built.agent, "save"):
+        built.agent.save(Path(unit.save_dir) / f"{unit.method}_seed{unit.seed}")
+    hist, out = evaluate(unit.task, built.agent, unit.trials, unit.seed)
+    out |= {
+        "method": unit.method,
+        "seed": unit.seed,
+        "trials": unit.trials,
+        "tuning_steps": built.tuning_steps,
+        "total_steps": built.tuning_steps + out["eval_steps"],
+        "wall_s": time.perf_counter() - t0,
+        "learns_between_trials": recipe.learns,
+        "n_steps_per_trial": unit.task.n_steps,
+        "config": unit.config.to_dict(),
+        "info": built.info,
+    }
+    return out, hist.records[-1]
+
+
+def fresh_agents_unit(
+    unit: tuple[TrialConfig, Mapping[str, EpisodicAgent | str], int, int, int],
+) -> dict[str, list[float]]:
+    """Work unit: fresh copies of tuned agents on one task -> {name: RMS per trial [m]}.
+
+    ``unit`` = (task, agents, seed, seed_key, trials). Each agent is deep-copied before it runs,
+    so a learner starts from its trial-1 state whatever ran before it in this process; a string
+    is the path of a saved PPO model (loaded here; SB3 zips use pickle: trusted files only).
+    """
+    import gymnasium as gym
+
+    import pneumatic_gym  # noqa: F401
+
+    task, agents, seed, key, trials = unit
+    env = gym.make("PneumaticServo-v0", config=task)
+    seeds = trial_seeds(seed, trials, 1, key)
+    out: dict[str, list[float]] = {}
+    for name, agent in agents.items():
+        if isinstance(agent, str):
+            from agents.rl import PPOAgent
+
+            a: EpisodicAgent = PPOAgent.load(agent)
+        else:
+            a = copy.deepcopy(agent)
+        out[name] = run_trials(env, a, trials, seed=seeds, keep="none").rms_true[:, 0].tolist()
+    return out
+
+
+# ---- summary ----------------------------------------------------------------------------------
+def steps_to_target(row: Mapping[str, Any], target: float) -> dict[str, int | None]:
+    """Env steps to first reach RMS ≤ target [m], without and with the tuning budget."""
+    n = row["n_steps_per_trial"]
+    if row["method"] == "ppo":
+        hits = [s for s, r in row["info"]["curve"] if r <= target]
+        first = hits[0] if hits else None
+        return {"without_tuning": first, "with_tuning": first}
+    rms = np.asarray(row["rms_per_trial_m"])
+    if not np.any(rms <= target):
+        return {"without_tuning": None, "with_tuning": None}
+    k = int(np.argmax(rms <= target)) + 1 if row["learns_between_trials"] else 1
+    return {"without_tuning": k * n, "with_tuning": k * n + row["tuning_steps"]}
+
+
+def summarize(
+    rows: Sequence[Mapping[str, Any]], target: float, order: Sequence[str]
+) -> dict[str, Any]:
+    """Mean and std over seeds per method (in ``order``), and the WILC-vs-PPO headline."""
+    out: dict[str, Any] = {}
+    for m in order:
+        rs = [r for r in rows if r["method"] == m]
+        if not rs:
+            continue
+
+        def stat(key: str, rs: list[Mapping[str, Any]] = rs) -> list[float]:
+            v = np.array([r[key] for r in rs], dtype=float)
+            return [float(v.mean()), float(v.std())]
+
+        out[m] = {
+            "seeds": len(rs),
+            "final_rms_m": stat("final_rms_m"),
+            "iae_m_s": stat("iae_m_s"),
+            "max_abs_e_m": stat("max_abs_e_m"),
+            "total_steps": stat("total_steps"),
+            "eval_steps": stat("eval_steps"),
+            "wall_s": stat("wall_s"),
+            "rms_curve_mean_m": np.mean([r["rms_per_trial_m"] for r in rs], 0).tolist(),
+            "steps_to_target": [steps_to_target(r, target) for r in rs],
+        }
+    if "ppo" in out and "wilc-ga" in out:
+        w, p = out["wilc-ga"], out["ppo"]
+        out["headline"] = {
+            "wilc_ga_final_rms_m": w["final_rms_m"][0],
+            "ppo_final_rms_m": p["final_rms_m"][0],
+            "wilc_eval_steps": w["eval_steps"][0],
+            "ppo_train_steps": p["total_steps"][0],
+            "ppo_steps_over_wilc_trial_steps": p["total_steps"][0] / w["eval_steps"][0],
+            "ppo_steps_over_wilc_total_steps": p["total_steps"][0] / w["total_steps"][0],
+            "wilc_beats_ppo": w["final_rms_m"][0] < p["final_rms_m"][0],
+        }
+    return out
+
+
+def _median(values: list[int | None]) -> int | None:
+    """Median over seeds; a seed that never reached the target counts as infinitely many."""
+    v = sorted(np.inf if x is None else x for x in values)
+    m = float(np.median(v))
+    return None if not np.isfinite(m) else int(m)
+
+
+def table(summary: Mapping[str, Any], target: float) -> str:
+    """The results table (markdown)."""
+    lines = [
+        f"| method | final RMS [mm] | IAE [mm s] | max abs e [mm] | env steps total "
+        f"(incl. tuning) | steps to RMS ≤ {target * 1e3:g} mm, median of seeds "
+        "(w/o / with tuning) | wall [s] |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for m, s in summary.items():
+        if m == "headline":
+            continue
+        reach = {
+            k: _median([r[k] for r in s["steps_to_target"]])
+            for k in ("without_tuning", "with_tuning")
+        }
+
+        def fmt(v: int | None) -> str:
+            return f"{v:,}" if v is not None else "not reached"
+
+        lines.append(
+            f"| {m} | {1e3 * s['final_rms_m'][0]:.3f} ± {1e3 * s['final_rms_m'][1]:.3f} "
+            f"| {1e3 * s['iae_m_s'][0]:.3f} | {1e3 * s['max_abs_e_m'][0]:.2f} "
+            f"| {s['total_steps'][0]:,.0f} | {fmt(reach['without_tuning'])} / "
+            f"{fmt(reach['with_tuning'])} | {s['wall_s'][0]:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+# ---- the run ----------------------------------------------------------------------------------
+def _write_json(path: Path, data: Mapping[str, Any]) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data, indent=1, default=_jsonable))
+    os.replace(tmp, path)
+
+
+def _jsonable(o: Any) -> Any:
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    return str(o)
+
+
+def versions() -> dict[str, str]:
+    """Versions of the packages a result depends on."""
+    import gymnasium
+    import numba
+    import pywt
+    import scipy
+
+    out = {
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "gymnasium": gymnasium.__version__,
+        "numba": numba.__version__,
+        "pywavelets": pywt.__version__,
+    }
+    try:
+        import stable_baselines3
+        import torch
+
+        out |= {"stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__}
+    except ImportError:
+        pass
+    return out
+
+
+def git_commit() -> str | None:
+    """The commit of the source tree, if it is a git checkout."""
+    try:
+        return (
+            subprocess.run(
+                ["git", "rev-parse", "HEAD"],
+                capture_output=True,
+                text=True,
+                cwd=Path(__file__).resolve().parent,
+                timeout=10,
+                check=False,
+            ).stdout.strip()
+            or None
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def run_benchmark(
+    settings: BenchSettings,
+    task: TrialConfig,
+    configs: Mapping[str, MethodConfig],
+    *,
+    argv: Sequence[str] | None = None,
+) -> dict[str, Any]:
+    """Run every (method, seed) unit, write ``results.json`` after each (atomically: an
+    interrupted run keeps what finished), then ``results.md`` and the plots. Returns the
+    results; ``results["complete"]`` is False after Ctrl-C or a failed unit."""
+    from agents.executor import UnitFailed, make_executor
+    from agents.plots import bench_plots
+
+    out = Path(settings.out)
+    out.mkdir(parents=True, exist_ok=True)
+    target = settings.target_mm * 1e-3
+    results: dict[str, Any] = {
+        "meta": {
+            "argv": list(argv if argv is not None else sys.argv[1:]),
+            "settings": asdict(settings),
+            "env_id": "PneumaticServo-v0",
+            "task": task.to_dict(),
+            "task_fingerprint": task.fingerprint(),
+            "configs": {m: configs[m].to_dict() for m in settings.methods},
+            "versions": versions(),
+            "git_commit": git_commit(),
+            "machine": platform.platform(),
+            "cpus": os.cpu_count(),
+        },
+        "runs": [],
+        "complete": False,
+    }
+    path = out / "results.json"
+    units = [
+        BenchUnit(m, seed, task, configs[m], settings.trials, str(out), settings.progress)
+        for seed in range(settings.seeds)
+        for m in settings.methods
+    ]
+    order = {(u.method, u.seed): i for i, u in enumerate(units)}
+    records: dict[str, TrialRecord] = {}
+    executor = make_executor(settings.backend, address=settings.address, workers=settings.workers)
+    try:
+        for _, (row, rec) in executor.imap(bench_unit, units):
+            results["runs"].append(row)
+            results["runs"].sort(key=lambda r: order[(r["method"], r["seed"])])
+            if row["seed"] == 0:
+                records[row["method"]] = rec
+            results["summary"] = summarize(results["runs"], target, settings.methods)
+            _write_json(path, results)
+            print(
+                f"[seed {row['seed']}] {row['method']}: final RMS {1e3 * row['final_rms_m']:.3f}"
+                f" mm, {row['total_steps']:,} env steps, {row['wall_s']:.1f} s",
+                flush=True,
+            )
+        results["complete"] = True
+    except KeyboardInterrupt:
+        print("interrupted: keeping the finished runs", file=sys.stderr)
+    except UnitFailed as exc:
+        u = units[exc.index]
+        results["failed"] = {"method": u.method, "seed": u.seed, "error": str(exc)}
+        print(f"method {u.method!r}, seed {u.seed} failed: {exc}", file=sys.stderr)
+    finally:
+        executor.close()
+    results["summary"] = summarize(results["runs"], target, settings.methods)
+    _write_json(path, results)
+    md = table(results["summary"], target)
+    (out / "results.md").write_text(md + "\n")
+    if results["runs"]:
+        bench_plots(results["runs"], records, out, settings.methods)
+    return results

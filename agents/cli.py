@@ -1,0 +1,295 @@
+"""The ``pneumatic-servo`` command line.
+
+* ``pneumatic-servo bench [...]``: every method tuned and evaluated on one task
+  (``pneumatic-servo bench --help`` lists every option of every method, with units and defaults).
+* ``pneumatic-servo demo``: a few trials of the env under a fixed PID, per-trial RMS.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from agents import methods
+from agents.configs import MethodConfig
+from agents.settings import SettingError, add_options, collect
+from pneumatic_gym.config import TrialConfig
+from pneumatic_gym.references import REFERENCES
+
+__all__ = ["bench_parser", "main", "parse_bench"]
+
+_BENCH_EPILOG = """\
+Method options apply to every selected method that has them (--alpha sets wilc-paper and wilc-ga
+when both are selected); --<method>.<option> sets one method only (e.g. --wilc-ga.alpha 0.5) and
+wins over the shared form. An option that applies to no selected method is an error. Tuning
+budgets (ILC grid trials, GA fitness trials) are options of their own and do not follow --trials.
+
+examples:
+  pneumatic-servo bench                                     # every method, small budget
+  pneumatic-servo bench --methods wilc-paper,q-ilc --alpha 0.6 --level 7 --trials 30
+  pneumatic-servo bench --ppo-steps 4000000 --seeds 2 --out results/full
+"""
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not (v > 0 and v < float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {v}")
+    return v
+
+
+def _method_groups() -> dict[str, type[MethodConfig]]:
+    return {name: methods.get(name).config_cls for name in methods.names()}
+
+
+#: the trial-configuration fields the bench exposes as options (the others are structured:
+#: plant, sensor, disturbance, randomization)
+_TASK_FIELDS = ("reference", "duration", "dt", "substeps", "init_error_std", "error_scale")
+
+
+def bench_parser() -> argparse.ArgumentParser:
+    """The parser of ``pneumatic-servo bench``."""
+    p = argparse.ArgumentParser(
+        prog="pneumatic-servo bench",
+        usage="pneumatic-servo bench [options]   (pneumatic-servo bench --help lists them)",
+        description="Every method tuned with its stated budget, then evaluated on fresh trials "
+        "of the same task. Writes results.json, results.md and plots into --out.",
+        epilog=_BENCH_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    run = p.add_argument_group("run")
+    run.add_argument(
+        "--methods",
+        default=",".join(methods.names()),
+        help=f"comma-separated subset of {','.join(methods.names())} (default: all)",
+    )
+    run.add_argument("--seeds", type=_positive_int, default=1, help="seeds 0..n-1 (default 1)")
+    run.add_argument(
+        "--trials", type=_positive_int, default=8, help="evaluation trials, ≥ 2 (default 8)"
+    )
+    run.add_argument(
+        "--target-mm",
+        type=_positive_float,
+        default=1.0,
+        help="RMS target of the steps-to-target columns [mm] (default 1.0)",
+    )
+    run.add_argument("--out", type=Path, default=Path("results"), help="output folder (results)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bars")
+    run.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="where the (method, seed) units run: local (default) or ray",
+    )
+    run.add_argument(
+        "--address", default=None, help="an existing Ray cluster (host:port or 'auto')"
+    )
+    run.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="parallel units: local process pool size (default 1: in this process) or Ray "
+        "CPUs of a local instance (default: all)",
+    )
+    task = p.add_argument_group("task (the trial configuration; default: the default task)")
+    by_name = {f.name: f for f in dataclasses.fields(TrialConfig)}
+    for name in _TASK_FIELDS:
+        f = by_name[name]
+        unit = f" [{f.metadata['unit']}]" if f.metadata.get("unit") else ""
+        kw: dict[str, Any] = {"type": type(f.default)}
+        if name == "reference":
+            kw = {"choices": sorted(REFERENCES)}
+        task.add_argument(
+            f"--{name.replace('_', '-')}",
+            dest=f"task:{name}",
+            metavar=name.upper() if name != "reference" else None,
+            default=argparse.SUPPRESS,
+            help=f"{f.metadata['help']}{unit} (default {f.default:g})"
+            if not isinstance(f.default, str)
+            else f"{f.metadata['help']} (default {f.default})",
+            **kw,
+        )
+    add_options(
+        p.add_argument_group(
+            "methods (each option names the methods it applies to; --<method>.<option> for one)"
+        ),
+        _method_groups(),
+    )
+    return p
+
+
+def _check_writable(out: Path) -> str | None:
+    """Why ``out`` cannot be written, or None; creates nothing."""
+    probe = out.resolve()
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        return f"{probe} is not a folder"
+    if not os.access(probe, os.W_OK | os.X_OK):
+        return f"{probe} is not writable"
+    return None
+
+
+def parse_bench(
+    argv: Sequence[str] | None,
+) -> tuple[Any, TrialConfig, dict[str, MethodConfig]]:
+    """Parse and check everything before any work starts: (BenchSettings, task, configs).
+    Every error exits through argparse with a message naming the option."""
+    from agents.bench import BenchSettings
+
+    ap = bench_parser()
+    ns = ap.parse_args(argv)
+    names = [m.strip() for m in ns.methods.split(",") if m.strip()]
+    unknown = [m for m in names if m not in methods.names()]
+    if unknown or not names:
+        known = ", ".join(methods.names())
+        ap.error(f"--methods: unknown method(s) {unknown}; choose from {known}")
+    if ns.trials < 2:
+        ap.error("--trials must be ≥ 2 (trial 1 of a learner is its first-trial controller)")
+    task_kw = {k.split(":", 1)[1]: v for k, v in vars(ns).items() if k.startswith("task:")}
+    try:
+        task = TrialConfig(**task_kw)
+    except ValueError as exc:
+        ap.error(f"task: {exc}")
+    try:
+        configs = collect(ns, _method_groups(), names)
+    except SettingError as exc:
+        ap.error(str(exc))
+    for m in names:
+        try:
+            methods.get(m).check(task, configs[m])
+        except ValueError as exc:
+            ap.error(f"method {m}: {exc}")
+    why = _check_writable(ns.out)
+    if why is not None:
+        ap.error(f"--out {str(ns.out)!r} cannot be written: {why}")
+    if ns.address is not None and ns.backend != "ray":
+        ap.error("--address needs --backend ray")
+    if ns.backend == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            ap.error("--backend ray needs Ray: pip install torch==2.13.0 -e '.[distributed]'")
+        if ns.address is not None:
+            from agents.executor import check_address
+
+            try:
+                check_address(ns.address)
+            except (ConnectionError, ValueError) as exc:
+                ap.error(str(exc))
+    settings = BenchSettings(
+        methods=tuple(names),
+        seeds=ns.seeds,
+        trials=ns.trials,
+        target_mm=ns.target_mm,
+        out=str(ns.out),
+        progress=not ns.no_progress,
+        backend=ns.backend,
+        address=ns.address,
+        workers=ns.workers,
+    )
+    return settings, task, configs
+
+
+def bench(argv: Sequence[str] | None = None) -> int:
+    """``pneumatic-servo bench``: exit 0 when every unit finished, 130 otherwise."""
+    from agents.bench import run_benchmark, table
+
+    settings, task, configs = parse_bench(argv)
+    res = run_benchmark(settings, task, configs, argv=argv)
+    target = settings.target_mm * 1e-3
+    print()
+    print(table(res["summary"], target))
+    if "headline" in res["summary"]:
+        h = res["summary"]["headline"]
+        print(
+            f"\nheadline: WILC (GA) after {settings.trials} trials "
+            f"{1e3 * h['wilc_ga_final_rms_m']:.3f} mm vs PPO after {h['ppo_train_steps']:,.0f} "
+            f"env steps {1e3 * h['ppo_final_rms_m']:.3f} mm "
+            f"({h['ppo_steps_over_wilc_trial_steps']:.0f}× WILC's trial steps, "
+            f"{h['ppo_steps_over_wilc_total_steps']:.2f}× its total)"
+        )
+    print(f"wrote {settings.out}")
+    return 0 if res["complete"] else 130
+
+
+def demo(trials: int, seed: int) -> int:
+    """Run ``trials`` episodes of PneumaticServo-v0 under a fixed PID; print per-trial RMS."""
+    import gymnasium as gym
+    import numpy as np
+
+    import pneumatic_gym  # noqa: F401
+    from agents.pid import PID
+
+    env = gym.make("PneumaticServo-v0")
+    u = env.unwrapped
+    # gains from a small grid on the default plant (kp 30..240, ki 0..1000, kd 0..3)
+    pid = PID(kp=30.0, ki=1000.0, kd=3.0, dt=u.dt)
+    print(
+        f"PneumaticServo-v0: {u.n_steps} steps of {u.dt * 1e3:g} ms per trial, "
+        f"PID kp=30 /m, ki=1000 /(m s), kd=3 s/m"
+    )
+    print(f"{'trial':>5}  {'rms_true [mm]':>13}  {'rms_meas [mm]':>13}  {'wall [s]':>8}")
+    for k in range(trials):
+        _, info = env.reset(seed=seed + k)
+        pid.reset(1)
+        t0 = time.perf_counter()
+        while True:
+            e = np.array([info["y_ref"] - info["y_meas"]])
+            _obs, _, terminated, truncated, info = env.step(pid(e).astype(np.float32))
+            if terminated or truncated:
+                break
+        print(
+            f"{k + 1:>5}  {info['rms_true'] * 1e3:>13.4f}  {info['rms_meas'] * 1e3:>13.4f}  "
+            f"{time.perf_counter() - t0:>8.2f}"
+        )
+    env.close()
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="pneumatic-servo",
+        description="Commands: bench (every method on one task; see pneumatic-servo bench "
+        "--help) and demo (the env under a fixed PID).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    p_demo = sub.add_parser("demo", help="a few trials of the env under a PID, per-trial RMS")
+    p_demo.add_argument("--trials", type=_positive_int, default=3, help="number of trials (3)")
+    p_demo.add_argument("--seed", type=int, default=0, help="seed of the first trial (0)")
+    sub.add_parser(
+        "bench",
+        add_help=False,
+        help="every method tuned and evaluated on one task (see: pneumatic-servo bench --help)",
+    )
+    args, rest = parser.parse_known_args(argv)
+    if args.command == "bench":
+        return bench(rest)
+    if rest:
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
+    if args.command == "demo":
+        return demo(args.trials, args.seed)
+    return 2  # pragma: no cover - argparse rejects unknown commands
+
+
+if __name__ == "__main__":
+    sys.exit(main())

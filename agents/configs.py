@@ -1,0 +1,214 @@
+"""One frozen, validated configuration per method: every knob, its unit and its default.
+
+Each class is a setting group of :mod:`agents.settings`: built with keyword arguments (checked at
+once, ``ValueError`` naming the field), changed with ``replace``, declared once as command-line
+options by ``pneumatic-servo bench``. Fields shared by several methods carry one name (``alpha``,
+``level``, the ``zn_*`` scan): ``--alpha`` sets every selected method that has it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import pywt
+
+from agents.settings import describe, setting, validate
+from agents.wavelet import MODES
+from agents.wilc import WILC_MODE
+
+__all__ = [
+    "GridPIDConfig",
+    "MethodConfig",
+    "PILCConfig",
+    "PPOConfig",
+    "QILCConfig",
+    "WILCConfig",
+    "WILCGAConfig",
+    "ZNConfig",
+    "ZNPIDConfig",
+]
+
+_WAVELETS = tuple(pywt.wavelist(kind="discrete"))
+
+
+@dataclass(frozen=True)
+class MethodConfig:
+    """Base of every method's configuration: validation, ``replace``, ``to_dict``."""
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    def replace(self, **changes: Any) -> MethodConfig:
+        """A validated copy with ``changes``."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able field values."""
+        return describe(self)
+
+
+@dataclass(frozen=True)
+class ZNConfig(MethodConfig):
+    """The Ziegler-Nichols scan (eq.(3)) that tunes the trial-1 PID and the fuzzy normalization."""
+
+    zn_k_min: float = setting(
+        1.0, "lowest gain of the ZN P-control scan", unit="1/m", low=0.0, low_open=True
+    )
+    zn_k_max: float = setting(
+        3000.0, "highest gain of the ZN scan", unit="1/m", low=0.0, low_open=True
+    )
+    zn_gains: int = setting(24, "gains of the ZN scan's geometric grid", low=4, high=1000)
+    zn_step: float = setting(
+        0.01, "reference step of the ZN scan", unit="m", low=0.0, low_open=True, high=0.1
+    )
+    zn_duration: float = setting(
+        3.0, "length of each ZN scan run", unit="s", low=0.5, low_open=True, high=60.0
+    )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.zn_k_min >= self.zn_k_max:
+            raise ValueError(
+                f"{type(self).__name__}.zn_k_min = {self.zn_k_min} must be below zn_k_max = "
+                f"{self.zn_k_max}"
+            )
+
+    def zn_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of :func:`agents.pid.ziegler_nichols`."""
+        return {
+            "k_range": (self.zn_k_min, self.zn_k_max),
+            "n_gains": self.zn_gains,
+            "step": self.zn_step,
+            "duration": self.zn_duration,
+        }
+
+    def zn_key(self) -> tuple[float, ...]:
+        """What makes two ZN tunings of one task and seed equal."""
+        return (self.zn_k_min, self.zn_k_max, self.zn_gains, self.zn_step, self.zn_duration)
+
+
+@dataclass(frozen=True)
+class ZNPIDConfig(ZNConfig):
+    """``zn-pid``: the Ziegler-Nichols PID (eq.(3)) alone; learns nothing."""
+
+
+@dataclass(frozen=True)
+class GridPIDConfig(MethodConfig):
+    """``grid-pid``: the best PID of a gain grid, one trial per point on the task itself."""
+
+    grid_kp: tuple[float, ...] = setting(
+        (10.0, 20.0, 40.0, 80.0), "proportional gains of the PID grid", unit="1/m", low=0.0
+    )
+    grid_ki: tuple[float, ...] = setting(
+        (500.0, 1000.0, 2000.0, 4000.0), "integral gains of the PID grid", unit="1/(m s)", low=0.0
+    )
+    grid_kd: tuple[float, ...] = setting(
+        (0.75, 1.5, 3.0, 6.0), "derivative gains of the PID grid", unit="s/m", low=0.0
+    )
+
+
+@dataclass(frozen=True)
+class ILCConfig(ZNConfig):
+    """Grid tuning of a classical ILC on the fuzzy PD loop (paper chromosome, ZN-normalized,
+    ZN-PID in trial 1): every grid point runs ``tune_trials`` trials; the lowest last-trial RMS
+    wins."""
+
+    ilc_gammas: tuple[float, ...] = setting(
+        (5.0, 10.0, 20.0, 40.0, 80.0), "learning gains γ of the ILC grid", unit="1/m", low=0.0
+    )
+    ilc_leads: tuple[int, ...] = setting(
+        (1, 10), "leads δ of the ILC grid", unit="samples", low=0, high=10_000
+    )
+    tune_trials: int = setting(8, "trials per grid point of the ILC tuning", low=2, high=1000)
+
+
+@dataclass(frozen=True)
+class PILCConfig(ILCConfig):
+    """``p-ilc``: P-type (Arimoto) ILC, u^l += γ e(t + δ), grid over γ × δ."""
+
+
+@dataclass(frozen=True)
+class QILCConfig(ILCConfig):
+    """``q-ilc``: Q-filtered ILC, u^l = Q[u^l + γ e(t + δ)], grid over γ × cut-off × δ."""
+
+    ilc_cutoffs: tuple[float, ...] = setting(
+        (1.0, 2.0, 5.0, 10.0),
+        "Q-filter cut-offs of the ILC grid",
+        unit="Hz",
+        low=0.0,
+        low_open=True,
+    )
+    ilc_order: int = setting(2, "Butterworth order of the Q-filter", low=1, high=10)
+
+
+@dataclass(frozen=True)
+class WILCConfig(ZNConfig):
+    """``wilc-paper``: the paper's WILC (eq.(4)-(6)) with its own fuzzy rules eq.(24)."""
+
+    alpha: float = setting(
+        1.0, "WILC learning gain α of eq.(5)", low=0.0, high=2.0, low_open=True, high_open=True
+    )
+    wavelet: str = setting("db4", "wavelet of W*", choices=_WAVELETS)
+    level: int = setting(8, "decomposition levels of W* (eq.(8))", low=1, high=30)
+    mode: str = setting(WILC_MODE, "boundary extension of W*", choices=MODES)
+    first_trial: str = setting(
+        "pid", "controller of trial 1: the ZN-PID or the fuzzy PD", choices=("pid", "fuzzy")
+    )
+
+    def wilc_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of :meth:`agents.wilc.WILCSpec.from_zn`."""
+        return {
+            "alpha": self.alpha,
+            "first_trial": self.first_trial,
+            "wavelet": self.wavelet,
+            "level": self.level,
+            "mode": self.mode,
+        }
+
+
+@dataclass(frozen=True)
+class WILCGAConfig(WILCConfig):
+    """``wilc-ga``: WILC whose fuzzy rules the GA tunes (eq.(22)-(23)) with the same α and W*."""
+
+    ga_generations: int = setting(5, "GA generations after the first", low=0, high=1000)
+    ga_population: int = setting(20, "GA population", low=4, high=10_000)
+    ga_trials: int = setting(8, "trials per GA fitness evaluation (k of eq.(22))", low=2, high=1000)
+
+
+@dataclass(frozen=True)
+class PPOConfig(MethodConfig):
+    """``ppo``: stable-baselines3 PPO on the env (the ``rl`` extra)."""
+
+    ppo_steps: int = setting(300_000, "PPO training env steps per seed", low=1)
+    ppo_envs: int = setting(8, "PPO parallel envs", low=1, high=4096)
+    ppo_lr: float = setting(3e-4, "PPO learning rate", low=0.0, low_open=True, high=1.0)
+    ppo_rollout: int = setting(512, "PPO rollout steps per env and update", low=1)
+    ppo_batch: int = setting(256, "PPO minibatch size", low=1)
+    ppo_epochs: int = setting(10, "PPO epochs per update", low=1, high=1000)
+    ppo_gamma: float = setting(0.99, "PPO discount per step", low=0.0, high=1.0)
+    ppo_gae_lambda: float = setting(0.95, "PPO GAE λ", low=0.0, high=1.0)
+    ppo_clip: float = setting(0.2, "PPO clip range", low=0.0, low_open=True, high=10.0)
+    ppo_ent_coef: float = setting(0.0, "PPO entropy coefficient", low=0.0, high=1.0)
+    ppo_log_std_init: float = setting(-1.0, "PPO initial log-std of the policy", low=-20, high=2)
+    ppo_net_arch: tuple[int, ...] = setting(
+        (64, 64), "PPO MLP hidden layer sizes", low=1, high=4096
+    )
+
+    def sb3_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of ``stable_baselines3.PPO`` (besides policy, env and seed)."""
+        return {
+            "learning_rate": self.ppo_lr,
+            "n_steps": self.ppo_rollout,
+            "batch_size": self.ppo_batch,
+            "n_epochs": self.ppo_epochs,
+            "gamma": self.ppo_gamma,
+            "gae_lambda": self.ppo_gae_lambda,
+            "clip_range": self.ppo_clip,
+            "ent_coef": self.ppo_ent_coef,
+            "policy_kwargs": {
+                "net_arch": list(self.ppo_net_arch),
+                "log_std_init": self.ppo_log_std_init,
+            },
+        }

@@ -1,0 +1,330 @@
+"""The method registry: one named recipe per method, from a task and a config to a tuned agent.
+
+    from agents import methods
+    recipe = methods.get("wilc-ga")
+    built = recipe.build(task, recipe.config(alpha=0.6), seed=0)   # task: a TrialConfig
+    built.agent, built.tuning_steps, built.info
+
+A :class:`Recipe` pairs a frozen configuration class (:mod:`agents.configs`) with the one
+function that tunes (counting every env step) and builds the agent; the benchmark, the paper
+figures, the robustness benchmark and a user's script all build agents here, so a method is
+tuned and run the same way everywhere. :meth:`Recipe.check` refuses settings that cannot work on
+a task (a W* level deeper than the trial allows, a Q-filter cut-off above Nyquist, a missing
+extra) before any work starts.
+
+The Ziegler-Nichols tuning that several methods share is memoized per process by (task, ZN
+settings, seed): it is deterministic, so every method and every worker that needs it gets the
+same result; each method still counts its env steps in its own tuning budget.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from agents.base import EpisodicAgent
+from agents.configs import (
+    GridPIDConfig,
+    ILCConfig,
+    MethodConfig,
+    PILCConfig,
+    PPOConfig,
+    QILCConfig,
+    WILCConfig,
+    WILCGAConfig,
+    ZNConfig,
+    ZNPIDConfig,
+)
+from agents.pid import ZNResult
+from pneumatic_gym.config import TrialConfig
+
+__all__ = ["Built", "Recipe", "get", "names", "zn_for"]
+
+
+@dataclass
+class Built:
+    """What a recipe returns.
+
+    Attributes:
+        agent: the tuned agent, its learning state fresh (trial 1 next).
+        tuning_steps: env steps of every tuning run (ZN scans, grids, GA, PPO training).
+        info: JSON-able tuned values (gains, hyperparameters, fitness, curves).
+        tuned: the tuning results themselves (e.g. ``"zn"`` a ZNResult, ``"ga"`` a
+            FuzzyGAResult) for scripts that plot them.
+    """
+
+    agent: EpisodicAgent
+    tuning_steps: int
+    info: dict[str, Any] = field(default_factory=dict)
+    tuned: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Recipe:
+    """One method: its name, configuration class and builder."""
+
+    name: str
+    summary: str
+    config_cls: type[MethodConfig]
+    learns: bool
+    _build: Callable[..., Built] = field(repr=False)
+    _check: Callable[[TrialConfig, Any], None] | None = field(default=None, repr=False)
+
+    def config(self, **changes: Any) -> Any:
+        """The method's configuration: the defaults with ``changes`` (validated)."""
+        return self.config_cls(**changes)
+
+    def check(self, task: TrialConfig, config: MethodConfig | None = None) -> None:
+        """Raise ValueError if ``config`` cannot run on ``task`` (no work is done)."""
+        cfg = self._config(config)
+        if self._check is not None:
+            self._check(task, cfg)
+
+    def build(
+        self,
+        task: TrialConfig | None = None,
+        config: MethodConfig | None = None,
+        *,
+        seed: int = 0,
+        progress: bool = False,
+        executor: Any = None,
+    ) -> Built:
+        """Tune on ``task`` (default: the default task) with tuning seed ``seed`` and return
+        the agent with its tuning budget. ``executor`` spreads a GA's population over workers."""
+        task = TrialConfig() if task is None else task
+        cfg = self._config(config)
+        self.check(task, cfg)
+        return self._build(task, cfg, seed=seed, progress=progress, executor=executor)
+
+    def _config(self, config: MethodConfig | None) -> Any:
+        if config is None:
+            return self.config_cls()
+        if not isinstance(config, self.config_cls):
+            raise ValueError(
+                f"method {self.name!r} takes a {self.config_cls.__name__}, "
+                f"got {type(config).__name__}"
+            )
+        return config
+
+
+# ---- shared pieces ----------------------------------------------------------------------------
+_ZN_CACHE: dict[tuple[Any, ...], ZNResult] = {}
+
+
+def zn_for(task: TrialConfig, config: ZNConfig, seed: int) -> ZNResult:
+    """The Ziegler-Nichols tuning of ``task`` with ``config``'s scan and ``seed`` (memoized)."""
+    from agents.pid import ziegler_nichols
+
+    key = (task.fingerprint(), config.zn_key(), int(seed))
+    if key not in _ZN_CACHE:
+        _ZN_CACHE[key] = ziegler_nichols(task, seed=seed, **config.zn_kwargs())
+    return _ZN_CACHE[key]
+
+
+def _zn_info(zn: ZNResult) -> dict[str, float]:
+    return {"kp": zn.kp, "ki": zn.ki, "kd": zn.kd, "K_u": zn.K_u, "T_u": zn.T_u}
+
+
+def _check_wavelet(task: TrialConfig, cfg: WILCConfig) -> None:
+    from agents.wavelet import lowpass
+
+    try:
+        lowpass(np.zeros(task.n_steps), wavelet=cfg.wavelet, level=cfg.level, mode=cfg.mode)
+    except ValueError as exc:
+        raise ValueError(
+            f"W* settings do not fit the task's {task.n_steps} samples: {exc}"
+        ) from None
+
+
+def _check_ilc(task: TrialConfig, cfg: ILCConfig) -> None:
+    if max(cfg.ilc_leads) >= task.n_steps:
+        raise ValueError(f"ilc_leads must be below the trial's {task.n_steps} samples")
+    if isinstance(cfg, QILCConfig) and max(cfg.ilc_cutoffs) >= 0.5 / task.dt:
+        raise ValueError(
+            f"ilc_cutoffs must be below the Nyquist frequency {0.5 / task.dt:g} Hz of dt = "
+            f"{task.dt:g} s"
+        )
+
+
+def _check_ppo(task: TrialConfig, cfg: PPOConfig) -> None:
+    import importlib.util
+
+    if importlib.util.find_spec("stable_baselines3") is None:
+        raise ValueError("method 'ppo' needs the rl extra: pip install torch==2.13.0 -e '.[rl]'")
+
+
+# ---- builders ---------------------------------------------------------------------------------
+def _zn_pid(task: TrialConfig, cfg: ZNPIDConfig, *, seed: int, **_: Any) -> Built:
+    zn = zn_for(task, cfg, seed)
+    return Built(zn.agent(), zn.env_steps, _zn_info(zn), {"zn": zn})
+
+
+def _grid_pid(task: TrialConfig, cfg: GridPIDConfig, *, seed: int, **_: Any) -> Built:
+    from agents.pid import grid_search_pid
+
+    g = grid_search_pid(task, kp=cfg.grid_kp, ki=cfg.grid_ki, kd=cfg.grid_kd, seed=seed)
+    info = {"kp": g.kp, "ki": g.ki, "kd": g.kd, "grid_points": len(g.table)}
+    return Built(g.agent(), g.env_steps, info, {"grid": g})
+
+
+def _ilc(kind: str) -> Callable[..., Built]:
+    def build(task: TrialConfig, cfg: ILCConfig, *, seed: int, **_: Any) -> Built:
+        from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
+        from agents.ilc import ilc_agent, tune_ilc
+        from agents.pid import PID
+        from agents.wilc import FuzzyFeedback, fuzzy_for_plant
+
+        zn = zn_for(task, cfg, seed)
+        fz = fuzzy_for_plant(zn, dt=task.dt)
+
+        def loop(b: int) -> FuzzyFeedback:
+            chromosomes = np.tile(PAPER_CHROMOSOME, (b, 1))
+            return FuzzyFeedback(FuzzyPD(chromosomes, e_max=fz.e_max, de_max=fz.de_max))
+
+        def first() -> PID:
+            return PID(zn.kp, zn.ki, zn.kd, dt=task.dt)
+
+        q = isinstance(cfg, QILCConfig)
+        r = tune_ilc(
+            kind,
+            loop,
+            task,
+            gammas=cfg.ilc_gammas,
+            cutoffs=cfg.ilc_cutoffs if q else (0.0,),
+            leads=cfg.ilc_leads,
+            order=cfg.ilc_order if q else 2,
+            trials=cfg.tune_trials,
+            first_trial=first(),
+            seed=seed,
+        )
+        b = r["best"]
+        agent = ilc_agent(
+            kind,
+            FuzzyFeedback(fz),
+            gamma=b["gamma"],
+            lead=int(b["lead"]),
+            cutoff=b["cutoff"],
+            dt=task.dt,
+            order=cfg.ilc_order if q else 2,
+            first_trial=first(),
+        )
+        info = {"hyperparameters": b, "grid_points": len(r["table"])}
+        return Built(agent, zn.env_steps + r["env_steps"], info, {"zn": zn, "grid": r})
+
+    return build
+
+
+def _wilc_paper(task: TrialConfig, cfg: WILCConfig, *, seed: int, **_: Any) -> Built:
+    from agents.fuzzy_pd import PAPER_CHROMOSOME
+    from agents.wilc import WILCSpec
+
+    zn = zn_for(task, cfg, seed)
+    spec = WILCSpec.from_zn(zn, dt=task.dt, **cfg.wilc_kwargs())
+    agent = spec.agent(PAPER_CHROMOSOME)
+    agent.zn = zn
+    return Built(agent, zn.env_steps, dict(agent.describe()), {"zn": zn, "spec": spec})
+
+
+def _wilc_ga(
+    task: TrialConfig, cfg: WILCGAConfig, *, seed: int, progress: bool, executor: Any
+) -> Built:
+    from agents.ga import tune_fuzzy_pd_ga
+
+    zn = zn_for(task, cfg, seed)
+    ga = tune_fuzzy_pd_ga(
+        task,
+        generations=cfg.ga_generations,
+        population=cfg.ga_population,
+        k_trials=cfg.ga_trials,
+        seed=seed,
+        zn=zn,
+        progress=progress,
+        executor=executor,
+        **cfg.wilc_kwargs(),
+    )
+    agent = ga.agent()
+    agent.zn = zn
+    info = dict(agent.describe()) | {
+        "ga_fitness_m": ga.fitness,
+        "ga_history": ga.history,
+        "ga_best_origin": list(ga.best_origin),
+    }
+    return Built(agent, zn.env_steps + ga.env_steps, info, {"zn": zn, "ga": ga})
+
+
+def _ppo(task: TrialConfig, cfg: PPOConfig, *, seed: int, progress: bool, **_: Any) -> Built:
+    from agents.rl import train_ppo
+
+    res = train_ppo(
+        task,
+        total_steps=cfg.ppo_steps,
+        n_envs=cfg.ppo_envs,
+        seed=seed,
+        hyperparameters=cfg.sb3_kwargs(),
+        progress=progress,
+    )
+    info = {
+        "curve": res.curve,
+        "hyperparameters": res.hyperparameters,
+        "train_wall_s": res.wall_time,
+        "train_steps_per_s": res.env_steps / res.wall_time,
+    }
+    return Built(res.agent, res.env_steps, info, {"ppo": res})
+
+
+_RECIPES: dict[str, Recipe] = {
+    r.name: r
+    for r in (
+        Recipe("zn-pid", "Ziegler-Nichols PID (eq.(3))", ZNPIDConfig, False, _zn_pid),
+        Recipe("grid-pid", "best PID of a gain grid on the task", GridPIDConfig, False, _grid_pid),
+        Recipe(
+            "p-ilc",
+            "P-type ILC on the fuzzy PD, grid-tuned",
+            PILCConfig,
+            True,
+            _ilc("p"),
+            _check_ilc,
+        ),
+        Recipe(
+            "q-ilc",
+            "Q-filtered ILC on the fuzzy PD, grid-tuned",
+            QILCConfig,
+            True,
+            _ilc("q"),
+            _check_ilc,
+        ),
+        Recipe(
+            "wilc-paper",
+            "WILC + fuzzy PD with the paper's rules eq.(24)",
+            WILCConfig,
+            True,
+            _wilc_paper,
+            _check_wavelet,
+        ),
+        Recipe(
+            "wilc-ga",
+            "WILC + fuzzy PD with GA-tuned rules (eq.(22)-(23))",
+            WILCGAConfig,
+            True,
+            _wilc_ga,
+            _check_wavelet,
+        ),
+        Recipe("ppo", "stable-baselines3 PPO (rl extra)", PPOConfig, False, _ppo, _check_ppo),
+    )
+}
+
+
+def names() -> tuple[str, ...]:
+    """The registered method names, in the benchmark's order."""
+    return tuple(_RECIPES)
+
+
+def get(name: str) -> Recipe:
+    """The recipe of ``name``; an unknown name raises ValueError listing the known ones."""
+    try:
+        return _RECIPES[name]
+    except KeyError:
+        raise ValueError(f"unknown method {name!r}; choose from {', '.join(_RECIPES)}") from None

@@ -1,0 +1,314 @@
+"""The trial configuration: everything that defines one ILC trial, frozen and validated once.
+
+A :class:`TrialConfig` is what the single env, the vector env and every tuner of the agents take
+(the plant, the sensor, the disturbances, per-trial randomization, the reference and the timing).
+``gym.make("PneumaticServo-v0", **kwargs)`` builds one from its keyword arguments;
+``gym.make("PneumaticServo-v0", config=cfg)`` takes one as it is. ``cfg.replace(dt=5e-4)`` gives
+a validated copy with changed fields.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pneumatic_gym.params import DisturbanceParams, PlantParams, SensorParams, replace_path
+from pneumatic_gym.references import REFERENCES, make_reference
+
+__all__ = ["MAX_STEPS", "MAX_SUBSTEP", "TrialConfig", "check_randomize"]
+
+#: the longest RK4 sub-step allowed [s]: 1 ms stayed finite under bang-bang commands on the
+#: default plant; the default is 0.1 ms (10 sub-steps of a 1 ms sample)
+MAX_SUBSTEP = 1.0e-3
+#: the most samples one trial may have (an env keeps 6 float64 rows of N+1 samples: 480 MB here)
+MAX_STEPS = 10_000_000
+#: bytes an env keeps per sample of a trial (6 float64 rows)
+_BYTES_PER_STEP = 6 * 8
+#: fields that cannot be randomized per trial (the reference and the observation scaling
+#: depend on them)
+FIXED_FIELDS = frozenset({"cylinder.stroke"})
+
+
+def _number(name: str, value: Any, *, integer: bool = False) -> float | int:
+    ok = (
+        isinstance(value, (int, np.integer))
+        if integer
+        else isinstance(value, (int, float, np.number))
+    )
+    if isinstance(value, bool) or not ok or not math.isfinite(float(value)):
+        kind = "an integer" if integer else "a finite number"
+        raise ValueError(f"TrialConfig.{name} must be {kind}, got {value!r}")
+    return int(value) if integer else float(value)
+
+
+def _positive(name: str, value: Any, *, integer: bool = False) -> float | int:
+    v = _number(name, value, integer=integer)
+    if v <= 0:
+        kind = "a positive integer" if integer else "a positive number"
+        raise ValueError(f"TrialConfig.{name} must be {kind}, got {value!r}")
+    return v
+
+
+def check_randomize(
+    randomize: Sequence[tuple[str, tuple[float, float]]], base: PlantParams
+) -> None:
+    """Raise ValueError if a ``randomize`` path is unknown or fixed, or if any corner of the
+    box of ranges is an invalid plant. The cross-field constraints (static ≥ coulomb,
+    rod < bore, overlap < k_v, P_s > P_atm) are linear, so checking the corners checks
+    every draw."""
+    for path, (lo, _hi) in randomize:
+        if path in FIXED_FIELDS:
+            raise ValueError(f"randomize[{path!r}]: {path} cannot vary between trials")
+        replace_path(base, {path: lo})  # unknown path -> error
+    if len(randomize) > 12:
+        raise ValueError("randomize at most 12 fields at once")
+    for corner in itertools.product(*[(lo, hi) for _, (lo, hi) in randomize]):
+        try:
+            replace_path(base, {k: v for (k, _), v in zip(randomize, corner, strict=True)})
+        except ValueError as exc:
+            desc = ", ".join(f"{k}={v:g}" for (k, _), v in zip(randomize, corner, strict=True))
+            raise ValueError(f"randomize ranges admit an invalid plant at {desc}: {exc}") from None
+
+
+def _meta(help_: str, unit: str = "") -> dict[str, str]:
+    return {"help": help_, "unit": unit}
+
+
+@dataclass(frozen=True, eq=False)
+class TrialConfig:
+    """One ILC trial of ``PneumaticServo-v0``, validated when built (``ValueError`` naming the
+    field). Defaults are the pinned default task: y_d(t) = L/2 − 0.05·cos(π t) m over 4 s at
+    1 ms, 10 µm sensor noise, no disturbance, the default plant.
+
+    Attributes:
+        params: the nominal plant (:class:`~pneumatic_gym.params.PlantParams`).
+        sensor: position-sensor noise and quantization.
+        disturbance: non-repeatable load pulses and drift (off by default).
+        randomize: ``{"cylinder.mass": (1.5, 3.0), ...}``: each trial draws these plant fields
+            uniformly (absolute values, SI); stored as sorted ``(path, (low, high))`` pairs.
+        reference: ``"sine"``, ``"s_curve"``, ``"multisine"`` or an array of N+1 positions [m]
+            (stored read-only; ``duration`` is then ignored).
+        reference_kwargs: keyword arguments of the named reference generator; stored as sorted
+            ``(name, value)`` pairs.
+        duration: trial length [s] of a named reference; dt: sample time [s]; substeps: RK4
+            sub-steps per sample; init_error_std: std of the initial position error [m];
+            error_scale: the error normalization E of the observation and reward [m].
+    """
+
+    params: PlantParams = field(default_factory=PlantParams)
+    sensor: SensorParams = field(default_factory=SensorParams)
+    disturbance: DisturbanceParams = field(default_factory=DisturbanceParams)
+    randomize: Any = ()
+    reference: Any = field(
+        default="sine",
+        metadata=_meta(f"reference trajectory, one of {', '.join(sorted(REFERENCES))}"),
+    )
+    reference_kwargs: Any = ()
+    duration: float = field(default=4.0, metadata=_meta("trial length", "s"))
+    dt: float = field(default=1.0e-3, metadata=_meta("sample time", "s"))
+    substeps: int = field(default=10, metadata=_meta("RK4 sub-steps per sample", ""))
+    init_error_std: float = field(
+        default=0.0, metadata=_meta("std of the initial position error", "m")
+    )
+    error_scale: float = field(
+        default=0.01, metadata=_meta("error normalization of observation and reward", "m")
+    )
+    _reference_array: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        put = object.__setattr__
+        for name, cls in (
+            ("params", PlantParams),
+            ("sensor", SensorParams),
+            ("disturbance", DisturbanceParams),
+        ):
+            value = getattr(self, name)
+            if value is None:
+                put(self, name, cls())
+            elif not isinstance(value, cls):
+                raise ValueError(
+                    f"TrialConfig.{name} must be a {cls.__name__}, got {type(value).__name__}"
+                )
+        dt = _positive("dt", self.dt)
+        if dt > 0.1:
+            raise ValueError(f"TrialConfig.dt = {dt!r} s is too coarse for this plant (≤ 0.1 s)")
+        put(self, "dt", dt)
+        substeps = _positive("substeps", self.substeps, integer=True)
+        if substeps > 1000:
+            raise ValueError(f"TrialConfig.substeps = {substeps!r} is outside [1, 1000]")
+        put(self, "substeps", substeps)
+        if dt / substeps > MAX_SUBSTEP:
+            raise ValueError(
+                f"TrialConfig: dt / substeps = {dt / substeps:.3g} s is too coarse for RK4 on "
+                f"this plant (at most {MAX_SUBSTEP:g} s): raise substeps to at least "
+                f"{math.ceil(dt / MAX_SUBSTEP)}"
+            )
+        put(self, "error_scale", _positive("error_scale", self.error_scale))
+        stroke = self.params.cylinder.stroke
+        std = _number("init_error_std", self.init_error_std)
+        if not 0.0 <= std <= 0.1 * stroke:
+            raise ValueError(
+                f"TrialConfig.init_error_std must be in [0, {0.1 * stroke}] m, got {std!r}"
+            )
+        put(self, "init_error_std", std)
+        put(self, "randomize", self._normalize_randomize(self.randomize))
+        check_randomize(self.randomize, self.params)
+        put(self, "duration", _positive("duration", self.duration))
+        self._set_reference()
+
+    @staticmethod
+    def _normalize_randomize(randomize: Any) -> tuple[tuple[str, tuple[float, float]], ...]:
+        if randomize is None:
+            return ()
+        items = randomize.items() if isinstance(randomize, Mapping) else randomize
+        try:
+            pairs = dict(items)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"TrialConfig.randomize must map 'group.field' to (low, high), got {randomize!r}"
+            ) from None
+        out = []
+        for path, rng in sorted(pairs.items()):
+            try:
+                lo, hi = (float(v) for v in rng)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"randomize[{path!r}] must be a (low, high) pair, got {rng!r}"
+                ) from None
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+                raise ValueError(
+                    f"randomize[{path!r}] = {rng!r} must satisfy low ≤ high, both finite"
+                )
+            out.append((str(path), (lo, hi)))
+        return tuple(out)
+
+    def _set_reference(self) -> None:
+        put = object.__setattr__
+        ref = self.reference
+        kwargs = self.reference_kwargs
+        if kwargs is None:
+            kwargs = ()
+        if isinstance(kwargs, Mapping):
+            kwargs = tuple(sorted(kwargs.items()))
+        else:
+            try:
+                kwargs = tuple(sorted(dict(kwargs).items()))
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"TrialConfig.reference_kwargs must be a dict, got {kwargs!r}"
+                ) from None
+        put(self, "reference_kwargs", kwargs)
+        if isinstance(ref, str):
+            n = round(self.duration / self.dt)
+            if n > MAX_STEPS:
+                raise ValueError(
+                    f"TrialConfig.duration = {self.duration:g} s at dt = {self.dt:g} s is "
+                    f"{n:,} samples per trial; an env would need "
+                    f"{n * _BYTES_PER_STEP / 2**30:,.1f} GiB for one trial's record "
+                    f"(at most {MAX_STEPS:,} samples)"
+                )
+        else:
+            size = np.shape(ref)[0] if np.ndim(ref) >= 1 else 0
+            if size > MAX_STEPS + 1:
+                raise ValueError(
+                    f"TrialConfig.reference has {size:,} samples (at most {MAX_STEPS + 1:,})"
+                )
+        y = make_reference(
+            ref,
+            L=self.params.cylinder.stroke,
+            dt=self.dt,
+            duration=self.duration,
+            kwargs=dict(kwargs),
+        )
+        y.setflags(write=False)
+        put(self, "_reference_array", y)
+        if not isinstance(ref, str):
+            put(self, "reference", y)
+
+    # ---- derived ---------------------------------------------------------------------------
+    @property
+    def reference_array(self) -> np.ndarray:
+        """The reference y_d of every trial, float64[N+1] [m] (read-only)."""
+        return self._reference_array
+
+    @property
+    def n_steps(self) -> int:
+        """Steps per trial N."""
+        return self._reference_array.size - 1
+
+    @property
+    def stroke(self) -> float:
+        """Cylinder stroke L [m] (all randomized draws share it)."""
+        return self.params.cylinder.stroke
+
+    def replace(self, **changes: Any) -> TrialConfig:
+        """A validated copy with ``changes`` (field names of this class)."""
+        unknown = set(changes) - set(field_names())
+        if unknown:
+            raise ValueError(
+                f"unknown TrialConfig field(s) {sorted(unknown)}; known: {', '.join(field_names())}"
+            )
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_kwargs(cls, config: TrialConfig | None = None, **kwargs: Any) -> TrialConfig:
+        """``config`` (default: the default task) with ``kwargs`` applied: what the envs do with
+        their keyword arguments. Unknown names raise ValueError listing the known ones."""
+        base = cls() if config is None else config
+        if not isinstance(base, TrialConfig):
+            raise ValueError(f"config must be a TrialConfig, got {type(config).__name__}")
+        return base.replace(**kwargs) if kwargs else base
+
+    # ---- serialization ---------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able data (the reference array as a list)."""
+        return {
+            "params": dataclasses.asdict(self.params),
+            "sensor": dataclasses.asdict(self.sensor),
+            "disturbance": dataclasses.asdict(self.disturbance),
+            "randomize": {k: list(v) for k, v in self.randomize},
+            "reference": self.reference
+            if isinstance(self.reference, str)
+            else self._reference_array.tolist(),
+            "reference_kwargs": {k: _plain(v) for k, v in self.reference_kwargs},
+            "duration": self.duration,
+            "dt": self.dt,
+            "substeps": self.substeps,
+            "init_error_std": self.init_error_std,
+            "error_scale": self.error_scale,
+        }
+
+    def fingerprint(self) -> str:
+        """A short hash of :meth:`to_dict`: equal configurations, equal fingerprints."""
+        text = json.dumps(self.to_dict(), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, TrialConfig):
+            return NotImplemented
+        return self.fingerprint() == other.fingerprint()
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, (tuple, list)):
+        return [_plain(x) for x in v]
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    return v
+
+
+def field_names() -> tuple[str, ...]:
+    """The settable fields of :class:`TrialConfig`."""
+    return tuple(f.name for f in dataclasses.fields(TrialConfig) if f.init)

@@ -1,0 +1,251 @@
+"""The env step: one compiled call per step fuses the physics (:func:`pneumatic_gym.plant.advance`),
+the position sensor, the velocity observer, the observation and the reward, so a Python
+``env.step`` costs a few microseconds; batched over a leading axis for the vector env.
+
+Layouts (float64): the *config* vector is the packed plant parameters followed by the env's
+settings (``C_*``); the *env state* is the plant state followed by the observer's memory
+(``S_*``); the *episode rows* (``E_*``) hold the trial's samples k = 0…N.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from pneumatic_gym.observation import OBS_DIM, OBS_HIGH, OBS_LOW
+from pneumatic_gym.plant import N_PARAMS, N_STATE, P_L, P_PATM, P_PS, S_PA, S_PB, S_V, S_X, advance
+
+__all__ = ["INFO_KEYS", "env_reset_one", "env_step", "env_step_batch", "env_step_one"]
+
+_jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
+#: the observation bounds as the kernel clips with them (the table of
+#: :mod:`pneumatic_gym.observation`)
+_LOW = OBS_LOW.astype(np.float64)
+_HIGH = OBS_HIGH.astype(np.float64)
+
+# Config vector = packed plant params followed by the env's settings.
+C_DT, C_NSUB, C_ESCALE, C_DESCALE, C_VSCALE, C_VALPHA, C_RES, C_NSTEPS = range(
+    N_PARAMS, N_PARAMS + 8
+)
+N_CONFIG = N_PARAMS + 8
+# Env state = plant state followed by the observer's memory.
+S_EPREV, S_YPREV, S_VEST, S_UPREV = range(N_STATE, N_STATE + 4)
+N_ENV_STATE = N_STATE + 4
+# Episode rows, each of length n_steps + 1 (sample k at t = k·dt).
+E_YREF, E_NOISE, E_LOAD, E_YTRUE, E_YMEAS, E_U = range(6)
+N_EPISODE_ROWS = 6
+
+
+@_jit
+def _clip(a: float, lo: float, hi: float) -> float:
+    return min(max(a, lo), hi)
+
+
+@_jit
+def _observe(
+    s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, e: float, de: float, obs: np.ndarray
+) -> None:
+    """Fill ``obs`` (float32[OBS_DIM]) for sample k: the entries of
+    :data:`pneumatic_gym.observation.OBSERVATION`, in order, clipped to its bounds."""
+    half = 0.5 * c[P_L]
+    n = int(c[C_NSTEPS])
+    k1 = k + 1 if k < n else n
+    patm, span = c[P_PATM], c[P_PS] - c[P_PATM]
+    obs[0] = _clip(e / c[C_ESCALE], _LOW[0], _HIGH[0])
+    obs[1] = _clip(de / c[C_DESCALE], _LOW[1], _HIGH[1])
+    obs[2] = _clip((ep[E_YREF, k] - half) / half, _LOW[2], _HIGH[2])
+    obs[3] = _clip((ep[E_YREF, k1] - half) / half, _LOW[3], _HIGH[3])
+    obs[4] = _clip((ep[E_YMEAS, k] - half) / half, _LOW[4], _HIGH[4])
+    obs[5] = _clip(s[S_VEST] / c[C_VSCALE], _LOW[5], _HIGH[5])
+    obs[6] = _clip((s[S_PA] - patm) / span, _LOW[6], _HIGH[6])
+    obs[7] = _clip((s[S_PB] - patm) / span, _LOW[7], _HIGH[7])
+    obs[8] = k / n
+    obs[9] = s[S_UPREV]
+
+
+@_jit
+def _measure(y: float, noise: float, c: np.ndarray) -> float:
+    ym = y + noise
+    res = c[C_RES]
+    if res > 0.0:
+        ym = res * math.floor(ym / res + 0.5)
+    return ym
+
+
+@_jit
+def env_reset_one(s: np.ndarray, ep: np.ndarray, c: np.ndarray, obs: np.ndarray) -> None:
+    """Start a trial: the plant state ``s[:N_STATE]`` and the episode rows E_YREF, E_NOISE,
+    E_LOAD are set by the caller; this records sample 0, resets the observer, fills ``obs``."""
+    y = s[S_X]
+    ym = _measure(y, ep[E_NOISE, 0], c)
+    ep[E_YTRUE, 0] = y
+    ep[E_YMEAS, 0] = ym
+    e = ep[E_YREF, 0] - ym
+    s[S_EPREV], s[S_YPREV], s[S_VEST], s[S_UPREV] = e, ym, 0.0, 0.0
+    _observe(s, ep, c, 0, e, 0.0, obs)
+
+
+@_jit
+def env_step_one(
+    s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, u: float, obs: np.ndarray
+) -> float:
+    """One env step from sample k to k+1: physics, sensor, observer, observation (into ``obs``).
+
+    Returns the reward −(e_meas / e_scale)² of the measured error at k+1, or NaN if the state
+    became non-finite (too coarse a sub-step for the parameters).
+    """
+    dt = c[C_DT]
+    u = advance(s, u, ep[E_LOAD, k], dt, int(c[C_NSUB]), c)
+    k1 = k + 1
+    y = s[S_X]
+    ym = _measure(y, ep[E_NOISE, k1], c)
+    ep[E_YTRUE, k1] = y
+    ep[E_YMEAS, k1] = ym
+    ep[E_U, k] = u
+    e = ep[E_YREF, k1] - ym
+    a = c[C_VALPHA]
+    s[S_VEST] = a * s[S_VEST] + (1.0 - a) * (ym - s[S_YPREV]) / dt
+    de = e - s[S_EPREV]
+    s[S_EPREV], s[S_YPREV], s[S_UPREV] = e, ym, u
+    _observe(s, ep, c, k1, e, de, obs)
+    if not (
+        math.isfinite(s[S_X])
+        and math.isfinite(s[S_V])
+        and math.isfinite(s[S_PA])
+        and math.isfinite(s[S_PB])
+    ):
+        return math.nan  # the caller raises: the integration diverged
+    r = e / c[C_ESCALE]
+    return -r * r
+
+
+@_jit
+def env_step(
+    s: np.ndarray, ep: np.ndarray, c: np.ndarray, k: int, u: float
+) -> tuple[np.ndarray, float]:
+    """Single-env step: returns a fresh float32 observation and the reward."""
+    obs = np.empty(OBS_DIM, np.float32)
+    r = env_step_one(s, ep, c, k, u, obs)
+    return obs, r
+
+
+#: columns of the per-step info array of the batched step
+INFO_KEYS = ("k", "t", "y_ref", "y_true", "y_meas", "p_a", "p_b", "u")
+
+
+@_jit
+def _batch_prologue(u: np.ndarray) -> int:
+    """Index of the first non-finite command, or -1."""
+    for i in range(u.shape[0]):
+        if not math.isfinite(u[i]):
+            return i
+    return -1
+
+
+@_jit
+def _batch_epilogue(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    skip: np.ndarray,
+    obs: np.ndarray,
+    obs0: np.ndarray,
+    trunc: np.ndarray,
+    info: np.ndarray,
+) -> None:
+    """After the batched physics: sample counters, truncation, observations of reset plants and
+    the info columns ``INFO_KEYS`` into ``info`` float64[len(INFO_KEYS), B]."""
+    for i in range(s.shape[0]):
+        if skip[i]:
+            obs[i] = obs0[i]
+            trunc[i] = False
+        else:
+            k[i] += 1
+            trunc[i] = k[i] >= int(c[i, C_NSTEPS])
+        ki = k[i]
+        info[0, i] = ki
+        info[1, i] = ki * c[i, C_DT]
+        info[2, i] = ep[i, E_YREF, ki]
+        info[3, i] = s[i, S_X]
+        info[4, i] = ep[i, E_YMEAS, ki]
+        info[5, i] = s[i, S_PA]
+        info[6, i] = s[i, S_PB]
+        info[7, i] = ep[i, E_U, ki - 1] if ki > 0 else 0.0
+
+
+@nb.njit(cache=True, parallel=True, error_model="numpy")
+def _physics_parallel(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    u: np.ndarray,
+    skip: np.ndarray,
+    obs: np.ndarray,
+    rew: np.ndarray,
+) -> None:
+    for i in nb.prange(s.shape[0]):
+        if not skip[i]:
+            rew[i] = env_step_one(s[i], ep[i], c[i], k[i], u[i], obs[i])
+
+
+@_jit
+def _physics_serial(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    u: np.ndarray,
+    skip: np.ndarray,
+    obs: np.ndarray,
+    rew: np.ndarray,
+) -> None:
+    # A separate function, not a second compilation of _physics_parallel: numba's on-disk cache
+    # keys on the Python function, so two compilations of one function would share one entry.
+    for i in range(s.shape[0]):
+        if not skip[i]:
+            rew[i] = env_step_one(s[i], ep[i], c[i], k[i], u[i], obs[i])
+
+
+@_jit
+def env_step_batch(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    u: np.ndarray,
+    skip: np.ndarray,
+    obs0: np.ndarray,
+    parallel: bool,
+) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Batched env step over the leading axis (B plants); per-plant arithmetic is exactly that
+    of the single env.
+
+    Args:
+        s: float64[B, N_ENV_STATE]; ep: float64[B, ROWS, N+1]; c: float64[B, N_CONFIG];
+        k: int64[B] sample counters (advanced in place); u: float64[B] commands;
+        skip: bool[B] plants not stepped (just reset: their observation is ``obs0[i]``);
+        parallel: thread the physics over the cores (numba prange) - worth it for large B.
+
+    Returns:
+        (bad, obs float32[B, OBS_DIM], reward float64[B], truncated bool[B],
+        info float64[len(INFO_KEYS), B]); ``bad`` ≥ 0 is the index of a non-finite command, in
+        which case nothing was stepped.
+    """
+    bad = _batch_prologue(u)
+    b = s.shape[0]
+    obs = np.empty((b, OBS_DIM), np.float32)
+    rew = np.zeros(b)
+    trunc = np.zeros(b, np.bool_)
+    info = np.empty((8, b))  # len(INFO_KEYS)
+    if bad >= 0:
+        return bad, obs, rew, trunc, info
+    if parallel:
+        _physics_parallel(s, ep, c, k, u, skip, obs, rew)
+    else:
+        _physics_serial(s, ep, c, k, u, skip, obs, rew)
+    _batch_epilogue(s, ep, c, k, skip, obs, obs0, trunc, info)
+    return bad, obs, rew, trunc, info
