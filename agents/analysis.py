@@ -24,20 +24,8 @@ roughly a velocity): G(jω) ≈ K_v/(jω)·(1 − jωΣτ) at low frequency, so 
 ρ < 1 ⟺ 2 Re T > α|T|², so Re T > 0 ("(A1) for T") is the α → 0 limit of the condition, and the
 (A1)-band of T is the supremum of f_c over α. Both are reported by :func:`analyze`.
 
-Findings on the default plant (``python -m agents.analysis`` prints them): with the ZN-normalized
-fuzzy PD the linear loop has a closed-loop pole pair at 11.3 Hz with ζ ≈ 0.01 (|T| ≈ 27 there,
-Re T < 0). f_c ≈ 8.6 Hz at α = 1, so the nominal level is 6 at 1 kHz (band 7.8 Hz, four times the
-paper's 2 Hz); but the gain W* keeps at 11.4 Hz (2e-2 at level 6, 5e-3 at level 7) lets that
-frequency grow by 50 % and 12 % per trial, and level 8 (6e-6) is the shallowest safe level at
-1 kHz: the paper's choice. Levels shift by one per doubling of fs; at 500 Hz the loop with the
-same K_P and K_D [s/m] is unstable on the linear model by a hair (max |z| = 1.001) and the
-analysis gives no safe level there. Checked in the time domain
-(WILC, α = 1, 4 s trials, one seed): on the smooth kernel with a 1 mm sine about mid-stroke the
-error grows again after trial 4 at level 6, creeps up at level 7 and converges at level 8; on the
-default plant and task (±5 cm) level 6 diverges (2.2 → 9.4 mm RMS in 25 trials) while levels 7
-and 8 converge (0.71 and 0.87 mm): the stroke-dependent resonance and the dry friction damp what
-the mid-stroke linearization predicts (ZN finds K_u = 81 /m on the plant against the linear
-model's 32 /m), so its margins are those of the smooth, worst-damped case.
+``python -m agents.analysis`` prints the findings on the default plant; they are discussed in
+docs/design.md ("Choosing the wavelet level from the plant").
 """
 
 from __future__ import annotations

@@ -64,7 +64,7 @@ a finer output grid does not remove the dips. The controller is monotone along t
 (e at Δe = 0, Δe at e = 0) and on the square |e| ≤ PS centre, |Δe| ≤ PS centre.
 
 Why not scikit-fuzzy: its ``ControlSystemSimulation`` is interpreted Python and evaluates one
-plant at a time (7.7 ms per evaluation of this controller, measured); a GA evaluates a
+plant at a time (milliseconds per evaluation of this controller: docs/design.md); a GA evaluates a
 population of plants at 1 kHz, so this module hand-writes the same inference as one compiled
 (numba), batched kernel. The tests check it against a reference built from scikit-fuzzy's own
 primitives (a test-only dependency); the two agree to 3e-15 on dense (e, Δe) grids.

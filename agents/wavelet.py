@@ -45,49 +45,9 @@ the end sample, so that one noisy end sample does not steer the result):
 * ``"odd-pad"``: odd (point) reflection about the fitted end value p (linear fit, default window
   2^level), x(-k) = 2 p - x(k): value and slope continuous, curvature flipped.
 
-Measured (db4, level 8, N = 4000, fs = 1 kHz, this code). Signals scaled to max|x| = 1, errors in
-% of that. ref = the default reference's shape (1 - cos πt)/2; sine = sin(πt + φ), worst of 24
-phases; S = minimum-jerk rise 0→1 over 1.5 s after 0.5 s rest, then hold. ref/sine/S = max|W*x - x|
-over the first and last 100 samples; int = RMS error over the rest, worst of the three; +noise =
-the end error with σ = 5 % white noise added (mean of 50 draws, worst of 5 signals); noise = output
-RMS for unit white noise, interior / first-and-last-100; 15Hz = max|W*x| over the ends for a unit
-15 Hz sine, worst of 64 phases (the PID demo's feedback effort has a strong ≈15 Hz component).
-ILC = idealized learning loop, plant = 1: u^f_k = u_d + n_k - u^l_k, u^l_{k+1} = u^l_k + W*u^f_k
-(eq.(5), α = 1), u_d ∈ {sin πt, cos πt, ref, S}, n = 5 % white noise, max|u^l - u_d| over the ends
-after 50 trials (worst u_d, mean of 8 runs); +15Hz = the same with a repeatable 0.5 sin(2π 14.75 t
-+ φ) added to u^f. λ_min = most negative eigenvalue of the N x N matrix of W* (0: ≥ -1e-12); a
-λ < 0 makes |1 - αλ| > 1, i.e. that component grows from trial to trial in the ILC.
-
-    W*  mode            ref  sine     S   int | +noise | noise int/end | 15Hz |   ILC +15Hz | λ_min
-    swt slope-reflect  0.61  2.09  0.01  0.13 |    2.1 |   5.9 /   8.6 |   23 |   1.2   17 | 0
-    swt odd-pad        1.27  2.62  0.02  0.27 |    3.0 |   5.9 /   9.1 |   26 |   1.5   12 | -2e-4
-    swt symmetric      0.02 17.75  0.01  1.35 |   18.0 |   5.8 /   6.8 |    8 |  11.1   12 | 0
-    swt antireflect    0.98  1.95  0.02  0.34 |    6.0 |   7.4 /  68   |  100 |   9.3   41 | 0
-    swt smooth         0.49  0.98  0.01  0.17 |  208   | 290   / 1.8e3 |  263 | 448    361 | 0
-    swt constant       0.49  8.95  0.01  0.68 |   10.9 |   6.3 /  34   |   50 |   4.7   37 | 0
-    swt periodic       0.00  0.01 49.81  2.22 |   50.0 |   5.9 /   5.0 |    0 |  49.9   50 | 0
-    dwt slope-reflect  1.07  2.73  0.15  0.65 |    2.7 |   6.3 /   8.8 |   25 |   1.8   16 | -8e-5
-    dwt odd-pad        2.83  5.85  0.11  1.01 |    5.7 |   6.2 /   7.8 |   20 |  10.0   21 | -7e-3
-    dwt symmetric      1.09 10.79  0.02  1.63 |   11.2 |   6.3 /  12.8 |   38 |   2.8   37 | -3e-8
-    dwt antireflect    1.02  2.30  0.02  0.76 |   47.1 |  89   / 358   |  291 | 513   6e3  | -9e-2
-    dwt smooth         1.28  2.75  0.02  0.78 |  153   | 466   / 1.3e3 |  287 | 5e3   9e3  | -9e-2
-    dwt constant       1.06 11.86  0.02  1.72 |   12.4 |   6.3 /  20.3 |   39 |   3.6   39 | -4e-9
-    dwt periodization  1.54  5.94 62.27  2.71 |   62.2 |   6.3 /   6.0 |    4 |  63.1   63 | 0
-
-('reflect' ≈ 'symmetric'; 'zero' and 'antisymmetric' are 40-100 % off at the ends of a sine.)
-
-Default: ``transform="swt", mode="slope-reflect"``: the smallest end error with noise (2.1 %) and
-in the interior (0.13 %), ≤ 2.1 % at the ends of every clean test signal, an end noise gain of
-8.6 % (interior 5.9 %), all eigenvalues of W* real in [0, 1] (checked here up to N = 4000, level
-9, db4/sym4/db8/haar; so |1 - αλ| ≤ 1 for 0 < α < 2) and the best idealized-ILC end error. Not
-chosen: 'smooth' (best on a clean sine, but it continues the line through the last two samples,
-with dwt at every level: 13-18x noise gain at the ends; with dwt also λ = -0.09, so the ILC
-diverges at the trial ends, x1.09 per trial at α = 1); 'symmetric' forces a zero end slope
-(18 % on a sine that ends with a slope) but leaks the least 15 Hz; 'periodic'/'periodization'
-are exact only for trial-periodic signals (50-62 % on the S-curve). Known weakness of the
-default: a strong *repeatable* component at 5-20 Hz in u^f leaks into the ends (23 % of its
-amplitude at 15 Hz against 8 % for 'symmetric'); with one, 'odd-pad' or 'symmetric' end the
-idealized ILC lower (+15Hz column).
+Default: ``transform="swt", mode="slope-reflect"``, chosen by measurement (end error with and
+without noise, interior error, noise gain, the eigenvalues of W*, an idealized learning loop;
+the table and the reasons are in docs/design.md, "W*'s boundary mode").
 
 Linearity: every mode here is linear in x (the ILC contraction argument of Lemma 1, eq.(9),
 needs W* linear); the tests check W*(a x + b y) = a W*x + b W*y to rounding.

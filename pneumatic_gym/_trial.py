@@ -18,7 +18,7 @@ import numpy as np
 from pneumatic_gym import plant as pl
 from pneumatic_gym import step as d
 from pneumatic_gym.config import TrialConfig
-from pneumatic_gym.params import DisturbanceParams, PlantParams, SensorParams, replace_path
+from pneumatic_gym.params import PlantParams, replace_path
 
 #: Δe normalization of the observation: a velocity error of 0.1 m/s over one sample.
 DE_SCALE_VELOCITY = 0.1  # [m/s]
@@ -36,35 +36,6 @@ class TrialSetup:
 
     def __init__(self, config: TrialConfig) -> None:
         self.config = config
-
-    # the fields the envs and the kernel read every trial
-    @property
-    def sensor(self) -> SensorParams:
-        return self.config.sensor
-
-    @property
-    def disturbance(self) -> DisturbanceParams:
-        return self.config.disturbance
-
-    @property
-    def randomize(self) -> dict[str, tuple[float, float]]:
-        return dict(self.config.randomize)
-
-    @property
-    def dt(self) -> float:
-        return self.config.dt
-
-    @property
-    def n_steps(self) -> int:
-        return self.config.n_steps
-
-    @property
-    def reference(self) -> np.ndarray:
-        return self.config.reference_array
-
-    @property
-    def stroke(self) -> float:
-        return self.config.stroke
 
     def apply_options(self, options: Mapping[str, Any] | None) -> None:
         """Handle ``reset(options=...)``: ``reference``, ``reference_kwargs``, ``duration``
@@ -86,16 +57,17 @@ class TrialSetup:
 
     def kernel_config(self, params: PlantParams) -> np.ndarray:
         """Kernel config vector float64[N_CONFIG]: packed params + env settings."""
+        cfg = self.config
         c = np.empty(d.N_CONFIG)
         c[: pl.N_PARAMS] = params.pack()
-        c[d.C_DT] = self.dt
-        c[d.C_NSUB] = self.config.substeps
-        c[d.C_ESCALE] = self.config.error_scale
-        c[d.C_DESCALE] = DE_SCALE_VELOCITY * self.dt
+        c[d.C_DT] = cfg.dt
+        c[d.C_NSUB] = cfg.substeps
+        c[d.C_ESCALE] = cfg.error_scale
+        c[d.C_DESCALE] = DE_SCALE_VELOCITY * cfg.dt
         c[d.C_VSCALE] = V_SCALE
-        c[d.C_VALPHA] = math.exp(-self.dt / VELOCITY_FILTER_TAU)
-        c[d.C_RES] = self.sensor.resolution
-        c[d.C_NSTEPS] = self.n_steps
+        c[d.C_VALPHA] = math.exp(-cfg.dt / VELOCITY_FILTER_TAU)
+        c[d.C_RES] = cfg.sensor.resolution
+        c[d.C_NSTEPS] = cfg.n_steps
         return c
 
     def draw(
@@ -113,29 +85,30 @@ class TrialSetup:
         Draw order (fixed): randomized parameters (sorted by name), initial error, sensor noise,
         load pulses, load drift; each only when enabled.
         """
+        cfg = self.config
         params = base
-        if self.randomize:
-            values = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in self.randomize.items()}
+        if cfg.randomize:
+            values = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in cfg.randomize}
             params = replace_path(base, values)
             c[:] = self.kernel_config(params)
         else:
             c[:] = self.kernel_config(params) if cached is None else cached
-        n = self.n_steps
-        ref = self.reference
+        n = cfg.n_steps
+        ref = cfg.reference_array
         ep[d.E_YREF] = ref
         x0 = ref[0]
-        std = self.config.init_error_std
+        std = cfg.init_error_std
         if std > 0.0:
-            x0 = min(max(x0 + std * rng.standard_normal(), 0.0), self.stroke)
-        sigma = self.sensor.noise_std
+            x0 = min(max(x0 + std * rng.standard_normal(), 0.0), cfg.stroke)
+        sigma = cfg.sensor.noise_std
         ep[d.E_NOISE] = sigma * rng.standard_normal(n + 1) if sigma > 0.0 else 0.0
         ep[d.E_LOAD] = 0.0
         ep[d.E_YTRUE :] = 0.0
-        dist = self.disturbance
-        t = np.arange(n + 1) * self.dt
+        dist = cfg.disturbance
+        t = np.arange(n + 1) * cfg.dt
         if dist.pulse_rate > 0.0 and dist.pulse_force > 0.0:
-            count = rng.poisson(dist.pulse_rate * n * self.dt)
-            starts = rng.uniform(0.0, n * self.dt, count)
+            count = rng.poisson(dist.pulse_rate * n * cfg.dt)
+            starts = rng.uniform(0.0, n * cfg.dt, count)
             amps = rng.uniform(-dist.pulse_force, dist.pulse_force, count)
             lengths = rng.uniform(dist.pulse_min_duration, dist.pulse_max_duration, count)
             for t0, a, w in zip(starts, amps, lengths, strict=True):
@@ -165,17 +138,17 @@ class TrialProperties:
     @property
     def dt(self) -> float:
         """Sample time [s]."""
-        return self.setup.dt
+        return self.setup.config.dt
 
     @property
     def n_steps(self) -> int:
         """Steps per trial N."""
-        return self.setup.n_steps
+        return self.setup.config.n_steps
 
     @property
     def reference(self) -> np.ndarray:
         """The reference y_d of every trial, float64[N+1] [m] (a copy)."""
-        return self.setup.reference.copy()
+        return self.setup.config.reference_array.copy()
 
 
 def trial_rms(ep: np.ndarray, k: int) -> tuple[float, float]:

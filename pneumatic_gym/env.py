@@ -135,7 +135,7 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
 
     # ---- internals --------------------------------------------------------------------------
     def _alloc(self) -> None:
-        n = self.setup.n_steps
+        n = self.config.n_steps
         self._s = np.zeros(d.N_ENV_STATE)
         self._ep = np.zeros((d.N_EPISODE_ROWS, n + 1))
         self._c = self._cached_config.copy()
@@ -148,9 +148,9 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         if options and "reset_mask" in options:
             raise ValueError("unknown reset option 'reset_mask' (only the vector env takes it)")
-        n_before = self.setup.n_steps
+        n_before = self.config.n_steps
         self.setup.apply_options(options)
-        if self.setup.n_steps != n_before or options:
+        if self.config.n_steps != n_before or options:
             self._cached_config = self.setup.kernel_config(self.nominal_params)
             self._alloc()
         self.params = self.setup.draw(
@@ -189,7 +189,7 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
         s, ep = self._s, self._ep
         return {
             "k": k,
-            "t": k * self.setup.dt,
+            "t": k * self.config.dt,
             "y_ref": float(ep[0, k]),
             "y_true": float(s[0]),
             "y_meas": float(ep[4, k]),
@@ -210,7 +210,7 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
         k = max(self._k, 0)
         ep = self._ep
         return {
-            "t": np.arange(k + 1) * self.setup.dt,
+            "t": np.arange(k + 1) * self.config.dt,
             "y_ref": ep[d.E_YREF, : k + 1].copy(),
             "y_true": ep[d.E_YTRUE, : k + 1].copy(),
             "y_meas": ep[d.E_YMEAS, : k + 1].copy(),

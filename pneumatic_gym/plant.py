@@ -39,7 +39,7 @@ P_TAU, P_KV, P_CDW, P_OVERLAP, P_LEAK = range(15, 20)
 P_FC, P_FS, P_VS, P_B, P_SMOOTH, P_VSMOOTH = range(20, 26)
 N_PARAMS = 26
 # The divisions below stay divisions: precomputed reciprocals made the generated code slower
-# (measured; docs/kernel.md).
+# (measured; docs/design.md, "Kernel").
 
 # ---- state layout -----------------------------------------------------------------------------
 S_X, S_V, S_PA, S_PB, S_XV, S_HELD = range(6)

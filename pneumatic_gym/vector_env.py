@@ -107,7 +107,7 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
         self._alloc()
 
     def _alloc(self) -> None:
-        n, m = self.setup.n_steps, self.num_envs
+        n, m = self.config.n_steps, self.num_envs
         self._n = n
         self._cached = [self.setup.kernel_config(p) for p in self.nominal_params]
         self._s = np.zeros((m, d.N_ENV_STATE))
@@ -215,7 +215,7 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
         cols = np.stack(
             [
                 k.astype(float),
-                k * self.setup.dt,
+                k * self.config.dt,
                 self._ep[rows, d.E_YREF, k],
                 self._s[:, pl.S_X],
                 self._ep[rows, d.E_YMEAS, k],

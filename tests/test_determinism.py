@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 PROBE = r"""
@@ -57,6 +59,7 @@ def _run() -> str:
     return proc.stdout.strip().splitlines()[-1]
 
 
+@pytest.mark.slow
 def test_two_processes_agree_bitwise() -> None:
     a, b = _run(), _run()
     assert len(a) == 64 and a == b

@@ -58,8 +58,8 @@ def test_make_defaults_pinned_task() -> None:
     t = np.arange(4001) * 1e-3
     L = u.params.cylinder.stroke
     np.testing.assert_allclose(u.reference, L / 2 - 0.05 * np.cos(np.pi * t))
-    assert u.setup.sensor.noise_std == 10e-6
-    assert not u.setup.disturbance.enabled
+    assert u.config.sensor.noise_std == 10e-6
+    assert not u.config.disturbance.enabled
     assert (
         u.params.friction.coulomb >= 20.0 and u.params.friction.static > u.params.friction.coulomb
     )

@@ -140,6 +140,7 @@ def test_bench_address_checks(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert "no Ray cluster" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_robustness_variants_on_ray_equal_local(
     ray_exec, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -28,6 +28,7 @@ def test_demo_rejects_bad_trials() -> None:
         main(["demo", "--trials", "0"])
 
 
+@pytest.mark.slow
 def test_speed_benchmark_smoke(tmp_path: Path) -> None:
     out = tmp_path / "speed.json"
     proc = subprocess.run(
@@ -100,6 +101,7 @@ def test_paper_figures_smoke(tmp_path: Path) -> None:
     assert "alpha1_converged_by_trial6" in saved["claims_ga_best"]
 
 
+@pytest.mark.slow
 def test_robustness_smoke(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import benchmarks.robustness as rob
     from pneumatic_gym import SensorParams, TrialConfig
@@ -123,3 +125,34 @@ def test_robustness_smoke(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> No
     assert all(len(v["noisy"]) == 2 for v in res["rms_true_m"].values())
     assert "| wilc-ga |" in (tmp_path / "robustness.md").read_text()
     assert (tmp_path / "robustness.png").stat().st_size > 5000
+
+
+def test_package_direction() -> None:
+    """``pneumatic_gym`` loads nothing of ``agents`` or ``benchmarks``; no library module
+    imports ``benchmarks`` (scripts and committed results, not an installed package)."""
+    import ast
+
+    code = (
+        "import sys, gymnasium as gym, pneumatic_gym\n"
+        "env = gym.make('PneumaticServo-v0'); env.reset(seed=0)\n"
+        "env.step(env.action_space.sample())\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('agents', 'benchmarks')))\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"
+    forbidden = {"pneumatic_gym": ("agents", "benchmarks"), "agents": ("benchmarks",)}
+    for package, banned in forbidden.items():
+        for path in (ROOT / package).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text())):
+                names = (
+                    [a.name for a in node.names]
+                    if isinstance(node, ast.Import)
+                    else [node.module or ""]
+                    if isinstance(node, ast.ImportFrom)
+                    else []
+                )
+                for name in names:
+                    assert name.split(".")[0] not in banned, f"{path.name} imports {name}"
