@@ -205,9 +205,9 @@ def run_trials(
     t_axis = np.arange(n + 1) * be.dt
     trials: Any = range(n_trials)
     if progress:
-        from tqdm.auto import tqdm
+        from agents.progress import bar
 
-        trials = tqdm(trials, desc=desc or agent.name, unit="trial", leave=False)
+        trials = bar(total=n_trials, desc=desc or agent.name, unit="trial", iterable=trials)
     t0 = time.perf_counter()
     for j in trials:
         y_true = np.empty((b, n + 1))

@@ -140,7 +140,9 @@ def bench_unit(unit: BenchUnit) -> tuple[dict[str, Any], TrialRecord]:
 
     recipe = methods.get(unit.method)
     t0 = time.perf_counter()
-    built = recipe.build(unit.task, unit.config, seed=unit.seed, progress=unit.progress)
+    built = recipe.build(
+        unit.task, unit.config, seed=unit.seed, progress=unit.progress, log_dir=unit.save_dir
+    )
     if unit.save_dir is not None and hasattr(built.agent, "save"):
         built.agent.save(Path(unit.save_dir) / f"{unit.method}_seed{unit.seed}")
     hist, out = evaluate(unit.task, built.agent, unit.trials, unit.seed)
@@ -251,8 +253,8 @@ def _median(values: list[int | None]) -> int | None:
 def table(summary: Mapping[str, Any], target: float) -> str:
     """The results table (markdown)."""
     lines = [
-        f"| method | final RMS [mm] | IAE [mm s] | max abs e [mm] | env steps total "
-        f"(incl. tuning) | steps to RMS ≤ {target * 1e3:g} mm, median of seeds "
+        "| method | final RMS [mm] (mean ± std over seeds) | IAE [mm s] | max abs e [mm] "
+        f"| env steps total (incl. tuning) | steps to RMS ≤ {target * 1e3:g} mm, median of seeds "
         "(w/o / with tuning) | wall [s] |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
@@ -267,8 +269,9 @@ def table(summary: Mapping[str, Any], target: float) -> str:
         def fmt(v: int | None) -> str:
             return f"{v:,}" if v is not None else "not reached"
 
+        spread = f" ± {1e3 * s['final_rms_m'][1]:.3f}" if s["seeds"] >= 2 else ""
         lines.append(
-            f"| {m} | {1e3 * s['final_rms_m'][0]:.3f} ± {1e3 * s['final_rms_m'][1]:.3f} "
+            f"| {m} | {1e3 * s['final_rms_m'][0]:.3f}{spread} "
             f"| {1e3 * s['iae_m_s'][0]:.3f} | {1e3 * s['max_abs_e_m'][0]:.2f} "
             f"| {s['total_steps'][0]:,.0f} | {fmt(reach['without_tuning'])} / "
             f"{fmt(reach['with_tuning'])} | {s['wall_s'][0]:.1f} |"
@@ -334,73 +337,277 @@ def git_commit() -> str | None:
         return None
 
 
+#: what must match for ``--resume`` to continue a run (the rest - backend, workers, progress,
+#: the output folder - does not change results)
+RESUME_KEYS = ("methods", "seeds", "trials", "target_mm")
+
+
+def _meta(
+    settings: BenchSettings,
+    task: TrialConfig,
+    configs: Mapping[str, MethodConfig],
+    argv: Sequence[str] | None,
+) -> dict[str, Any]:
+    return {
+        "argv": list(argv if argv is not None else sys.argv[1:]),
+        "settings": asdict(settings),
+        "env_id": "PneumaticServo-v0",
+        "task": task.to_dict(),
+        "task_fingerprint": task.fingerprint(),
+        "configs": {m: configs[m].to_dict() for m in settings.methods},
+        "versions": versions(),
+        "git_commit": git_commit(),
+        "machine": platform.platform(),
+        "cpus": os.cpu_count(),
+    }
+
+
+def resume_mismatches(
+    stored: Mapping[str, Any],
+    settings: BenchSettings,
+    task: TrialConfig,
+    configs: Mapping[str, MethodConfig],
+) -> list[str]:
+    """What differs between a stored run's ``results.json`` and the current settings (empty:
+    the run can be resumed). Compares the run settings of :data:`RESUME_KEYS`, the task, every
+    method's configuration and the git commit."""
+    meta = stored.get("meta", {})
+    now = _meta(settings, task, configs, None)
+    out = []
+    for key in RESUME_KEYS:
+        a, b = meta.get("settings", {}).get(key), now["settings"][key]
+        if (list(a) if isinstance(a, (list, tuple)) else a) != (
+            list(b) if isinstance(b, (list, tuple)) else b
+        ):
+            out.append(f"{key}: stored {a!r}, now {b!r}")
+    if meta.get("task_fingerprint") != now["task_fingerprint"]:
+        diff = [
+            k
+            for k in now["task"]
+            if meta.get("task", {}).get(k) != json.loads(json.dumps(now["task"][k]))
+        ]
+        out.append(f"task: differs in {', '.join(diff) or 'its fields'}")
+    for m, cfg in now["configs"].items():
+        old = meta.get("configs", {}).get(m)
+        if old != cfg:
+            fields = sorted(k for k in cfg if old is None or old.get(k) != cfg[k])
+            out.append(f"{m} configuration: differs in {', '.join(fields)}")
+    if meta.get("git_commit") != now["git_commit"]:
+        out.append(f"git commit: stored {meta.get('git_commit')}, now {now['git_commit']}")
+    return out
+
+
+def _save_record(out: Path, method: str, rec: TrialRecord) -> None:
+    """The reported evaluation trial of seed 0 as ``trial_<method>.npz`` (for the plots and for
+    users; no pickle)."""
+    arrays = {
+        "t": rec.t,
+        "y_ref": rec.y_ref,
+        "y_true": rec.y_true[0],
+        "y_meas": rec.y_meas[0],
+        "u": rec.u[0],
+        "trial": np.array(rec.trial),
+        **{f"effort_{k}": v[0] for k, v in rec.efforts.items()},
+    }
+    tmp = out / f".trial_{method}.tmp.npz"
+    np.savez(tmp, **arrays)
+    os.replace(tmp, out / f"trial_{method}.npz")
+
+
+def load_record(path: Path) -> TrialRecord:
+    """A trial saved by the benchmark (``trial_<method>.npz``) as a one-plant TrialRecord."""
+    with np.load(path, allow_pickle=False) as z:
+        efforts = {k[len("effort_") :]: z[k][None] for k in z.files if k.startswith("effort_")}
+        y_ref, y_true = z["y_ref"], z["y_true"][None]
+        e = y_ref[1:] - y_true[0, 1:]
+        rms = np.array([np.sqrt(np.mean(e**2))])
+        return TrialRecord(
+            int(z["trial"]),
+            z["t"],
+            y_ref,
+            y_true,
+            z["y_meas"][None],
+            z["u"][None],
+            efforts,
+            rms,
+            rms,
+        )
+
+
+class _Interrupt:
+    """Ctrl-C during a run: remember it (so an error it causes inside compiled code or a worker
+    is not reported as a failed unit) and raise KeyboardInterrupt as usual."""
+
+    def __init__(self) -> None:
+        self.seen = False
+        self._old: Any = None
+
+    def __enter__(self) -> _Interrupt:
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc: Any) -> None:
+        import signal
+
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+
+
 def run_benchmark(
     settings: BenchSettings,
     task: TrialConfig,
     configs: Mapping[str, MethodConfig],
     *,
     argv: Sequence[str] | None = None,
+    resume: bool = False,
 ) -> dict[str, Any]:
-    """Run every (method, seed) unit, write ``results.json`` after each (atomically: an
-    interrupted run keeps what finished), then ``results.md`` and the plots. Returns the
-    results; ``results["complete"]`` is False after Ctrl-C or a failed unit."""
-    from agents.executor import UnitFailed, make_executor
-    from agents.plots import bench_plots
+    """Run every (method, seed) unit into the run folder ``settings.out``; write
+    ``results.json`` after each (atomically: an interrupted run keeps what finished), then
+    ``results.md`` and the plots. With ``resume``, the units already in the folder's
+    ``results.json`` are kept and only the others run (check :func:`resume_mismatches` first).
+    Returns the results; ``results["complete"]`` is False after Ctrl-C or a failed unit
+    (``results["interrupted"]`` tells which)."""
+    from agents.executor import UnitFailed, caused_by_interrupt, make_executor
 
     out = Path(settings.out)
     out.mkdir(parents=True, exist_ok=True)
+    path = out / "results.json"
     target = settings.target_mm * 1e-3
     results: dict[str, Any] = {
-        "meta": {
-            "argv": list(argv if argv is not None else sys.argv[1:]),
-            "settings": asdict(settings),
-            "env_id": "PneumaticServo-v0",
-            "task": task.to_dict(),
-            "task_fingerprint": task.fingerprint(),
-            "configs": {m: configs[m].to_dict() for m in settings.methods},
-            "versions": versions(),
-            "git_commit": git_commit(),
-            "machine": platform.platform(),
-            "cpus": os.cpu_count(),
-        },
+        "meta": _meta(settings, task, configs, argv),
         "runs": [],
         "complete": False,
     }
-    path = out / "results.json"
-    units = [
+    if resume:
+        stored = json.loads(path.read_text())
+        results["runs"] = list(stored.get("runs", []))
+        results["meta"]["resumed_from_argv"] = stored.get("meta", {}).get("argv")
+    done = {(r["method"], r["seed"]) for r in results["runs"]}
+    every = [
         BenchUnit(m, seed, task, configs[m], settings.trials, str(out), settings.progress)
         for seed in range(settings.seeds)
         for m in settings.methods
     ]
-    order = {(u.method, u.seed): i for i, u in enumerate(units)}
-    records: dict[str, TrialRecord] = {}
-    executor = make_executor(settings.backend, address=settings.address, workers=settings.workers)
-    try:
-        for _, (row, rec) in executor.imap(bench_unit, units):
-            results["runs"].append(row)
-            results["runs"].sort(key=lambda r: order[(r["method"], r["seed"])])
-            if row["seed"] == 0:
-                records[row["method"]] = rec
-            results["summary"] = summarize(results["runs"], target, settings.methods)
-            _write_json(path, results)
-            print(
-                f"[seed {row['seed']}] {row['method']}: final RMS {1e3 * row['final_rms_m']:.3f}"
-                f" mm, {row['total_steps']:,} env steps, {row['wall_s']:.1f} s",
-                flush=True,
-            )
-        results["complete"] = True
-    except KeyboardInterrupt:
-        print("interrupted: keeping the finished runs", file=sys.stderr)
-    except UnitFailed as exc:
-        u = units[exc.index]
-        results["failed"] = {"method": u.method, "seed": u.seed, "error": str(exc)}
-        print(f"method {u.method!r}, seed {u.seed} failed: {exc}", file=sys.stderr)
-    finally:
-        executor.close()
-    results["summary"] = summarize(results["runs"], target, settings.methods)
+    order = {(u.method, u.seed): i for i, u in enumerate(every)}
+    units = [u for u in every if (u.method, u.seed) not in done]
+    print(
+        f"run folder {out}: {len(units)} of {len(every)} (method, seed) units to run",
+        flush=True,
+    )
     _write_json(path, results)
-    md = table(results["summary"], target)
-    (out / "results.md").write_text(md + "\n")
-    if results["runs"]:
-        bench_plots(results["runs"], records, out, settings.methods)
+    executor = make_executor(settings.backend, address=settings.address, workers=settings.workers)
+    with _Interrupt() as interrupt:
+        try:
+            for _, (row, rec) in executor.imap(bench_unit, units):
+                results["runs"].append(row)
+                results["runs"].sort(key=lambda r: order[(r["method"], r["seed"])])
+                if row["seed"] == 0:
+                    _save_record(out, row["method"], rec)
+                results["summary"] = summarize(results["runs"], target, settings.methods)
+                _write_json(path, results)
+                print(
+                    f"[seed {row['seed']}] {row['method']}: final RMS "
+                    f"{1e3 * row['final_rms_m']:.3f} mm, {row['total_steps']:,} env steps, "
+                    f"{row['wall_s']:.1f} s",
+                    flush=True,
+                )
+            results["complete"] = True
+        except KeyboardInterrupt:
+            results["interrupted"] = True
+        except UnitFailed as exc:
+            if interrupt.seen or caused_by_interrupt(exc):
+                results["interrupted"] = True
+            else:
+                u = units[exc.index]
+                results["failed"] = {"method": u.method, "seed": u.seed, "error": str(exc)}
+                print(f"method {u.method!r}, seed {u.seed} failed: {exc}", file=sys.stderr)
+        finally:
+            executor.close()
+        if results.get("interrupted"):
+            print(
+                f"interrupted: keeping the {len(results['runs'])} finished units; continue "
+                f"with the same options and --resume {out}",
+                file=sys.stderr,
+            )
+        results["summary"] = summarize(results["runs"], target, settings.methods)
+        _write_json(path, results)
+        write_report(results, out)
     return results
+
+
+def write_report(results: Mapping[str, Any], out: Path) -> None:
+    """``results.md`` and the plots of a run folder from its results (and saved trials)."""
+    from agents.plots import bench_plots
+
+    meta = results["meta"]
+    st = meta["settings"]
+    target = st["target_mm"] * 1e-3
+    (out / "results.md").write_text(report(results) + "\n")
+    records = {
+        m: load_record(out / f"trial_{m}.npz")
+        for m in st["methods"]
+        if (out / f"trial_{m}.npz").is_file()
+    }
+    if results["runs"]:
+        bench_plots(results["runs"], records, out, st["methods"], target)
+
+
+def report(results: Mapping[str, Any]) -> str:
+    """The run's ``results.md``: what ran (settings, seeds, commit), the headline, the table."""
+    meta = results["meta"]
+    st = meta["settings"]
+    target = st["target_mm"] * 1e-3
+    summary = results.get("summary", {})
+    state = (
+        "complete"
+        if results.get("complete")
+        else "INTERRUPTED (partial)"
+        if results.get("interrupted")
+        else "FAILED (partial)"
+        if results.get("failed")
+        else "running"
+    )
+    lines = [
+        "# Benchmark run",
+        "",
+        f"* status: {state}; {len(results['runs'])} (method, seed) units finished",
+        f"* command: `pneumatic-servo bench {' '.join(meta['argv'])}`",
+        f"* methods: {', '.join(st['methods'])}; seeds 0..{st['seeds'] - 1}; "
+        f"{st['trials']} evaluation trials (RMS of the true position, eq.(22))",
+        f"* task fingerprint {meta['task_fingerprint']}: {_task_line(meta['task'])}",
+        f"* commit {meta.get('git_commit') or 'unknown'}; {meta['machine']}, {meta['cpus']} CPUs",
+        "",
+    ]
+    if "headline" in summary:
+        h = summary["headline"]
+        ppo_train = next((r["tuning_steps"] for r in results["runs"] if r["method"] == "ppo"), None)
+        lines += [
+            f"**Headline:** WILC (GA rules) after {st['trials']} trials "
+            f"{1e3 * h['wilc_ga_final_rms_m']:.3f} mm; PPO after {ppo_train:,} training env "
+            f"steps {1e3 * h['ppo_final_rms_m']:.3f} mm "
+            f"({h['ppo_steps_over_wilc_trial_steps']:.0f}× WILC's trial steps, "
+            f"{h['ppo_steps_over_wilc_total_steps']:.2f}× its total with tuning).",
+            "",
+        ]
+    lines.append(table(summary, target))
+    return "\n".join(lines)
+
+
+def _task_line(task: Mapping[str, Any]) -> str:
+    ref = task["reference"] if isinstance(task["reference"], str) else "array"
+    n = task["duration"] / task["dt"] if isinstance(task["reference"], str) else None
+    steps = f", {n:.0f} steps" if n is not None else ""
+    kwargs = f" {task['reference_kwargs']}" if task["reference_kwargs"] else ""
+    return (
+        f"reference {ref}{kwargs}, {task['duration']:g} s at dt = "
+        f"{task['dt']:g} s{steps}, sensor noise {1e6 * task['sensor']['noise_std']:g} µm"
+        + (", randomized plant" if task["randomize"] else "")
+    )

@@ -14,7 +14,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from agents import methods
 from agents.configs import MethodConfig
@@ -22,7 +22,7 @@ from agents.settings import SettingError, add_options, collect
 from pneumatic_gym.config import TrialConfig
 from pneumatic_gym.references import REFERENCES
 
-__all__ = ["bench_parser", "main", "parse_bench"]
+__all__ = ["BenchRequest", "bench_parser", "main", "parse_bench"]
 
 _BENCH_EPILOG = """\
 Method options apply to every selected method that has them (--alpha sets wilc-paper and wilc-ga
@@ -92,7 +92,26 @@ def bench_parser() -> argparse.ArgumentParser:
         default=1.0,
         help="RMS target of the steps-to-target columns [mm] (default 1.0)",
     )
-    run.add_argument("--out", type=Path, default=Path("results"), help="output folder (results)")
+    run.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results"),
+        help="parent folder of the run folders (default results): each run writes into a new "
+        "folder OUT/NAME and never into an existing one",
+    )
+    run.add_argument(
+        "--name",
+        default=None,
+        help="the run folder's name (default: the start time, YYYYMMDD-HHMMSS)",
+    )
+    run.add_argument(
+        "--resume",
+        type=Path,
+        default=None,
+        metavar="RUN_FOLDER",
+        help="continue the interrupted run in RUN_FOLDER (give the same options as the first "
+        "time: a run whose stored settings or commit differ is refused, naming what differs)",
+    )
     run.add_argument("--no-progress", action="store_true", help="no progress bars")
     run.add_argument(
         "--backend",
@@ -149,11 +168,18 @@ def _check_writable(out: Path) -> str | None:
     return None
 
 
-def parse_bench(
-    argv: Sequence[str] | None,
-) -> tuple[Any, TrialConfig, dict[str, MethodConfig]]:
-    """Parse and check everything before any work starts: (BenchSettings, task, configs).
-    Every error exits through argparse with a message naming the option."""
+class BenchRequest(NamedTuple):
+    """A parsed and checked ``pneumatic-servo bench`` command."""
+
+    settings: Any  # agents.bench.BenchSettings
+    task: TrialConfig
+    configs: dict[str, MethodConfig]
+    resume: bool
+
+
+def parse_bench(argv: Sequence[str] | None) -> BenchRequest:
+    """Parse and check everything before any work starts (nothing is created). Every error
+    exits through argparse with a message naming the option."""
     from agents.bench import BenchSettings
 
     ap = bench_parser()
@@ -179,9 +205,29 @@ def parse_bench(
             methods.get(m).check(task, configs[m])
         except ValueError as exc:
             ap.error(f"method {m}: {exc}")
-    why = _check_writable(ns.out)
+    if ns.resume is not None:
+        if ns.name is not None:
+            ap.error("--resume continues an existing run folder: leave --name out")
+        run_dir = ns.resume
+        if not (run_dir / "results.json").is_file():
+            ap.error(f"--resume {str(run_dir)!r}: no results.json there (not a run folder)")
+        why = _check_writable(run_dir)
+    else:
+        why = _check_writable(ns.out)
+        if ns.name is not None:
+            if not ns.name.strip() or Path(ns.name).name != ns.name:
+                ap.error(f"--name must be a plain folder name, got {ns.name!r}")
+            run_dir = ns.out / ns.name
+            if run_dir.exists() and any(run_dir.iterdir()):
+                ap.error(
+                    f"--name: the run folder {str(run_dir)!r} exists and is not empty; choose "
+                    f"another name, or continue it with --resume {run_dir}"
+                )
+        else:
+            run_dir = _fresh_run_dir(ns.out)
     if why is not None:
-        ap.error(f"--out {str(ns.out)!r} cannot be written: {why}")
+        where = "--resume" if ns.resume is not None else "--out"
+        ap.error(f"{where} {str(run_dir)!r} cannot be written: {why}")
     if ns.address is not None and ns.backend != "ray":
         ap.error("--address needs --backend ray")
     if ns.backend == "ray":
@@ -201,35 +247,55 @@ def parse_bench(
         seeds=ns.seeds,
         trials=ns.trials,
         target_mm=ns.target_mm,
-        out=str(ns.out),
+        out=str(run_dir),
         progress=not ns.no_progress,
         backend=ns.backend,
         address=ns.address,
         workers=ns.workers,
     )
-    return settings, task, configs
+    if ns.resume is not None:
+        import json
+
+        from agents.bench import resume_mismatches
+
+        try:
+            stored = json.loads((run_dir / "results.json").read_text())
+        except (OSError, ValueError) as exc:
+            ap.error(f"--resume: {run_dir / 'results.json'} cannot be read: {exc}")
+        diff = resume_mismatches(stored, settings, task, configs)
+        if diff:
+            ap.error(
+                f"--resume {str(run_dir)!r}: the stored run differs from these settings: "
+                + "; ".join(diff)
+            )
+    return BenchRequest(settings, task, configs, ns.resume is not None)
+
+
+def _fresh_run_dir(parent: Path) -> Path:
+    """``parent``/YYYYMMDD-HHMMSS, with -2, -3, ... if that is taken (not created here)."""
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    cand, k = parent / stamp, 2
+    while cand.exists():
+        cand, k = parent / f"{stamp}-{k}", k + 1
+    return cand
 
 
 def bench(argv: Sequence[str] | None = None) -> int:
     """``pneumatic-servo bench``: exit 0 when every unit finished, 130 otherwise."""
-    from agents.bench import run_benchmark, table
+    from agents.bench import report, run_benchmark
 
-    settings, task, configs = parse_bench(argv)
-    res = run_benchmark(settings, task, configs, argv=argv)
-    target = settings.target_mm * 1e-3
+    settings, task, configs, resume = parse_bench(argv)
+    try:
+        res = run_benchmark(settings, task, configs, argv=argv, resume=resume)
+    except KeyboardInterrupt:  # outside the units (e.g. while plotting): results.json is saved
+        print(f"interrupted; the run folder is {settings.out}", file=sys.stderr)
+        return 130
     print()
-    print(table(res["summary"], target))
-    if "headline" in res["summary"]:
-        h = res["summary"]["headline"]
-        print(
-            f"\nheadline: WILC (GA) after {settings.trials} trials "
-            f"{1e3 * h['wilc_ga_final_rms_m']:.3f} mm vs PPO after {h['ppo_train_steps']:,.0f} "
-            f"env steps {1e3 * h['ppo_final_rms_m']:.3f} mm "
-            f"({h['ppo_steps_over_wilc_trial_steps']:.0f}× WILC's trial steps, "
-            f"{h['ppo_steps_over_wilc_total_steps']:.2f}× its total)"
-        )
-    print(f"wrote {settings.out}")
-    return 0 if res["complete"] else 130
+    print(report(res))
+    print(f"\nwrote {settings.out}")
+    if res.get("interrupted"):
+        return 130
+    return 0 if res["complete"] else 1
 
 
 def demo(trials: int, seed: int) -> int:

@@ -195,6 +195,9 @@ class PPOConfig(MethodConfig):
     ppo_net_arch: tuple[int, ...] = setting(
         (64, 64), "PPO MLP hidden layer sizes", low=1, high=4096
     )
+    ppo_eval_trials: int = setting(
+        25, "PPO evaluation interval in trials' worth of training steps", low=1
+    )
 
     def sb3_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of ``stable_baselines3.PPO`` (besides policy, env and seed)."""

@@ -68,6 +68,8 @@ class LocalExecutor(_Executor):
                 try:
                     done[i] = fn(u)
                 except Exception as exc:
+                    if caused_by_interrupt(exc):  # Ctrl-C inside compiled code (numba)
+                        raise KeyboardInterrupt from exc
                     raise UnitFailed(i, exc, done) from exc
                 yield i, done[i]
             return
@@ -86,6 +88,18 @@ class LocalExecutor(_Executor):
 
     def close(self) -> None:
         pass
+
+
+def caused_by_interrupt(exc: BaseException) -> bool:
+    """Whether a KeyboardInterrupt is in ``exc``'s chain (numba re-raises one as SystemError)."""
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
 
 
 def check_address(address: str, timeout: float = 3.0) -> None:
@@ -126,7 +140,16 @@ class RayExecutor(_Executor):
                 kw["num_cpus"] = workers or os.cpu_count() or 1
             else:
                 kw["address"] = address
-            ray.init(**kw)
+            try:
+                ray.init(**kw)
+            except (ConnectionError, RuntimeError, ValueError) as exc:
+                if address is None:
+                    raise
+                raise ConnectionError(
+                    f"no Ray cluster to connect to at {address!r} ({type(exc).__name__}: "
+                    f"{str(exc).splitlines()[0] if str(exc) else ''}); start one with "
+                    "`ray start --head`, or leave the address out to start a local instance"
+                ) from None
         self.workers = int(workers or ray.cluster_resources().get("CPU", 1))
 
     def imap(self, fn: Callable[[Any], Any], units: Sequence[Any]) -> Iterator[tuple[int, Any]]:

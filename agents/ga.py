@@ -257,11 +257,10 @@ def tune_fuzzy_pd_ga(
     )
     spec.agent().begin_trial(1, task.n_steps, task.dt)  # W* vs the trial length: fail now
     steps = 0
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
+    from agents.progress import bar as progress_bar
 
-        bar = tqdm(total=generations + 1, desc="GA", unit="gen", leave=False)
+    # the initial population is generation 0; the bar counts the generations after it
+    bar = progress_bar(total=generations, desc="GA generations", unit="gen", enabled=progress)
 
     common = {"spec": spec, "task": task, "seed": seed, "k_trials": k_trials}
 
@@ -281,9 +280,9 @@ def tune_fuzzy_pd_ga(
         return np.concatenate([r[0] for r in results])  # eq.(22)
 
     def tick(g: int, stats: dict[str, object]) -> None:
-        if bar is not None:
+        if g > 0:
             bar.update(1)
-            bar.set_postfix(best=f"{stats['best']:.3g}")
+        bar.set_postfix(best_mm=f"{1e3 * float(stats['best']):.3f}")  # type: ignore[arg-type]
 
     bounds = [SF_RANGE] * 3 + [DC_RANGE] * 3
     res = genetic_minimize(
@@ -295,8 +294,7 @@ def tune_fuzzy_pd_ga(
         initial=PAPER_CHROMOSOME[None],
         on_generation=tick,
     )
-    if bar is not None:
-        bar.close()
+    bar.close()
     return FuzzyGAResult(
         res.best,
         res.best_fitness,

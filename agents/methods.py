@@ -91,13 +91,17 @@ class Recipe:
         seed: int = 0,
         progress: bool = False,
         executor: Any = None,
+        log_dir: str | None = None,
     ) -> Built:
         """Tune on ``task`` (default: the default task) with tuning seed ``seed`` and return
-        the agent with its tuning budget. ``executor`` spreads a GA's population over workers."""
+        the agent with its tuning budget. ``executor`` spreads a GA's population over workers;
+        ``log_dir`` receives training logs (PPO's TensorBoard logs, when installed)."""
         task = TrialConfig() if task is None else task
         cfg = self._config(config)
         self.check(task, cfg)
-        return self._build(task, cfg, seed=seed, progress=progress, executor=executor)
+        return self._build(
+            task, cfg, seed=seed, progress=progress, executor=executor, log_dir=log_dir
+        )
 
     def _config(self, config: MethodConfig | None) -> Any:
         if config is None:
@@ -229,7 +233,7 @@ def _wilc_paper(task: TrialConfig, cfg: WILCConfig, *, seed: int, **_: Any) -> B
 
 
 def _wilc_ga(
-    task: TrialConfig, cfg: WILCGAConfig, *, seed: int, progress: bool, executor: Any
+    task: TrialConfig, cfg: WILCGAConfig, *, seed: int, progress: bool, executor: Any, **_: Any
 ) -> Built:
     from agents.ga import tune_fuzzy_pd_ga
 
@@ -255,7 +259,17 @@ def _wilc_ga(
     return Built(agent, zn.env_steps + ga.env_steps, info, {"zn": zn, "ga": ga})
 
 
-def _ppo(task: TrialConfig, cfg: PPOConfig, *, seed: int, progress: bool, **_: Any) -> Built:
+def _ppo(
+    task: TrialConfig,
+    cfg: PPOConfig,
+    *,
+    seed: int,
+    progress: bool,
+    log_dir: str | None = None,
+    **_: Any,
+) -> Built:
+    from pathlib import Path
+
     from agents.rl import train_ppo
 
     res = train_ppo(
@@ -263,7 +277,9 @@ def _ppo(task: TrialConfig, cfg: PPOConfig, *, seed: int, progress: bool, **_: A
         total_steps=cfg.ppo_steps,
         n_envs=cfg.ppo_envs,
         seed=seed,
+        eval_every_trials=cfg.ppo_eval_trials,
         hyperparameters=cfg.sb3_kwargs(),
+        tensorboard_log=None if log_dir is None else str(Path(log_dir) / "tensorboard"),
         progress=progress,
     )
     info = {

@@ -1,4 +1,12 @@
-"""Plots of the benchmark's results (matplotlib, Agg backend: no display needed)."""
+"""Plots of the benchmark's results (matplotlib, Agg backend: no display needed).
+
+* ``learning_curves.png``: RMS per evaluation trial (left) and RMS against env steps with every
+  tuning run counted (right; a learner's tuning is drawn as a thin segment from its first
+  trial's cost to where its trials start, PPO's curve is its training evaluations); the target
+  RMS as a dashed line; mean over seeds with the min-max band when there are several.
+* ``tracking_<method>.png``: the reported evaluation trial (the table's, seed 0): reference and
+  position, the error on its own axis in mm, and the command with its learned / feedback split.
+"""
 
 from __future__ import annotations
 
@@ -13,77 +21,88 @@ from agents.base import TrialRecord
 __all__ = ["bench_plots"]
 
 
-def bench_plots(
-    rows: Sequence[Mapping[str, Any]],
-    records: Mapping[str, TrialRecord],
-    out: Path,
-    order: Sequence[str],
-) -> None:
-    """``rms_vs_trial.png``, ``rms_vs_steps.png`` and ``tracking_<method>.png`` (the last
-    evaluation trial of seed 0, the trial the table reports) in ``out``."""
+def _plt() -> Any:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    return plt
+
+
+def bench_plots(
+    rows: Sequence[Mapping[str, Any]],
+    records: Mapping[str, TrialRecord],
+    out: Path,
+    order: Sequence[str],
+    target: float,
+) -> None:
+    """Write the run's plots into ``out`` (see the module docstring); ``target`` in m."""
+    plt = _plt()
+    colors = {m: f"C{i}" for i, m in enumerate(order)}
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6))
     for m in order:
         rs = [r for r in rows if r["method"] == m]
-        if rs:
-            curve = np.mean([r["rms_per_trial_m"] for r in rs], axis=0)
-            ax.semilogy(np.arange(1, len(curve) + 1), 1e3 * curve, "o-", ms=3, label=m)
-    ax.set(xlabel="evaluation trial", ylabel="RMS error [mm]", title="RMS vs trial")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "rms_vs_trial.png", dpi=110)
-    plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(6.5, 4))
-    for m in order:
-        for j, r in enumerate(r for r in rows if r["method"] == m):
-            n = r["n_steps_per_trial"]
+        if not rs:
+            continue
+        curves = 1e3 * np.array([r["rms_per_trial_m"] for r in rs])
+        k = np.arange(1, curves.shape[1] + 1)
+        a1.semilogy(k, curves.mean(0), "o-", ms=3, color=colors[m], label=m)
+        if len(rs) > 1:
+            a1.fill_between(k, curves.min(0), curves.max(0), color=colors[m], alpha=0.15)
+        for j, r in enumerate(rs):
+            label = m if j == 0 else None
             if m == "ppo":
                 s, v = zip(*r["info"]["curve"], strict=True)
-                xs, ys = np.maximum(np.array(s), 1), np.array(v)
-            else:
-                ys = np.asarray(r["rms_per_trial_m"])
-                xs = r["tuning_steps"] + n * np.arange(1, len(ys) + 1)
-            ax.loglog(
-                xs,
-                1e3 * ys,
-                "o-" if m != "ppo" else "-",
-                ms=3,
-                color=f"C{list(order).index(m)}",
-                label=m if j == 0 else None,
-            )
-    ax.set(
-        xlabel="env steps (incl. tuning; PPO: training)",
-        ylabel="RMS error [mm]",
+                a2.loglog(np.maximum(s, 1), 1e3 * np.array(v), "-", color=colors[m], label=label)
+                continue
+            n, tune = r["n_steps_per_trial"], r["tuning_steps"]
+            ys = 1e3 * np.asarray(r["rms_per_trial_m"])
+            xs = tune + n * np.arange(1, len(ys) + 1)
+            if tune > 0:
+                a2.plot([n, tune + n], [ys[0], ys[0]], ":", lw=1, color=colors[m])
+            a2.loglog(xs, ys, "o-", ms=3, color=colors[m], label=label)
+    for ax in (a1, a2):
+        ax.axhline(1e3 * target, color="k", ls="--", lw=0.8)
+        ax.grid(True, which="both", alpha=0.25)
+    a1.text(1, 1e3 * target, f" target {1e3 * target:g} mm", va="bottom", fontsize=8)
+    a1.set(xlabel="evaluation trial", ylabel="RMS error of x_p [mm]", title="RMS per trial")
+    a2.set(
+        xlabel="env steps, tuning included (dotted: tuning; PPO: training)",
+        ylabel="RMS error of x_p [mm]",
         title="RMS vs env steps",
     )
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "rms_vs_steps.png", dpi=110)
+    handles, labels = a1.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0, 0.9, 1))
+    fig.savefig(out / "learning_curves.png", dpi=110)
     plt.close(fig)
 
     for m, rec in records.items():
-        fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True)
-        a1.plot(rec.t, 1e3 * rec.y_ref, "k--", lw=1, label="y_d")
-        a1.plot(rec.t, 1e3 * rec.y_true[0], lw=1, label="x_p")
-        a1.plot(
-            rec.t,
-            1e3 * (rec.y_ref - rec.y_true[0]) + 1e3 * rec.y_ref.min(),
-            "r",
-            lw=0.6,
-            label="error (offset)",
+        t = rec.t
+        e_mm = 1e3 * (rec.y_ref - rec.y_true[0])
+        fig, (p1, p2, p3) = plt.subplots(3, 1, figsize=(8, 6.4), sharex=True)
+        p1.plot(t, 1e3 * rec.y_ref, "k--", lw=1, label="reference y_d")
+        p1.plot(t, 1e3 * rec.y_true[0], lw=1, color="C0", label="position x_p")
+        p1.set(ylabel="position [mm]")
+        p1.set_title(
+            f"{m}: evaluation trial {rec.trial} (the table's), seed 0, "
+            f"RMS {float(np.sqrt(np.mean(e_mm[1:] ** 2))):.3f} mm",
+            fontsize=10,
         )
-        a1.set(ylabel="position [mm]", title=f"{m}: last evaluation trial, seed 0")
-        a1.legend(fontsize=7)
-        a2.plot(rec.t[:-1], rec.u[0], lw=0.8, label="u")
-        for key, v in rec.efforts.items():
-            a2.plot(rec.t[:-1], v[0], lw=0.8, label=key)
-        a2.set(xlabel="time [s]", ylabel="command [-]")
-        a2.legend(fontsize=7)
+        p1.legend(fontsize=8, loc="lower right")
+        p2.plot(t, e_mm, color="C3", lw=0.7)
+        p2.axhline(0.0, color="k", lw=0.5)
+        p2.set(ylabel="error y_d − x_p [mm]")
+        p3.plot(t[:-1], rec.u[0], lw=0.8, color="k", label="u (applied)")
+        for i, (key, v) in enumerate(rec.efforts.items()):
+            if np.allclose(v[0], rec.u[0]):
+                continue  # a pure feedback law: its effort is u itself
+            p3.plot(t[:-1], v[0], lw=0.7, color=f"C{i + 1}", label=key)
+        p3.set(xlabel="time [s]", ylabel="valve command [-]")
+        p3.legend(fontsize=8, loc="lower right", ncol=3)
+        for ax in (p1, p2, p3):
+            ax.grid(True, alpha=0.25)
         fig.tight_layout()
         fig.savefig(out / f"tracking_{m}.png", dpi=100)
         plt.close(fig)

@@ -225,7 +225,10 @@ class _EvalCallback(BaseCallback):
     ) -> None:
         super().__init__()
         self.vecnorm, self.every = vecnorm, every
-        self.seed, self.progress = seed, progress
+        self.seed, self.progress = (
+            seed,
+            progress if progress is not None and not progress.disable else None,
+        )
         self.curve: list[tuple[int, float]] = []
         self._next = 0
         self._eval_env = gym.make("PneumaticServo-v0", config=task)
@@ -239,8 +242,7 @@ class _EvalCallback(BaseCallback):
     def _on_step(self) -> bool:
         t = self.num_timesteps
         if self.progress is not None:
-            self.progress.n = t
-            self.progress.refresh()
+            self.progress.update(t - self.progress.n)  # rate-limited by the bar itself
         if t >= self._next:
             self.curve.append((t, self.evaluate()))
             self._next = t + self.every
@@ -255,22 +257,24 @@ def train_ppo(
     total_steps: int = 200_000,
     n_envs: int = 8,
     seed: int = 0,
-    eval_every: int | None = None,
+    eval_every_trials: int = 25,
     hyperparameters: Mapping[str, Any] | None = None,
     tensorboard_log: str | None = None,
     progress: bool = False,
 ) -> PPOResult:
     """Train PPO on ``task`` (default: the default task) for ``total_steps`` env steps.
 
-    ``eval_every`` (default total/10) env steps, the policy runs one fresh deterministic trial
-    (not counted in ``env_steps``: evaluation, not training). TensorBoard logs go to
+    Every ``eval_every_trials`` trials' worth of training env steps (and once at the start and
+    the end) the policy runs one fresh deterministic trial (not counted in ``env_steps``:
+    evaluation, not training); the interval does not depend on the budget, so a tiny budget is
+    evaluated twice, not hundreds of times. TensorBoard logs go to
     ``tensorboard_log`` when given and tensorboard is installed. One torch thread (MLP
     policies run best on CPU that way).
     """
     import torch
 
-    if total_steps < 1 or n_envs < 1:
-        raise ValueError("total_steps and n_envs must be positive")
+    if total_steps < 1 or n_envs < 1 or eval_every_trials < 1:
+        raise ValueError("total_steps, n_envs and eval_every_trials must be positive")
     torch.set_num_threads(1)
     hp = {**PPO_DEFAULTS, **dict(hyperparameters or {})}
     task = TrialConfig() if task is None else task
@@ -293,18 +297,18 @@ def train_ppo(
         tensorboard_log=tensorboard_log,
         **hp,
     )
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
+    from agents.progress import bar as progress_bar
 
-        bar = tqdm(total=total_steps, desc="PPO", unit="step", leave=False)
-    cb = _EvalCallback(vecnorm, task, eval_every or max(total_steps // 10, 1), seed, bar)
+    per_update = n_envs * int(hp["n_steps"])  # SB3 learns in whole rollouts
+    bar = progress_bar(
+        total=-(-total_steps // per_update) * per_update, desc="PPO", unit="step", enabled=progress
+    )
+    cb = _EvalCallback(vecnorm, task, eval_every_trials * task.n_steps, seed, bar)
     t0 = time.perf_counter()
     model.learn(total_timesteps=total_steps, callback=cb)
     wall = time.perf_counter() - t0
     cb.curve.append((int(model.num_timesteps), cb.evaluate()))
-    if bar is not None:
-        bar.close()
+    bar.close()
     return PPOResult(
         PPOAgent.from_training(model, vecnorm), int(model.num_timesteps), wall, cb.curve, hp
     )

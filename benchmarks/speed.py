@@ -133,7 +133,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "--scale",
         type=float,
         default=1.0,
-        help="work multiplier (1.0 ≈ 1-2 minutes; 0.02 for a smoke test)",
+        help="work multiplier (1.0: several minutes on 2 cores, one line per stage; 0.02 for a "
+        "smoke test)",
     )
     parser.add_argument("--repeats", type=int, default=3, help="best of this many timed runs")
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results/speed.json"))
@@ -151,6 +152,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     }
 
     steps = max(int(40_000 * sc), 500)
+    t_start = time.perf_counter()
+
+    def stage(text: str) -> None:
+        print(f"[{time.perf_counter() - t_start:6.1f} s] {text}", flush=True)
+
+    stage("single env: PneumaticServo-v0 and Pendulum-v1")
     cmds = tracking_commands()
     res["single"] = {
         "pneumatic_make": single_env_rate(gym.make(ENV_ID), steps, rep),
@@ -166,6 +173,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     res["vector"] = {}
     for n in (1, 16, 256, 1024):
+        stage(f"vector env, N = {n}: native and SyncVectorEnv")
         v_steps = max(int(1_000_000 * sc / n), 20)
         native = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
         rate = vector_env_rate(native, v_steps, rep)
@@ -184,6 +192,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "peak_bytes": vector_memory(n),
         }
 
+    stage("gymnasium's benchmark_step")
     dur = max(round(3 * sc), 1)
     bs_env = gym.make(ENV_ID)
     bs_env.reset(seed=0)

@@ -19,16 +19,17 @@ __all__ = ["PneumaticServoEnv", "action_value"]
 
 
 def action_value(action: Any) -> float:
-    """The scalar command of one action, validated: shape (1,) or scalar, real, finite."""
+    """The command of one action, validated: shape (1,) like the action space, real, finite."""
     if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
         u = float(action[0])
     else:
         a = np.asarray(action)
         if a.dtype.kind not in "biuf":
             raise ValueError(f"action must be a real number array of shape (1,), got {action!r}")
-        if a.shape not in ((1,), ()):
-            raise ValueError(f"action must have shape (1,), got shape {a.shape}")
-        u = float(a.reshape(-1)[0])
+        if a.shape != (1,):
+            hint = f" (a scalar: pass [{action!r}])" if a.shape == () else ""
+            raise ValueError(f"action must have shape (1,), got shape {a.shape}{hint}")
+        u = float(a[0])
     if not math.isfinite(u):
         raise ValueError(f"action must be finite, got {u!r}")
     return u

@@ -24,9 +24,10 @@ PPO_TINY = ["--ppo-steps", "2048", "--ppo-envs", "2"]
 @requires_sb3
 def test_bench_cli_tiny_run(tmp_path: Path) -> None:
     argv = ["bench", "--methods", "zn-pid,wilc-paper,ppo", "--level", "5", *PPO_TINY, *TINY]
-    rc = main([*argv, "--out", str(tmp_path)])
+    rc = main([*argv, "--out", str(tmp_path), "--name", "tiny"])
     assert rc == 0
-    res = json.loads((tmp_path / "results.json").read_text())
+    run = tmp_path / "tiny"
+    res = json.loads((run / "results.json").read_text())
     assert res["complete"] and len(res["runs"]) == 3
     assert res["meta"]["versions"]["gymnasium"] == gym.__version__
     assert res["meta"]["configs"]["wilc-paper"]["level"] == 5
@@ -37,15 +38,19 @@ def test_bench_cli_tiny_run(tmp_path: Path) -> None:
     ppo = next(r for r in res["runs"] if r["method"] == "ppo")
     assert ppo["tuning_steps"] >= 2048 and len(ppo["info"]["curve"]) >= 2
     assert ppo["config"]["ppo_steps"] == 2048
-    assert "| wilc-paper |" in (tmp_path / "results.md").read_text()
-    for name in ("rms_vs_trial", "rms_vs_steps", "tracking_ppo", "tracking_wilc-paper"):
-        assert (tmp_path / f"{name}.png").stat().st_size > 3000
+    md = (run / "results.md").read_text()
+    assert "| wilc-paper |" in md and "status: complete" in md and "Headline" not in md
+    rows = [ln for ln in md.splitlines() if ln.startswith(("| zn-pid", "| wilc-paper"))]
+    assert len(rows) == 2 and not any(" ± " in ln for ln in rows)  # one seed: no spread
+    for name in ("learning_curves", "tracking_ppo", "tracking_wilc-paper"):
+        assert (run / f"{name}.png").stat().st_size > 3000
+    assert (run / "ppo_seed0.zip").is_file() and (run / "trial_wilc-paper.npz").is_file()
 
 
 def test_cli_alpha_and_level_reach_the_learning_law() -> None:
     """``--alpha 0.6 --level 7`` from the command line: the learned profile's increment between
     trials is α·W*(u^f) of the previous trial with W* at level 7 (the law, measured on a run)."""
-    _, task, configs = parse_bench(
+    _, task, configs, _ = parse_bench(
         ["--methods", "wilc-paper", "--alpha", "0.6", "--level", "7", "--duration", "1.024"]
     )
     built = methods.get("wilc-paper").build(task, configs["wilc-paper"])
@@ -57,18 +62,20 @@ def test_cli_alpha_and_level_reach_the_learning_law() -> None:
         np.testing.assert_allclose(after.efforts["u_l"], expected, rtol=0, atol=1e-15)
     assert np.abs(r2.efforts["u_l"]).max() > 0.01  # it did learn something
     # the same run at α = 1 differs: the option is not ignored
-    _, _, base = parse_bench(["--methods", "wilc-paper", "--level", "7", "--duration", "1.024"])
+    base = parse_bench(["--methods", "wilc-paper", "--level", "7", "--duration", "1.024"]).configs
     other = methods.get("wilc-paper").build(task, base["wilc-paper"]).agent
     r2b = run_trials(env, other, 2, seed=5).records[1]
     assert not np.allclose(r2b.efforts["u_l"], r2.efforts["u_l"])
 
 
 def test_shared_and_scoped_options() -> None:
-    _, _, cfg = parse_bench(
+    cfg = parse_bench(
         ["--methods", "wilc-paper,wilc-ga", "--alpha", "0.6", "--wilc-ga.alpha", "0.5"]
-    )
+    ).configs
     assert cfg["wilc-paper"].alpha == 0.6 and cfg["wilc-ga"].alpha == 0.5
-    _, _, cfg = parse_bench(["--methods", "q-ilc,p-ilc", "--ilc-gammas", "5,10", "--zn-gains", "8"])
+    cfg = parse_bench(
+        ["--methods", "q-ilc,p-ilc", "--ilc-gammas", "5,10", "--zn-gains", "8"]
+    ).configs
     assert cfg["q-ilc"].ilc_gammas == (5.0, 10.0) == cfg["p-ilc"].ilc_gammas
     assert cfg["q-ilc"].zn_gains == 8
 
@@ -89,6 +96,8 @@ def test_shared_and_scoped_options() -> None:
         (["--methods", "wilc-paper", "--mode", "mirror-ish"], "mode"),
         (["--methods", "zn-pid", "--duration", "1e9"], "GiB"),
         (["--methods", "zn-pid", "--dt", "0.01", "--substeps", "5"], "substeps"),
+        (["--methods", "zn-pid", "--name", "a/b"], "plain folder name"),
+        (["--methods", "zn-pid", "--resume", "nowhere"], "no results.json"),
     ],
 )
 def test_bench_rejects_bad_input_before_work(
@@ -123,10 +132,52 @@ def test_interrupted_bench_keeps_finished_runs(
         return real(unit)
 
     monkeypatch.setattr(bench, "bench_unit", flaky)
-    rc = main(["bench", "--methods", "zn-pid,grid-pid", "--out", str(tmp_path), *TINY])
+    argv = ["bench", "--methods", "zn-pid,grid-pid", "--seeds", "2", *TINY]
+    rc = main([*argv, "--out", str(tmp_path), "--name", "a"])
     assert rc == 130
-    res = json.loads((tmp_path / "results.json").read_text())
-    assert not res["complete"] and [r["method"] for r in res["runs"]] == ["zn-pid"]
+    res = json.loads((tmp_path / "a" / "results.json").read_text())
+    assert not res["complete"] and res["interrupted"] and "failed" not in res
+    assert [r["method"] for r in res["runs"]] == ["zn-pid"]
+    assert "INTERRUPTED" in (tmp_path / "a" / "results.md").read_text()
+    monkeypatch.setattr(bench, "bench_unit", real)
+    # a changed setting is refused, naming it; the same options continue the run
+    with pytest.raises(SystemExit):
+        main([*argv, "--trials", "3", "--resume", str(tmp_path / "a")])
+    assert main([*argv, "--resume", str(tmp_path / "a")]) == 0
+    resumed = json.loads((tmp_path / "a" / "results.json").read_text())
+    assert resumed["complete"] and len(resumed["runs"]) == 4
+    assert main([*argv, "--out", str(tmp_path), "--name", "b"]) == 0
+    whole = json.loads((tmp_path / "b" / "results.json").read_text())
+    key = [(r["method"], r["seed"], r["rms_per_trial_m"]) for r in whole["runs"]]
+    assert [(r["method"], r["seed"], r["rms_per_trial_m"]) for r in resumed["runs"]] == key
+
+
+def test_resume_refusal_names_what_differs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["bench", "--methods", "zn-pid", *TINY]
+    assert main([*argv, "--out", str(tmp_path), "--name", "r"]) == 0
+    capsys.readouterr()
+    for extra, says in (
+        (["--trials", "3"], "trials: stored 2, now 3"),
+        (["--zn-gains", "8"], "zn-pid configuration: differs in zn_gains"),
+        (["--duration", "0.256"], "task: differs in duration"),
+        (["--methods", "zn-pid,grid-pid"], "methods: stored"),
+    ):
+        with pytest.raises(SystemExit):
+            main([*argv, *extra, "--resume", str(tmp_path / "r")])
+        assert says in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main([*argv, "--out", str(tmp_path), "--name", "r"])  # never into a used folder
+    assert "--resume" in capsys.readouterr().err
+
+
+def test_every_run_gets_its_own_folder(tmp_path: Path) -> None:
+    argv = ["bench", "--methods", "zn-pid", *TINY, "--out", str(tmp_path)]
+    assert main(argv) == 0
+    assert main(argv) == 0
+    runs = sorted(p for p in tmp_path.iterdir() if p.is_dir())
+    assert len(runs) == 2 and all((p / "results.json").is_file() for p in runs)
 
 
 def test_every_method_is_one_recipe() -> None:
@@ -151,6 +202,7 @@ def test_ppo_agent_save_load_round_trip(tmp_path: Path) -> None:
     from agents.rl import PPOAgent, train_ppo
 
     res = train_ppo(TrialConfig(duration=0.256), total_steps=1024, n_envs=2, seed=0)
+    assert len(res.curve) == 2  # evaluated at the start and the end: the interval is in trials
     res.agent.save(tmp_path / "m")
     loaded = PPOAgent.load(tmp_path / "m")
     np.testing.assert_array_equal(loaded.obs_mean, res.agent.obs_mean)

@@ -246,12 +246,14 @@ def test_bad_actions_raise(action: object, match: str) -> None:
         env.step(action)
 
 
-def test_scalar_and_float64_actions_are_accepted() -> None:
+def test_float64_and_list_actions_are_accepted_a_scalar_is_not() -> None:
     env = PneumaticServoEnv(**SHORT)
     env.reset(seed=0)
-    env.step(0.3)
     env.step(np.array([0.3]))
     env.step([0.3])
+    with pytest.raises(ValueError, match=r"shape \(1,\), got shape \(\) \(a scalar"):
+        env.step(0.3)
+    assert not env.action_space.contains(np.array(0.3, np.float32))  # Gymnasium agrees
 
 
 @pytest.mark.parametrize(
