@@ -2,6 +2,8 @@
 
 * ``pneumatic-servo bench [...]``: every method tuned and evaluated on one task
   (``pneumatic-servo bench --help`` lists every option of every method, with units and defaults).
+* ``pneumatic-servo report RUN_FOLDER``: rewrite a run folder's ``results.md`` and plots from
+  its ``results.json`` and saved trials (no env steps).
 * ``pneumatic-servo demo``: a few trials of the env under a fixed PID, per-trial RMS.
 """
 
@@ -336,7 +338,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="pneumatic-servo",
         description="Commands: bench (every method on one task; see pneumatic-servo bench "
-        "--help) and demo (the env under a fixed PID).",
+        "--help), report (rewrite a run's results.md and plots) and demo (the env under a "
+        "fixed PID).",
     )
     sub = parser.add_subparsers(dest="command", required=True)
     p_demo = sub.add_parser("demo", help="a few trials of the env under a PID, per-trial RMS")
@@ -347,9 +350,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         add_help=False,
         help="every method tuned and evaluated on one task (see: pneumatic-servo bench --help)",
     )
+    p_rep = sub.add_parser("report", help="rewrite a run folder's results.md and plots")
+    p_rep.add_argument("run_folder", type=Path, help="a folder written by pneumatic-servo bench")
     args, rest = parser.parse_known_args(argv)
     if args.command == "bench":
         return bench(rest)
+    if args.command == "report" and not rest:
+        import json
+
+        from agents.bench import write_report
+
+        path = args.run_folder / "results.json"
+        if not path.is_file():
+            p_rep.error(f"{str(args.run_folder)!r} has no results.json (not a run folder)")
+        write_report(json.loads(path.read_text()), args.run_folder)
+        print(f"wrote {args.run_folder / 'results.md'} and its plots")
+        return 0
     if rest:
         parser.error(f"unrecognized arguments: {' '.join(rest)}")
     if args.command == "demo":

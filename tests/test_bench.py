@@ -45,6 +45,9 @@ def test_bench_cli_tiny_run(tmp_path: Path) -> None:
     for name in ("learning_curves", "tracking_ppo", "tracking_wilc-paper"):
         assert (run / f"{name}.png").stat().st_size > 3000
     assert (run / "ppo_seed0.zip").is_file() and (run / "trial_wilc-paper.npz").is_file()
+    (run / "learning_curves.png").unlink()
+    assert main(["report", str(run)]) == 0  # plots again from the folder, no env steps
+    assert (run / "learning_curves.png").stat().st_size > 3000
 
 
 def test_cli_alpha_and_level_reach_the_learning_law() -> None:
