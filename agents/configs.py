@@ -151,7 +151,13 @@ class WILCConfig(ZNConfig):
         1.0, "WILC learning gain α of eq.(5)", low=0.0, high=2.0, low_open=True, high_open=True
     )
     wavelet: str = setting("db4", "wavelet of W*", choices=_WAVELETS)
-    level: int = setting(8, "decomposition levels of W* (eq.(8))", low=1, high=30)
+    level: int = setting(
+        8,
+        "decomposition levels of W* (eq.(8)); the trial length limits it further (9 for db4 and "
+        "4000 samples)",
+        low=1,
+        high=30,
+    )
     mode: str = setting(WILC_MODE, "boundary extension of W*", choices=MODES)
     first_trial: str = setting(
         "pid", "controller of trial 1: the ZN-PID or the fuzzy PD", choices=("pid", "fuzzy")

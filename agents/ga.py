@@ -282,7 +282,7 @@ def tune_fuzzy_pd_ga(
     def tick(g: int, stats: dict[str, object]) -> None:
         if g > 0:
             bar.update(1)
-        bar.set_postfix(best_mm=f"{1e3 * float(stats['best']):.3f}")  # type: ignore[arg-type]
+        bar.set_postfix(best_mm=f"{1e3 * float(stats['best']):.3f}", refresh=False)  # type: ignore[arg-type]
 
     bounds = [SF_RANGE] * 3 + [DC_RANGE] * 3
     res = genetic_minimize(

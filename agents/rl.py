@@ -247,7 +247,7 @@ class _EvalCallback(BaseCallback):
             self.curve.append((t, self.evaluate()))
             self._next = t + self.every
             if self.progress is not None:
-                self.progress.set_postfix(rms_mm=f"{1e3 * self.curve[-1][1]:.2f}")
+                self.progress.set_postfix(rms_mm=f"{1e3 * self.curve[-1][1]:.2f}", refresh=False)
         return True
 
 

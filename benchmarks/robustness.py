@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import time
 from pathlib import Path
 from typing import Any
 
@@ -63,7 +64,13 @@ def tune(seed: int, generations: int, population: int) -> dict[str, Any]:
             if m == "wilc-ga"
             else recipe.config()
         )
+        t0 = time.perf_counter()
         out[m] = recipe.build(TUNED_ON, cfg, seed=seed)
+        print(
+            f"tuned {m} on the default plant: {out[m].tuning_steps:,} env steps, "
+            f"{time.perf_counter() - t0:.1f} s",
+            flush=True,
+        )
     return out
 
 

@@ -65,8 +65,10 @@ def soak(envs: int, steps: int, seed: int) -> dict[str, Any]:
     out_late = np.zeros(envs, bool)
     settled = np.zeros(envs, bool)
     x_before = np.zeros(envs)
+    from agents.progress import bar
+
     t0 = time.perf_counter()
-    for k in range(steps):
+    for k in bar(total=steps, desc=f"soak, {envs} plants", unit="step", iterable=range(steps)):
         venv.step(u[k])
         s = venv._s  # the live state (read-only use)
         bad["non_finite"] |= ~np.isfinite(s[:, : d.N_STATE]).all(axis=1)
