@@ -118,8 +118,8 @@ def test_bench_on_ray_equals_local(ray_exec, tmp_path: Path) -> None:
         "5",
         "--no-progress",
     ]
-    assert bench([*tiny, "--out", str(tmp_path / "local")]) == 0
-    assert bench([*tiny, "--out", str(tmp_path / "ray"), "--backend", "ray"]) == 0
+    assert bench([*tiny, "--out", str(tmp_path), "--name", "local"]) == 0
+    assert bench([*tiny, "--out", str(tmp_path), "--name", "ray", "--backend", "ray"]) == 0
     runs = [
         json.loads((tmp_path / d / "results.json").read_text())["runs"] for d in ("local", "ray")
     ]
