@@ -62,9 +62,14 @@ def bench_plots(
             if tune > 0:
                 a2.plot([n, tune + n], [ys[0], ys[0]], ":", lw=1, color=colors[m])
             a2.loglog(xs, ys, "o-", ms=3, color=colors[m], label=label)
+    from matplotlib.ticker import FormatStrFormatter
+
     for ax in (a1, a2):
         ax.axhline(1e3 * target, color="k", ls="--", lw=0.8)
         ax.grid(True, which="both", alpha=0.25)
+        ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+        ax.yaxis.set_minor_formatter(FormatStrFormatter("%g"))
+        ax.tick_params(axis="y", which="minor", labelsize=7)
     a1.text(1, 1e3 * target, f" target {1e3 * target:g} mm", va="bottom", fontsize=8)
     a1.set(xlabel="evaluation trial", ylabel="RMS error of x_p [mm]", title="RMS per trial")
     a2.set(
