@@ -121,7 +121,9 @@ class TrialSetup:
             )
         pa, pb = params.rest_pressures(float(ep[d.E_LOAD, 0]))
         s[:] = 0.0
-        s[pl.S_X], s[pl.S_PA], s[pl.S_PB], s[pl.S_HELD] = x0, pa, pb, 1.0
+        # at rest: held by stiction (the smooth friction variant never sticks)
+        held = 1.0 if params.friction.model == "stick_slip" else 0.0
+        s[pl.S_X], s[pl.S_PA], s[pl.S_PB], s[pl.S_HELD] = x0, pa, pb, held
         return params
 
 

@@ -90,7 +90,8 @@ class GasParams:
         _check(self, "P_cr", 0.0, 1.0, lo_open=True)
         if self.P_cr >= 1.0:
             raise ValueError(f"GasParams.P_cr = {self.P_cr!r} is outside the allowed range (0, 1)")
-        _check(self, "beta", 0.5, 1.5)
+        # the polytropic exponent β·γ lies between isothermal (1) and adiabatic (γ)
+        _check(self, "beta", 1.0 / self.gamma - 1e-12, 1.0)
 
     @property
     def C1(self) -> float:

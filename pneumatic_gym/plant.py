@@ -137,7 +137,9 @@ def derivatives(
     elif v < 0.0:
         ff = -mag
     else:
-        ff = math.copysign(fs, fp) if fp != 0.0 else 0.0
+        # at rest and not held: static friction takes up to F_s of the applied force, never
+        # more (it cannot push the piston against the force)
+        ff = fp if abs(fp) <= fs else math.copysign(fs, fp)
     dv = (-p[P_B] * v + fp - ff) / p[P_M]  # eq.(1) second line
     return v, dv, dpa, dpb, dxv
 
@@ -152,6 +154,18 @@ def _holds(x: float, fp: float, p: np.ndarray) -> bool:
     if x >= p[P_L]:
         return fp >= -fs
     return abs(fp) <= fs
+
+
+@_jit
+def _rebound(v: float, push: float, h: float, p: np.ndarray) -> float:
+    """Velocity after an end-stop impact at speed ``v`` [m/s]: −e·v (restitution e), or 0 when
+    the rebound would stop within one sub-step ``h`` [s] anyway (resting contact: the force
+    ``push`` [N] towards the stop plus Coulomb friction take |e·v| away within h), so a partly
+    elastic stop comes to rest instead of bouncing ever smaller."""
+    vr = -p[P_REST] * v
+    if abs(vr) <= h * (max(push, 0.0) + p[P_FC]) / p[P_M]:
+        return 0.0
+    return vr
 
 
 @_jit
@@ -213,12 +227,12 @@ def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) ->
         if xn <= 0.0:
             xn = 0.0
             if vn < 0.0:
-                vn = -p[P_REST] * vn
+                vn = _rebound(vn, -piston_force(xn, pan, pbn, f_load, p), h, p)
                 bounced = vn != 0.0
         elif xn >= L:
             xn = L
             if vn > 0.0:
-                vn = -p[P_REST] * vn
+                vn = _rebound(vn, piston_force(xn, pan, pbn, f_load, p), h, p)
                 bounced = vn != 0.0
         # stick (Karnopp): the velocity crossed zero, or came within the change that static
         # friction makes in one sub-step (h F_s / M), and the force cannot break the seal free.

@@ -254,3 +254,54 @@ def test_an_accelerating_slow_piston_is_not_caught_by_the_stick_band() -> None:
     s = np.array([0.1, 0.0208, pa + 50.0 / params.cylinder.A_a, pb, 0.0, 0.0])
     traj = run(params, np.zeros(3), state=s)
     assert np.all(np.diff(traj[:, 1]) > 0) and np.all(traj[:, 5] == 0.0)
+
+
+@pytest.mark.parametrize("e", [0.2, 0.5])
+def test_a_partly_elastic_end_stop_comes_to_rest(e: float) -> None:
+    """With restitution the piston bounces, then rests against the stop (held, v = 0) instead
+    of bouncing ever smaller or keeping a tiny velocity."""
+    params = PlantParams(cylinder=dataclasses.replace(PlantParams().cylinder, restitution=e))
+    traj = run(params, np.full(2000, 1.0))
+    at_stop = traj[:, 0] == params.cylinder.stroke
+    assert np.any(traj[:, 1] < 0.0)  # it did bounce back at least once
+    assert np.all(at_stop[-200:]) and np.all(traj[-200:, 1] == 0.0) and traj[-1, 5] == 1.0
+
+
+def test_smooth_variant_moves_at_once_under_a_force_below_static_friction() -> None:
+    """The smooth friction variant never sticks, not even at t = 0 (the env's reset too)."""
+    import gymnasium as gym
+
+    import pneumatic_gym  # noqa: F401
+
+    params = PlantParams(friction=dataclasses.replace(FrictionParams(), model="smooth"))
+    env = gym.make("PneumaticServo-v0", params=params)
+    env.reset(seed=0)
+    assert env.unwrapped.state[5] == 0.0
+    s0 = rest_state(params, 0.1)
+    s0[5] = 0.0
+    traj = run(params, np.zeros(20), np.full(20, 0.3 * params.friction.static), state=s0)
+    assert traj[-1, 0] < traj[0, 0] - 1e-7 and traj[1, 1] < 0.0  # moves within 1 ms
+    stuck = run(PlantParams(), np.zeros(20), np.full(20, 0.3 * params.friction.static))
+    assert np.all(stuck[:, 0] == stuck[0, 0])  # the default (stick-slip) plant holds
+
+
+def test_friction_at_rest_never_exceeds_the_applied_force() -> None:
+    """A piston at rest but not flagged held (a user-built state): static friction balances a
+    force below F_s instead of pushing against it."""
+    params = PlantParams()
+    s = rest_state(params, 0.1)
+    s[5] = 0.0
+    for load in (-20.0, 20.0):  # |F| < F_s = 52 N
+        assert d.state_derivative(s, 0.0, load, params.pack())[1] == 0.0
+    dv = d.state_derivative(s, 0.0, 80.0, params.pack())[1]  # above F_s: it breaks away
+    assert dv == pytest.approx(-(80.0 - params.friction.static) / params.cylinder.mass)
+
+
+def test_beta_is_limited_to_the_physical_range() -> None:
+    from pneumatic_gym.params import GasParams
+
+    GasParams(beta=1.0 / 1.4)
+    GasParams(beta=1.0)
+    for bad in (0.6, 1.2):
+        with pytest.raises(ValueError, match="GasParams.beta"):
+            GasParams(beta=bad)
