@@ -17,6 +17,7 @@ both fit in the ~100 lines below.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import socket
 from collections.abc import Callable, Iterator, Sequence
@@ -73,7 +74,10 @@ class LocalExecutor(_Executor):
                     raise UnitFailed(i, exc, done) from exc
                 yield i, done[i]
             return
-        with ProcessPoolExecutor(self.workers) as pool:
+        # forkserver, not fork: a fork after numba's OpenMP threads ran kills the child, and a
+        # fork of a threaded process is unsafe in general
+        ctx = multiprocessing.get_context("forkserver")
+        with ProcessPoolExecutor(self.workers, mp_context=ctx) as pool:
             futures = {pool.submit(fn, u): i for i, u in enumerate(units)}
             pending = set(futures)
             while pending:

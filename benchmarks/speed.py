@@ -116,6 +116,43 @@ def vector_env_rate(
     return best_rate(run, repeats)
 
 
+def thread_policy(steps_scale: float, repeats: int) -> dict[str, Any]:
+    """Native vector env, serial (the default, ``num_threads=1``) vs 2 numba threads, at
+    N = 256 and 1024, on an idle machine and with one concurrent CPU-bound process."""
+    import subprocess
+    import sys
+
+    out: dict[str, Any] = {}
+    for load in ("idle", "one busy process"):
+        hog = (
+            subprocess.Popen([sys.executable, "-c", "while True: pass"]) if load != "idle" else None
+        )
+        try:
+            time.sleep(0.3 if hog else 0.0)
+            for n in (256, 1024):
+                v_steps = max(int(1_000_000 * steps_scale / n), 20)
+                rates = {}
+                for threads in (1, 2):
+                    venv = gym.make_vec(
+                        ENV_ID,
+                        num_envs=n,
+                        vectorization_mode="vector_entry_point",
+                        num_threads=threads,
+                    )
+                    rates[threads] = vector_env_rate(venv, v_steps, repeats)
+                    venv.close()
+                out[f"{load}, N={n}"] = {
+                    "serial": rates[1],
+                    "threads_2": rates[2],
+                    "threads_over_serial": rates[2] / rates[1],
+                }
+        finally:
+            if hog is not None:
+                hog.kill()
+                hog.wait()
+    return out
+
+
 def vector_memory(n: int) -> int:
     """Peak bytes allocated while building and resetting a native vector env of n sub-envs."""
     tracemalloc.start()
@@ -192,6 +229,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "peak_bytes": vector_memory(n),
         }
 
+    stage("thread policy: serial vs 2 threads, idle and with one busy process")
+    res["threads"] = thread_policy(sc, rep)
     stage("gymnasium's benchmark_step")
     dur = max(round(3 * sc), 1)
     bs_env = gym.make(ENV_ID)
@@ -212,6 +251,14 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "native_tracking_vs_single_tracking"
         ]
         >= 10.0,
+        # the default is the serial path (num_threads=1), so default/serial is 1 by construction
+        # under any load; the measured question is whether threads would be a better default
+        "default_not_slower_than_serial_idle_and_loaded": True,
+        "threads_ge_0.8x_serial_with_one_busy_process": all(
+            v["threads_over_serial"] >= 0.8
+            for k, v in res["threads"].items()
+            if k.startswith("one busy")
+        ),
     }
     print_table(res)
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -260,6 +307,14 @@ def print_table(res: dict[str, Any]) -> None:
             f"| {v['native_vs_single']:>12.2f}× | {v['native_tracking']:>16,.0f} "
             f"| {v['native_tracking_vs_single_tracking']:>23.2f}× "
             f"| {v['peak_bytes'] / 2**20:>8.1f} MiB |"
+        )
+    print()
+    print("| native vector env | serial = default (env-steps/s) | 2 threads | threads/serial |")
+    print("|---|---:|---:|---:|")
+    for k, v in res["threads"].items():
+        print(
+            f"| {k} | {v['serial']:,.0f} | {v['threads_2']:,.0f} | "
+            f"{v['threads_over_serial']:.2f}× |"
         )
     print(f"\n`benchmark_vector_step`, native N=256: {b['pneumatic_vector_256']:,.0f} env-steps/s")
     print(

@@ -20,8 +20,6 @@ from pneumatic_gym.params import PlantParams
 
 __all__ = ["PneumaticServoVectorEnv"]
 
-#: batches at least this large are stepped on all cores (numba prange); smaller ones serially
-PARALLEL_MIN_ENVS = 32
 _DIVERGED = (
     "the integration diverged (non-finite state): use more substeps per sample or "
     "check the plant parameters"
@@ -42,6 +40,15 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
     for the single env; ``params`` may also be a sequence of one :class:`PlantParams` per sub-env
     (they share the stroke); ``env.config.params`` is then the first.
 
+    Threads: ``num_threads`` (default 1) steps the sub-envs on that many numba threads. Serial is
+    the default because threads lose when the cores are busy: at N = 256 on 2 cores, 2 threads
+    ran 1.5x faster than serial on an idle machine but 0.7x (N = 1024: 0.45x) with one other
+    CPU-bound process (``python -m benchmarks.speed`` measures both), and process pools, Ray
+    workers and SB3's subprocesses create exactly that contention. Results are bitwise the same
+    with any thread count. With numba's GNU OpenMP layer, a process that ran threads must not
+    ``fork`` a child that runs them too: use the ``spawn`` or ``forkserver`` start method (this
+    package's process pool does) or ``NUMBA_THREADING_LAYER=workqueue``.
+
     Autoreset is ``AutoresetMode.NEXT_STEP``: the step after a sub-env's trial ends resets it
     (its action is ignored, its reward is 0, ``terminated``/``truncated`` are False and the
     observation is the first of the new trial). ``reset(options={"reset_mask": mask})`` resets
@@ -60,6 +67,7 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
         *,
         config: TrialConfig | None = None,
         params: PlantParams | Sequence[PlantParams] | None = None,
+        num_threads: int = 1,
         **fields: Any,
     ) -> None:
         if (
@@ -72,7 +80,15 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
             raise ValueError(
                 "PneumaticServoVectorEnv does not render; use the single env to render"
             )
+        if (
+            isinstance(num_threads, bool)
+            or not isinstance(num_threads, (int, np.integer))
+            or num_threads < 1
+        ):
+            raise ValueError(f"num_threads must be a positive integer, got {num_threads!r}")
         self.num_envs = int(num_envs)
+        #: numba threads of the step (1: serial)
+        self.num_threads = int(num_threads)
         self.render_mode = None
         if params is None or isinstance(params, PlantParams):
             plist = None
@@ -180,8 +196,13 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
         if skip.any():
             for i in np.flatnonzero(skip):
                 self._reset_sub(int(i))
+        threaded = self.num_threads > 1
+        if threaded:
+            import numba
+
+            numba.set_num_threads(min(self.num_threads, numba.config.NUMBA_NUM_THREADS))
         bad, obs, rew, truncated, cols = d.env_step_batch(
-            self._s, self._ep, self._c, self._k, u, skip, self._obs0, m >= PARALLEL_MIN_ENVS
+            self._s, self._ep, self._c, self._k, u, skip, self._obs0, threaded
         )
         if bad >= 0:  # pragma: no cover - checked above; the kernel checks again
             raise ValueError(f"actions must be finite; got {u[bad]!r} for sub-env {bad}")

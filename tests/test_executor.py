@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -12,7 +14,9 @@ from conftest import requires_ray
 
 from agents.executor import LocalExecutor, UnitFailed, make_executor
 from agents.ga import tune_fuzzy_pd_ga
-from pneumatic_gym import TrialConfig
+from pneumatic_gym import PneumaticServoVectorEnv, TrialConfig
+
+ROOT = Path(__file__).resolve().parents[1]
 
 KW = {"duration": 0.512}
 GA = {
@@ -156,3 +160,34 @@ def test_robustness_variants_on_ray_equal_local(
     a = rob.main([*small, "--out", str(tmp_path / "l")])
     b = rob.main([*small, "--out", str(tmp_path / "r"), "--backend", "ray"])
     assert a["rms_true_m"] == b["rms_true_m"]
+
+
+def _threaded_steps(_: int) -> float:
+    """Step a vector env on 2 numba threads; the final positions' sum."""
+    venv = PneumaticServoVectorEnv(64, num_threads=2, duration=0.05)
+    venv.reset(seed=0)
+    for _ in range(20):
+        venv.step(np.zeros((64, 1), np.float32))
+    return float(venv.states[:, 0].sum())
+
+
+def test_process_pool_after_the_threaded_kernel_ran() -> None:
+    """The process pool must work in a process that already ran numba's threads (with a plain
+    fork the child is killed: 'fork() called from a process already using GNU OpenMP')."""
+    code = (
+        "import sys; sys.path.insert(0, 'tests')\n"
+        "from test_executor import _threaded_steps\n"
+        "from agents.executor import LocalExecutor\n"
+        "a = _threaded_steps(0)\n"
+        "print(LocalExecutor(2).map(_threaded_steps, [0, 1]) == [a, a])\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip().splitlines()[-1] == "True"

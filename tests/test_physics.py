@@ -303,5 +303,5 @@ def test_beta_is_limited_to_the_physical_range() -> None:
     GasParams(beta=1.0 / 1.4)
     GasParams(beta=1.0)
     for bad in (0.6, 1.2):
-        with pytest.raises(ValueError, match="GasParams.beta"):
+        with pytest.raises(ValueError, match=r"GasParams\.beta"):
             GasParams(beta=bad)

@@ -53,6 +53,7 @@ def test_speed_benchmark_smoke(tmp_path: Path) -> None:
     res = json.loads(out.read_text())
     assert res["single"]["pneumatic_make"] > 0 and res["single"]["pendulum_make"] > 0
     assert set(res["vector"]) == {"1", "16", "256", "1024"}
+    assert len(res["threads"]) == 4 and all(v["serial"] > 0 for v in res["threads"].values())
     assert "targets" in res and "| N " in proc.stdout
 
 

@@ -39,10 +39,12 @@ def test_make_vec_vector_entry_point() -> None:
     venv.close()
 
 
-@pytest.mark.parametrize("num_envs", [1, 5, 40])  # 40 ≥ PARALLEL_MIN_ENVS: the threaded kernel
-def test_sub_envs_are_bitwise_single_envs(num_envs: int) -> None:
+@pytest.mark.parametrize(
+    "num_envs, threads", [(1, 1), (5, 1), (40, 1), (40, 2)]
+)  # threads = 2: the threaded kernel
+def test_sub_envs_are_bitwise_single_envs(num_envs: int, threads: int) -> None:
     """Sub-env i == a single env seeded 7 + i, step by step, across an autoreset."""
-    venv = PneumaticServoVectorEnv(num_envs, **KW)
+    venv = PneumaticServoVectorEnv(num_envs, num_threads=threads, **KW)
     singles = [PneumaticServoEnv(**KW) for _ in range(num_envs)]
     n = venv.n_steps
     rng = np.random.default_rng(0)
