@@ -184,7 +184,8 @@ class FrictionParams:
 
     Sliding: F_f = sign(v)·(F_c + (F_s - F_c)·exp(-(v/v_s)²)) (Stribeck + Coulomb).
     Sticking (``model = "stick_slip"``): once the velocity reaches zero the piston sticks and stays
-    until the net driving force exceeds ``static``; then it breaks away (Karnopp-type switching).
+    until the net driving force exceeds ``static``; then it breaks away (the instants are located
+    inside the integrator's sub-steps).
     ``model = "smooth"`` replaces sign(v) by tanh(v / ``smooth_velocity``) and never sticks: a
     differentiable variant for reference solvers and linearization, not the default plant.
     Defaults: a standard-seal industrial cylinder (Coulomb ≈ 34 N, static ≈ 52 N,

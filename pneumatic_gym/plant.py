@@ -20,9 +20,10 @@ idx  name        unit   meaning
 
 Why a hand-written RK4 rather than ``scipy.integrate``: the plant is integrated at a fixed
 rate inside ``env.step`` (hundreds of thousands of calls per second, batched over thousands of
-plants) with a discrete stick/slip switch and end-stop impacts between sub-steps; SciPy's
-solvers are adaptive, Python-level per call and know no such switching. The tests check this
-integrator against ``scipy.integrate.solve_ivp`` (Radau) on the smooth-friction variant.
+plants) with stick/slip switching and end-stop impacts located inside the sub-steps; SciPy's
+solvers are adaptive and Python-level per call. The tests and ``benchmarks/convergence.py``
+check this integrator against ``scipy.integrate.solve_ivp`` with event functions on the hybrid
+stick/slip model (and Radau on the smooth-friction variant).
 """
 
 from __future__ import annotations
@@ -92,10 +93,13 @@ def derivatives(
     f_load: float,
     held: bool,
     p: np.ndarray,
+    direction: float = 0.0,
 ) -> tuple[float, float, float, float, float]:
     """eq.(1): time derivatives (ẋ_p, v̇_p, Ṗ_a, Ṗ_b, ẋ_v) for a saturated command u ∈ [-1, 1].
 
     While ``held`` the piston does not move (stiction or end stop): ẋ_p = v̇_p = 0, v = 0.
+    ``direction`` ±1 fixes the sign of the dry friction for a slip phase (the integrator's
+    phases are smooth between located events); 0 takes it from the sign of v.
     """
     # valve spool, eq.(1) last line
     dxv = -(xv - p[P_KV] * u) / p[P_TAU]
@@ -132,6 +136,8 @@ def derivatives(
     mag = fc + (fs - fc) * math.exp(-vs * vs)
     if p[P_SMOOTH] != 0.0:
         ff = math.tanh(v / p[P_VSMOOTH]) * mag
+    elif direction != 0.0:
+        ff = direction * mag
     elif v > 0.0:
         ff = mag
     elif v < 0.0:
@@ -169,15 +175,23 @@ def _rebound(v: float, push: float, h: float, p: np.ndarray) -> float:
 
 
 @_jit
-def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) -> None:
-    """One RK4 sub-step of ``h`` seconds on state ``s`` (in place), then the stick/slip switch
-    and the end-stop impacts."""
-    x, v, pa, pb, xv = s[S_X], s[S_V], s[S_PA], s[S_PB], s[S_XV]
-    smooth = p[P_SMOOTH] != 0.0
-    held = s[S_HELD] != 0.0
-    if held and not _holds(x, piston_force(x, pa, pb, f_load, p), p):
-        held = False  # break-away
-    k1 = derivatives(x, v, pa, pb, xv, u, f_load, held, p)
+def _rk4(
+    x: float,
+    v: float,
+    pa: float,
+    pb: float,
+    xv: float,
+    u: float,
+    f_load: float,
+    held: bool,
+    direction: float,
+    h: float,
+    p: np.ndarray,
+) -> tuple[float, float, float, float, float, float, float, float]:
+    """One classical RK4 step of ``h`` seconds in one phase (held, or sliding with the friction
+    ``direction``). Returns the new (x, v, P_a, P_b, x_v) and the start derivatives of v, P_a,
+    P_b (for the event interpolants)."""
+    k1 = derivatives(x, v, pa, pb, xv, u, f_load, held, p, direction)
     h2 = 0.5 * h
     k2 = derivatives(
         x + h2 * k1[0],
@@ -189,6 +203,7 @@ def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) ->
         f_load,
         held,
         p,
+        direction,
     )
     k3 = derivatives(
         x + h2 * k2[0],
@@ -200,6 +215,7 @@ def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) ->
         f_load,
         held,
         p,
+        direction,
     )
     k4 = derivatives(
         x + h * k3[0],
@@ -211,6 +227,7 @@ def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) ->
         f_load,
         held,
         p,
+        direction,
     )
     h6 = h / 6.0
     xn = x + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
@@ -218,40 +235,176 @@ def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) ->
     pan = pa + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
     pbn = pb + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
     xvn = xv + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
-    if held:
-        vn = 0.0
-    else:
-        # hard end stops: inelastic (or partly elastic) impact, never penetrated
-        bounced = False
-        L = p[P_L]
-        if xn <= 0.0:
-            xn = 0.0
-            if vn < 0.0:
-                vn = _rebound(vn, -piston_force(xn, pan, pbn, f_load, p), h, p)
-                bounced = vn != 0.0
-        elif xn >= L:
-            xn = L
-            if vn > 0.0:
-                vn = _rebound(vn, piston_force(xn, pan, pbn, f_load, p), h, p)
-                bounced = vn != 0.0
-        # stick (Karnopp): the velocity crossed zero, or came within the change that static
-        # friction makes in one sub-step (h F_s / M), and the force cannot break the seal free.
-        # The band keeps a fixed-step RK4 from chattering across v = 0, where F_f jumps.
-        if not smooth and not bounced:
-            crossed = (v > 0.0 and vn <= 0.0) or (v < 0.0 and vn >= 0.0)
-            near = False
-            if not crossed and abs(vn) <= h * p[P_FS] / p[P_M]:
-                # only if friction is decelerating the piston fast enough to stop it within
-                # one sub-step (an accelerating piston must not be caught by the band)
-                fpn = piston_force(xn, pan, pbn, f_load, p)
-                vs = vn / p[P_VS]
-                ff = p[P_FC] + (p[P_FS] - p[P_FC]) * math.exp(-vs * vs)
-                dec = ff + p[P_B] * abs(vn) - math.copysign(1.0, vn) * fpn
-                near = dec > 0.0 and abs(vn) <= h * dec / p[P_M]
-            if (crossed or near) and _holds(xn, piston_force(xn, pan, pbn, f_load, p), p):
-                held = True
-                vn = 0.0
-    s[S_X], s[S_V], s[S_PA], s[S_PB], s[S_XV] = xn, vn, pan, pbn, xvn
+    return xn, vn, pan, pbn, xvn, k1[1], k1[2], k1[3]
+
+
+@_jit
+def _hermite_root(f0: float, d0: float, f1: float, d1: float) -> float:
+    """The first θ in (0, 1] where the cubic Hermite interpolant of (f0, d0) at 0 and (f1, d1)
+    at 1 (d = df/dθ) reaches zero, given f0 and f1 on opposite sides (or f1 = 0); bisection on
+    the first sign change of a fine scan, to double precision."""
+    prev_t, prev_f = 0.0, f0
+    n_scan = 16
+    for i in range(1, n_scan + 1):
+        t = i / n_scan
+        t2, t3 = t * t, t * t * t
+        f = (2 * t3 - 3 * t2 + 1) * f0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * f1
+        f += (t3 - t2) * d1
+        if f == 0.0 or (f > 0.0) != (prev_f > 0.0):
+            lo, hi = prev_t, t
+            flo = prev_f
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                m2, m3 = mid * mid, mid * mid * mid
+                fm = (2 * m3 - 3 * m2 + 1) * f0 + (m3 - 2 * m2 + mid) * d0
+                fm += (-2 * m3 + 3 * m2) * f1 + (m3 - m2) * d1
+                if fm == 0.0:
+                    return mid
+                if (fm > 0.0) == (flo > 0.0):
+                    lo, flo = mid, fm
+                else:
+                    hi = mid
+            return hi
+        prev_t, prev_f = t, f
+    return 1.0
+
+
+@_jit
+def _margin(x: float, fp: float, p: np.ndarray) -> float:
+    """How far the force ``fp`` is from breaking a resting piston free (> 0: it holds); the
+    zero set is the break-away instant (an end stop takes any force into it)."""
+    fs = p[P_FS]
+    if x <= 0.0:
+        return fs - fp
+    if x >= p[P_L]:
+        return fs + fp
+    return fs - abs(fp)
+
+
+#: most phase switches (stick, slip, reversal, break-away, impact) located within one sub-step
+MAX_EVENTS = 6
+
+
+@_jit
+def _substep(s: np.ndarray, u: float, f_load: float, h: float, p: np.ndarray) -> None:
+    """One sub-step of ``h`` seconds on state ``s`` (in place), integrated in smooth phases with
+    the switching events located inside the sub-step.
+
+    Phases: *held* (stiction or resting on an end stop: x, v fixed, pressures and spool move)
+    and *slip* with a fixed friction direction. Each phase is one RK4 step; when the step
+    crosses an event, the event time is the root of the cubic Hermite interpolant of the
+    crossing quantity (v for a velocity reversal, x for an end stop, the break-away margin
+    F_s − |F| for a held piston), the phase is re-integrated up to it, the switch applied
+    (stick if the force cannot break the seal free, else slip the other way; impact with
+    restitution and resting contact; break-away) and the rest of the sub-step integrated in
+    the new phase. The smooth friction variant has no stick phase (end stops only).
+    """
+    x, v, pa, pb, xv = s[S_X], s[S_V], s[S_PA], s[S_PB], s[S_XV]
+    L = p[P_L]
+    smooth = p[P_SMOOTH] != 0.0
+    held = s[S_HELD] != 0.0 and not smooth
+    if held and _margin(x, piston_force(x, pa, pb, f_load, p), p) < 0.0:
+        held = False  # the force jumped past break-away at the sample boundary
+    rem = h
+    broke = False  # just broke away: slip along the force (the margin is ≈ 0 there)
+    for _ in range(MAX_EVENTS):
+        if held:
+            xn, vn, pan, pbn, xvn, _a0, dpa0, dpb0 = _rk4(
+                x, 0.0, pa, pb, xv, u, f_load, True, 0.0, rem, p
+            )
+            fp1 = piston_force(x, pan, pbn, f_load, p)
+            g1 = _margin(x, fp1, p)
+            if g1 >= 0.0:
+                pa, pb, xv = pan, pbn, xvn
+                rem = 0.0
+                break
+            g0 = _margin(x, piston_force(x, pa, pb, f_load, p), p)
+            # break-away inside: locate it on the margin's interpolant (dF/dt from dP/dt)
+            d1 = derivatives(x, 0.0, pan, pbn, xvn, u, f_load, True, p, 0.0)
+            aa, ab = p[P_AA], p[P_AB]
+            df0 = (aa * dpa0 - ab * dpb0) * rem
+            df1 = (aa * d1[2] - ab * d1[3]) * rem
+            sgn = 1.0 if fp1 > 0.0 else -1.0
+            # the margin's slope: F_s − |F| falls as |F| grows (one-sided at the stops)
+            theta = _hermite_root(g0, -sgn * df0, g1, -sgn * df1)
+            dt = theta * rem
+            xn, vn, pan, pbn, xvn, _a0, _p0, _p1 = _rk4(
+                x, 0.0, pa, pb, xv, u, f_load, True, 0.0, dt, p
+            )
+            pa, pb, xv = pan, pbn, xvn
+            v = 0.0
+            held = False
+            broke = True
+            rem -= dt
+            if rem <= 0.0:
+                break
+            continue
+        # slip phase: the friction direction of the motion (or of the force, from rest)
+        if v > 0.0:
+            direction = 1.0
+        elif v < 0.0:
+            direction = -1.0
+        else:
+            fp = piston_force(x, pa, pb, f_load, p)
+            if not smooth and not broke and _margin(x, fp, p) >= 0.0:
+                held = True  # at rest and the force cannot break it free
+                continue
+            direction = 1.0 if fp > 0.0 else -1.0
+        broke = False
+        if smooth:
+            direction = 0.0
+        xn, vn, pan, pbn, xvn, a0, _p0, _p1 = _rk4(
+            x, v, pa, pb, xv, u, f_load, False, direction, rem, p
+        )
+        reverses = not smooth and vn * direction <= 0.0 and v * direction >= 0.0
+        hits = xn < 0.0 or xn > L
+        if not reverses and not hits:
+            x, v, pa, pb, xv = xn, vn, pan, pbn, xvn
+            rem = 0.0
+            break
+        d1 = derivatives(xn, vn, pan, pbn, xvn, u, f_load, False, p, direction)
+        theta = 1.0
+        event = 0  # 1: reversal, 2: end stop
+        if reverses:
+            if v == 0.0:  # started at rest, moved the wrong way: friction wins at once
+                theta = 0.0
+            else:
+                theta = _hermite_root(v, a0 * rem, vn, d1[1] * rem)
+            event = 1
+        if hits:
+            stop = 0.0 if xn < 0.0 else L
+            tx = _hermite_root(x - stop, v * rem, xn - stop, vn * rem)
+            if event == 0 or tx < theta:
+                theta, event = tx, 2
+        dt = theta * rem
+        if dt > 0.0:
+            xn, vn, pan, pbn, xvn, _a0, _p0, _p1 = _rk4(
+                x, v, pa, pb, xv, u, f_load, False, direction, dt, p
+            )
+        else:
+            xn, vn, pan, pbn, xvn = x, v, pa, pb, xv
+        x, pa, pb, xv = xn, pan, pbn, xvn
+        rem -= dt
+        fp = piston_force(x, pa, pb, f_load, p)
+        if event == 1:
+            x = min(max(x, 0.0), L)
+            v = 0.0
+            held = _margin(x, fp, p) >= 0.0
+        else:
+            x = 0.0 if xn < 0.5 * L else L
+            push = -fp if x == 0.0 else fp
+            v = _rebound(vn, push, h, p)
+            held = v == 0.0 and not smooth and _margin(x, fp, p) >= 0.0
+        if rem <= 0.0:
+            break
+    if rem > 0.0:  # more events than MAX_EVENTS: finish the sub-step in the current phase
+        xn, vn, pan, pbn, xvn, _a0, _p0, _p1 = _rk4(
+            x, 0.0 if held else v, pa, pb, xv, u, f_load, held, 0.0, rem, p
+        )
+        pa, pb, xv = pan, pbn, xvn
+        if not held:
+            x, v = min(max(xn, 0.0), L), vn
+    s[S_X], s[S_V], s[S_PA], s[S_PB], s[S_XV] = x, 0.0 if held else v, pa, pb, xv
     s[S_HELD] = 1.0 if held else 0.0
 
 
@@ -301,9 +454,12 @@ def simulate(
 
 
 @_jit
-def state_derivative(state: np.ndarray, u: float, f_load: float, params: np.ndarray) -> np.ndarray:
+def state_derivative(
+    state: np.ndarray, u: float, f_load: float, params: np.ndarray, direction: float = 0.0
+) -> np.ndarray:
     """eq.(1) derivative of the five physical states as an array (for reference solvers and
-    linearization; uses the ``held`` flag in ``state[5]``)."""
+    linearization; uses the ``held`` flag in ``state[5]``; ``direction`` ±1 fixes the sign of
+    the dry friction, 0 takes it from v)."""
     d = derivatives(
         state[0],
         state[1],
@@ -314,5 +470,6 @@ def state_derivative(state: np.ndarray, u: float, f_load: float, params: np.ndar
         f_load,
         state[S_HELD] != 0.0,
         params,
+        direction,
     )
     return np.array([d[0], d[1], d[2], d[3], d[4]])

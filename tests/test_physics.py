@@ -245,8 +245,8 @@ def test_coarse_integration_is_measurably_worse() -> None:
     assert bad
 
 
-def test_an_accelerating_slow_piston_is_not_caught_by_the_stick_band() -> None:
-    """Near v = 0 the Karnopp band may only stop a piston friction is decelerating: a light
+def test_an_accelerating_slow_piston_is_not_stopped_near_zero_velocity() -> None:
+    """Near v = 0 only a piston that friction decelerates to rest may stick: a light
     piston moving at 21 mm/s with 50 N behind it (more than the sliding friction there) must
     speed up, even though 50 N is below the static friction."""
     params = PlantParams(cylinder=dataclasses.replace(PlantParams().cylinder, mass=0.2))
@@ -305,3 +305,25 @@ def test_beta_is_limited_to_the_physical_range() -> None:
     for bad in (0.6, 1.2):
         with pytest.raises(ValueError, match=r"GasParams\.beta"):
             GasParams(beta=bad)
+
+
+@pytest.mark.slow
+def test_stick_slip_converges_to_the_event_located_reference() -> None:
+    """Stiction on, an aggressive loop (commands replayed open loop): the default 10 sub-steps
+    are within 1 µm RMS of an independent event-aware solve_ivp integration of the hybrid
+    stick/slip model, and of the kernel at 1000 sub-steps. Too coarse a setting fails."""
+    from benchmarks.convergence import aggressive_commands, hybrid_reference, kernel
+
+    params = PlantParams()
+    s0 = rest_state(params, 0.1)
+    u = aggressive_commands(params, s0, 1.2)
+    ref, sticks = hybrid_reference(params, s0, u)
+    assert sticks >= 5  # the run really sticks and slips
+
+    def rms(a: np.ndarray) -> float:
+        return float(np.sqrt(np.mean((a[:, 0] - ref[:, 0]) ** 2)))
+
+    assert rms(kernel(params, s0, u, 10)) <= 1e-6
+    fine = kernel(params, s0, u, 1000)
+    assert float(np.sqrt(np.mean((kernel(params, s0, u, 10)[:, 0] - fine[:, 0]) ** 2))) <= 1e-6
+    assert rms(kernel(params, s0, u, 2)) > 1e-6
