@@ -19,6 +19,25 @@ from pneumatic_gym.plant import N_PARAMS, N_STATE, P_L, P_PATM, P_PS, S_PA, S_PB
 
 __all__ = ["INFO_KEYS", "env_reset_one", "env_step", "env_step_batch", "env_step_one"]
 
+
+def _refresh_cache_stamp() -> None:
+    """numba's on-disk cache of this module's functions is keyed on this file's timestamp only,
+    yet the compiled code inlines the plant kernel and the observation bounds. When either of
+    those files is newer, touch this one so numba recompiles instead of loading a stale kernel
+    (an editable checkout; an installed package has fresh timestamps anyway)."""
+    import os
+
+    from pneumatic_gym import observation, plant
+
+    try:
+        newest = max(os.stat(m.__file__).st_mtime for m in (plant, observation))
+        if newest >= os.stat(__file__).st_mtime:
+            os.utime(__file__)
+    except OSError:  # a read-only install: its files were written together
+        pass
+
+
+_refresh_cache_stamp()
 _jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
 #: the observation bounds as the kernel clips with them (the table of
 #: :mod:`pneumatic_gym.observation`)
