@@ -441,6 +441,7 @@ class _Interrupt:
     def __init__(self) -> None:
         self.seen = False
         self._old: Any = None
+        self._old_term: Any = None
 
     def __enter__(self) -> _Interrupt:
         import signal
@@ -448,6 +449,8 @@ class _Interrupt:
 
         if threading.current_thread() is threading.main_thread():
             self._old = signal.signal(signal.SIGINT, self._handle)
+            # a plain `kill` stops the run the same way (results kept, workers stopped)
+            self._old_term = signal.signal(signal.SIGTERM, self._handle)
         return self
 
     def _handle(self, signum: int, frame: Any) -> None:
@@ -459,6 +462,7 @@ class _Interrupt:
 
         if self._old is not None:
             signal.signal(signal.SIGINT, self._old)
+            signal.signal(signal.SIGTERM, self._old_term)
 
 
 def run_benchmark(

@@ -77,7 +77,8 @@ class LocalExecutor(_Executor):
         # forkserver, not fork: a fork after numba's OpenMP threads ran kills the child, and a
         # fork of a threaded process is unsafe in general
         ctx = multiprocessing.get_context("forkserver")
-        with ProcessPoolExecutor(self.workers, mp_context=ctx) as pool:
+        pool = ProcessPoolExecutor(self.workers, mp_context=ctx)
+        try:
             futures = {pool.submit(fn, u): i for i, u in enumerate(units)}
             pending = set(futures)
             while pending:
@@ -87,8 +88,18 @@ class LocalExecutor(_Executor):
                     try:
                         done[i] = f.result()
                     except Exception as exc:
+                        if caused_by_interrupt(exc):
+                            raise KeyboardInterrupt from exc
                         raise UnitFailed(i, exc, done) from exc
                     yield i, done[i]
+        except BaseException:
+            # interrupted or failed: stop the workers now rather than let them finish units
+            # nobody will read (a worker's unit may be a 15-minute PPO training)
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
 
     def close(self) -> None:
         pass

@@ -84,3 +84,51 @@ def test_redirected_log_stays_small_with_progress_on(tmp_path: Path) -> None:
     assert proc.returncode == 0, data[-2000:]
     assert b"\r" not in data
     assert len(data) < 20_000, f"{len(data)} bytes of log"
+
+
+def _descendants(pid: int) -> set[int]:
+    """PIDs whose parent chain leads to ``pid`` (Linux /proc)."""
+    parents: dict[int, int] = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+                parents[int(entry.name)] = int(stat.rsplit(")", 1)[1].split()[1])
+            except (OSError, ValueError, IndexError):
+                continue
+    out: set[int] = set()
+    frontier = {pid}
+    while frontier:
+        frontier = {c for c, p in parents.items() if p in frontier} - out
+        out |= frontier
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+def test_kill_stops_the_run_and_its_workers(tmp_path: Path) -> None:
+    """A plain ``kill`` (SIGTERM) of a run with a process pool: exit 130, the finished units kept,
+    and no worker left running its unit."""
+    err = tmp_path / "stderr.txt"
+    args = ["--methods", "zn-pid,wilc-ga", "--seeds", "2", "--workers", "2", "--no-progress"]
+    with err.open("w") as fh:
+        proc = _start([*args, "--out", str(tmp_path), "--name", "run"], fh)
+        _wait_for(proc, "[seed")
+        time.sleep(1.0)
+        workers = _descendants(proc.pid)
+        assert workers, "the process pool should be running"
+        proc.send_signal(signal.SIGTERM)
+        proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.read_text()
+    time.sleep(2.0)
+    assert not [w for w in workers if _alive(w)]
+    res = json.loads((tmp_path / "run" / "results.json").read_text())
+    assert res["interrupted"] and "failed" not in res and res["runs"]
