@@ -32,16 +32,13 @@ def test_state_stays_physical(seed: int, substeps: int) -> None:
     assert end.min() >= p.gas.P_atm - tol and end.max() <= p.gas.P_s + tol
 
 
-@settings(max_examples=10, deadline=None, derandomize=True, database=None)
+@settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_integration_error_is_bounded(seed: int) -> None:
-    """10 vs 40 sub-steps on random 20 ms command steps: the positions agree to 0.2 mm (stick-slip
-    switching makes the difference grow where a sub-step decides stick or slip).
-
-    The examples are fixed (derandomized): this bounds a known first-order error, not a safety
-    property, and random plants exceed it now and then (3 of 1000 were above 0.2 mm, the worst
-    0.57 mm: stick or slip decided by one sub-step, which event location inside the sub-step
-    would remove). The safety properties above stay randomized."""
+    """10 vs 40 sub-steps on random 20 ms command steps: the positions agree to 5 µm RMS. With
+    stick, slip, break-away and impacts located inside the sub-steps, 1000 random plants gave
+    a median of 0.03 µm and a worst case of 1.3 µm (switching between sub-steps had given up to
+    0.57 mm)."""
     rng = np.random.default_rng(seed)
     p = sample_params(rng)
     u = np.repeat(rng.uniform(-1, 1, 25), 20)[None]
@@ -49,7 +46,7 @@ def test_integration_error_is_bounded(seed: int) -> None:
     s0 = np.array([[0.5 * p.cylinder.stroke, 0.0, pa, pb, 0.0, 1.0]])
     a = d.simulate(s0.copy(), u, np.zeros_like(u), 1e-3, 10, p.pack()[None])[0]
     b = d.simulate(s0.copy(), u, np.zeros_like(u), 1e-3, 40, p.pack()[None])[0]
-    assert np.sqrt(np.mean((a[:, 0] - b[:, 0]) ** 2)) < 2e-4
+    assert np.sqrt(np.mean((a[:, 0] - b[:, 0]) ** 2)) < 5e-6
 
 
 def test_sample_ranges_are_valid_at_every_corner() -> None:
