@@ -175,21 +175,12 @@ SEG = 10  # samples per held command
 
 def demanding_commands(params: PlantParams, s0: np.ndarray) -> np.ndarray:
     """2.4 s of large, fast valve commands, held 10 ms each: a saturated PD loop chasing targets
-    that jump across the stroke every 0.3 s. It saturates the valve (choked flow), passes through
-    small openings (unchoked), reverses the velocity many times and runs up to 5 % of the stroke
-    from the upper end stop. The commands are computed once on the kernel, then replayed."""
-    p = params.pack()
-    targets = [0.19, 0.02, 0.17, 0.05, 0.185, 0.1, 0.03, 0.18]
-    st = s0.copy()
-    u = []
-    for j in range(240):
-        xt = targets[(j * SEG) // 300 % len(targets)]
-        uj = float(np.clip(40.0 * (xt - st[0]) - 2.0 * st[1], -1.0, 1.0))
-        u += [uj] * SEG
-        st = d.simulate(
-            st[None].copy(), np.full((1, SEG), uj), np.zeros((1, SEG)), DT, 10, p[None]
-        )[0, -1].copy()
-    return np.array(u)
+    that jump across the stroke every 0.3 s (``benchmarks.convergence.aggressive_commands``). It
+    saturates the valve (choked flow), passes through small openings (unchoked), reverses the
+    velocity many times and runs up to 5 % of the stroke from the upper end stop."""
+    from benchmarks.convergence import aggressive_commands
+
+    return aggressive_commands(params, s0, 2.4)
 
 
 def smooth_plant() -> tuple[PlantParams, np.ndarray]:
