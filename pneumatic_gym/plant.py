@@ -151,18 +151,6 @@ def derivatives(
 
 
 @_jit
-def _holds(x: float, fp: float, p: np.ndarray) -> bool:
-    """Whether a piston at rest stays at rest under the net pneumatic force ``fp``: stiction
-    (|fp| ≤ F_s) or an end stop that takes the force."""
-    fs = p[P_FS]
-    if x <= 0.0:
-        return fp <= fs
-    if x >= p[P_L]:
-        return fp >= -fs
-    return abs(fp) <= fs
-
-
-@_jit
 def _rebound(v: float, push: float, h: float, p: np.ndarray) -> float:
     """Velocity after an end-stop impact at speed ``v`` [m/s]: −e·v (restitution e), or 0 when
     the rebound would stop within one sub-step ``h`` [s] anyway (resting contact: the force
