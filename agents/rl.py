@@ -1,10 +1,7 @@
 """The RL baseline: stable-baselines3 PPO on PneumaticServo-v0 (needs the ``rl`` extra).
 
-* :class:`SB3VecEnv`: an SB3 ``VecEnv`` over the native vector env (SB3 2.x does not accept a
-  Gymnasium ``VectorEnv``). SB3 resets a finished sub-env in the same step and wants the last
-  observation in ``info["terminal_observation"]``. A trial end is reported as a real end
-  (``done``, not ``TimeLimit.truncated``): the phase k/N is observed, so the end is part of the
-  state (Pardo et al. 2018, "Time limits in RL") and PPO does not bootstrap past it.
+* :class:`~pneumatic_gym.sb3.SB3VecEnv` (in the env package): the SB3 ``VecEnv`` over the
+  native vector env that PPO trains on.
 * :func:`train_ppo`: PPO with ``VecNormalize`` (observations and rewards), evaluated during
   training on fresh deterministic trials (RMS vs env steps); TensorBoard logs when installed.
 * :class:`PPOAgent`: a trained policy as an :class:`~agents.base.EpisodicAgent`, so the same
@@ -29,7 +26,7 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -40,11 +37,12 @@ import numpy as np
 from agents.base import EpisodicAgent, run_trials, trial_seeds
 from agents.configs import PPOConfig
 from pneumatic_gym.config import TrialConfig
+from pneumatic_gym.sb3 import SB3VecEnv
 
 try:  # the extra: clear message when missing
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 except ImportError as exc:  # pragma: no cover - exercised only without the extra
     raise ImportError(
         "the RL baseline needs stable-baselines3 and torch: pip install torch==2.13.0 -e '.[rl]'"
@@ -55,73 +53,6 @@ __all__ = ["PPO_DEFAULTS", "PPOAgent", "PPOResult", "SB3VecEnv", "train_ppo"]
 #: SB3 keyword arguments of the default :class:`~agents.configs.PPOConfig` (its fields are the
 #: one place the defaults are written)
 PPO_DEFAULTS: dict[str, Any] = PPOConfig().sb3_kwargs()
-
-
-class SB3VecEnv(VecEnv):
-    """SB3 ``VecEnv`` adapter over :class:`pneumatic_gym.PneumaticServoVectorEnv`.
-
-    ``seed(s)`` seeds sub-env i with s + i at the next reset (SB3's convention, which is also the
-    native env's); a finished sub-env is reset at once with its own RNG stream.
-    """
-
-    def __init__(self, num_envs: int, config: TrialConfig | None = None, **fields: Any) -> None:
-        from pneumatic_gym import PneumaticServoVectorEnv
-
-        self.venv = PneumaticServoVectorEnv(num_envs, config=config, **fields)
-        self.render_mode = None
-        super().__init__(
-            num_envs, self.venv.single_observation_space, self.venv.single_action_space
-        )
-        self._actions = np.zeros((num_envs, 1), np.float32)
-
-    def reset(self) -> np.ndarray:
-        seeds = self._seeds if any(s is not None for s in self._seeds) else None
-        obs, _ = self.venv.reset(seed=seeds)  # type: ignore[arg-type]
-        self._reset_seeds()
-        self._reset_options()
-        return obs
-
-    def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, 1)
-
-    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
-        obs, rew, term, trunc, info = self.venv.step(np.clip(self._actions, -1.0, 1.0))
-        done = term | trunc
-        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
-        if done.any():
-            ended = np.flatnonzero(done)
-            for i in ended:
-                # the trial end is a real end of the task and its time is observed (the phase
-                # k/N): not a time-limit truncation (Pardo et al. 2018), no bootstrap past it
-                infos[i] = {
-                    "terminal_observation": obs[i].copy(),
-                    "TimeLimit.truncated": False,
-                    "rms_true": float(info["rms_true"][i]),
-                }
-            new_obs, _ = self.venv.reset(options={"reset_mask": done})
-            obs = obs.copy()
-            obs[ended] = new_obs[ended]
-        return obs, rew.astype(np.float32), done, infos
-
-    def close(self) -> None:
-        self.venv.close()
-
-    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
-        return [getattr(self.venv, attr_name)] * len(self._indices(indices))
-
-    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
-        setattr(self.venv, attr_name, value)
-
-    def env_method(self, method_name: str, *args: Any, indices: Any = None, **kw: Any) -> list[Any]:
-        return [getattr(self.venv, method_name)(*args, **kw)] * len(self._indices(indices))
-
-    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: Any = None) -> list[bool]:
-        return [False] * len(self._indices(indices))
-
-    def _indices(self, indices: Any) -> Sequence[int]:
-        if indices is None:
-            return range(self.num_envs)
-        return [indices] if isinstance(indices, int) else list(indices)
 
 
 class PPOAgent(EpisodicAgent):

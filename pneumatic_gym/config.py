@@ -23,7 +23,14 @@ import numpy as np
 from pneumatic_gym.params import DisturbanceParams, PlantParams, SensorParams, replace_path
 from pneumatic_gym.references import REFERENCES, make_reference
 
-__all__ = ["MAX_STEPS", "MAX_SUBSTEP", "TrialConfig", "check_randomize"]
+__all__ = [
+    "MAX_STEPS",
+    "MAX_SUBSTEP",
+    "PRESETS",
+    "TrialConfig",
+    "block_from_data",
+    "check_randomize",
+]
 
 #: the longest RK4 sub-step allowed [s]: 1 ms stayed finite under bang-bang commands on the
 #: default plant; the default is 0.1 ms (10 sub-steps of a 1 ms sample)
@@ -78,6 +85,60 @@ def check_randomize(
             raise ValueError(f"randomize ranges admit an invalid plant at {desc}: {exc}") from None
 
 
+#: the blocks of a trial settable from plain data, and their named presets
+BLOCKS: dict[str, type] = {
+    "params": PlantParams,
+    "sensor": SensorParams,
+    "disturbance": DisturbanceParams,
+}
+PRESETS: dict[str, dict[str, Any]] = {
+    "params": {"default": PlantParams},
+    "sensor": {"default": SensorParams, "noise_free": lambda: SensorParams(noise_std=0.0)},
+    "disturbance": {"none": DisturbanceParams, "typical": DisturbanceParams.typical},
+}
+
+
+def block_from_data(name: str, value: Any) -> Any:
+    """The ``params`` / ``sensor`` / ``disturbance`` block of a trial from what a user or a
+    config file gives: an instance, None (the default), a preset name (:data:`PRESETS`), or a
+    dict of fields. A plant dict may be nested (``{"cylinder": {"mass": 3.0}}``) or dotted
+    (``{"cylinder.mass": 3.0}``); fields not given keep their defaults. Unknown names and
+    invalid values raise ValueError naming them."""
+    cls = BLOCKS[name]
+    if value is None:
+        return cls()
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, str):
+        presets = PRESETS[name]
+        if value not in presets:
+            raise ValueError(
+                f"TrialConfig.{name}: unknown preset {value!r}; known: {', '.join(presets)}"
+            )
+        return presets[value]()
+    if not isinstance(value, Mapping):
+        raise ValueError(
+            f"TrialConfig.{name} must be a {cls.__name__}, a preset name or a dict of its "
+            f"fields, got {type(value).__name__}"
+        )
+    try:
+        if cls is PlantParams:
+            flat: dict[str, Any] = {}
+            for key, sub in value.items():
+                if isinstance(sub, Mapping):
+                    flat.update({f"{key}.{k}": v for k, v in sub.items()})
+                else:
+                    flat[str(key)] = sub
+            return replace_path(PlantParams(), flat)
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(value) - known)
+        if unknown:
+            raise ValueError(f"unknown field(s) {unknown}; known: {', '.join(sorted(known))}")
+        return cls(**value)
+    except ValueError as exc:
+        raise ValueError(f"TrialConfig.{name}: {exc}") from None
+
+
 def _meta(help_: str, unit: str = "") -> dict[str, str]:
     return {"help": help_, "unit": unit}
 
@@ -92,6 +153,10 @@ class TrialConfig:
         params: the nominal plant (:class:`~pneumatic_gym.params.PlantParams`).
         sensor: position-sensor noise and quantization.
         disturbance: non-repeatable load pulses and drift (off by default).
+            These three also take plain data (:func:`block_from_data`): a dict of fields
+            (``sensor={"noise_std": 0.0}``, ``params={"cylinder": {"mass": 3.0}}``) or a preset
+            name (``disturbance="typical"``, ``sensor="noise_free"``), for config files and
+            ``rl_zoo3 --env-kwargs``.
         randomize: ``{"cylinder.mass": (1.5, 3.0), ...}``: each trial draws these plant fields
             uniformly (absolute values, SI); stored as sorted ``(path, (low, high))`` pairs.
         reference: ``"sine"``, ``"s_curve"``, ``"multisine"`` or an array of N+1 positions [m]
@@ -125,18 +190,8 @@ class TrialConfig:
 
     def __post_init__(self) -> None:
         put = object.__setattr__
-        for name, cls in (
-            ("params", PlantParams),
-            ("sensor", SensorParams),
-            ("disturbance", DisturbanceParams),
-        ):
-            value = getattr(self, name)
-            if value is None:
-                put(self, name, cls())
-            elif not isinstance(value, cls):
-                raise ValueError(
-                    f"TrialConfig.{name} must be a {cls.__name__}, got {type(value).__name__}"
-                )
+        for name in ("params", "sensor", "disturbance"):
+            put(self, name, block_from_data(name, getattr(self, name)))
         dt = _positive("dt", self.dt)
         if dt > 0.1:
             raise ValueError(f"TrialConfig.dt = {dt!r} s is too coarse for this plant (≤ 0.1 s)")
@@ -257,6 +312,18 @@ class TrialConfig:
                 f"unknown TrialConfig field(s) {sorted(unknown)}; known: {', '.join(field_names())}"
             )
         return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TrialConfig:
+        """The configuration :meth:`to_dict` wrote (or any dict of field names to plain data)."""
+        if not isinstance(data, Mapping):
+            raise ValueError(f"TrialConfig.from_dict takes a dict, got {type(data).__name__}")
+        unknown = set(data) - set(field_names())
+        if unknown:
+            raise ValueError(
+                f"unknown TrialConfig field(s) {sorted(unknown)}; known: {', '.join(field_names())}"
+            )
+        return cls(**data)
 
     @classmethod
     def from_kwargs(cls, config: TrialConfig | None = None, **kwargs: Any) -> TrialConfig:

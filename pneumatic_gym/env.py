@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 
 from pneumatic_gym import plant as pl
 from pneumatic_gym import step as d
@@ -15,7 +17,10 @@ from pneumatic_gym._trial import TrialProperties, TrialSetup, trial_rms
 from pneumatic_gym.config import TrialConfig
 from pneumatic_gym.observation import OBS_DIM, markdown_table, observation_space
 
-__all__ = ["PneumaticServoEnv", "action_value"]
+__all__ = ["RENDER_INTERVAL", "PneumaticServoEnv", "action_value"]
+
+#: trial time between two redraws of the rendered figure [s] (the default ``render_every``)
+RENDER_INTERVAL = 0.02
 
 
 def action_value(action: Any) -> float:
@@ -85,19 +90,33 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
 
     ## Episode End
 
-    ``terminated`` is always False (end stops are physical, not failures). ``truncated`` is True
-    after N steps, the end of the trial; then ``info`` also holds ``rms_true`` and ``rms_meas``
-    [m], the RMS of y_d − y over samples 1…N. Step again only after ``reset``.
+    ``terminated`` is True after N steps, the end of the trial, and ``truncated`` is always
+    False. The trial is a finite-horizon task whose phase k/N is observed, so its end is a true
+    terminal state of the MDP, not a time limit, and a learner must not bootstrap past it (Pardo
+    et al. 2018, "Time limits in reinforcement learning"). End stops are physical, not failures:
+    nothing else ends a trial. ``env.spec.max_episode_steps`` is N (for any ``duration``), for
+    wrappers that read it; a ``TimeLimit`` shorter than N, if a user adds one, truncates.
+    Step again only after ``reset``.
 
     ## Info
 
     Every step: ``k`` (sample index after the step), ``t`` [s], ``y_ref``, ``y_true``, ``y_meas``
-    [m], ``p_a``, ``p_b`` [Pa], ``u`` (the clipped command applied).
+    [m], ``p_a``, ``p_b`` [Pa], ``u`` (the clipped command applied), and ``rms_true``,
+    ``rms_meas`` [m], the RMS of y_d − y over samples 1…k so far (at the end of the trial: over
+    1…N, paper eq.(22)), so an episode cut short by a wrapper still reports its error.
+
+    ## Rendering
+
+    ``rgb_array`` returns a 512 × 384 image of reference, position and error so far. The figure
+    is redrawn every ``render_every`` steps (default: every 20 ms of trial time) and the same
+    image is returned in between; ``metadata["render_fps"]`` is 1/dt, so ``RecordVideo``, which
+    keeps one frame per step, writes a real-time video and holds N / ``render_every`` distinct
+    images (a full default trial: 200 images, about 120 MB).
 
     ## Arguments
 
     ```python
-    gym.make("PneumaticServo-v0", render_mode=None, config=None, **fields)
+    gym.make("PneumaticServo-v0", render_mode=None, config=None, render_every=None, **fields)
     ```
 
     ``config`` is a :class:`~pneumatic_gym.config.TrialConfig` (default: the default task) and
@@ -113,10 +132,16 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
     configuration is ``env.unwrapped.config``.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # noqa: RUF012
+    #: ``render_fps`` is set per env to 1 / dt (real-time playback of one frame per step)
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1000}  # noqa: RUF012
 
     def __init__(
-        self, render_mode: str | None = None, *, config: TrialConfig | None = None, **fields: Any
+        self,
+        render_mode: str | None = None,
+        *,
+        config: TrialConfig | None = None,
+        render_every: int | None = None,
+        **fields: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -125,6 +150,18 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
             )
         self.render_mode = render_mode
         self.setup = TrialSetup(TrialConfig.from_kwargs(config, **fields))
+        dt = self.setup.config.dt
+        if render_every is None:
+            render_every = max(1, round(RENDER_INTERVAL / dt))
+        if (
+            isinstance(render_every, bool)
+            or not isinstance(render_every, (int, np.integer))
+            or render_every < 1
+        ):
+            raise ValueError(f"render_every must be a positive integer, got {render_every!r}")
+        self.render_every = int(render_every)
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / dt}
+        self._spec: EnvSpec | None = None
         self.nominal_params = self.setup.config.params
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.observation_space = observation_space()
@@ -132,7 +169,9 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
         self._cached_config = self.setup.kernel_config(self.nominal_params)
         self._alloc()
         self._k = -1  # -1: reset needed
-        self._fig: Any = None
+        self._sse = [0.0, 0.0]  # running sums of squared true / measured error
+        self._renderer: Any = None
+        self._frame: tuple[int, np.ndarray | None] = (-1, None)
 
     # ---- internals --------------------------------------------------------------------------
     def _alloc(self) -> None:
@@ -160,6 +199,8 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
         obs = np.empty(OBS_DIM, np.float32)
         d.env_reset_one(self._s, self._ep, self._c, obs)
         self._k = 0
+        self._sse = [0.0, 0.0]
+        self._frame = (-1, None)
         if self.render_mode == "human":
             self.render()
         return obs, self._info(0)
@@ -179,12 +220,17 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
         k += 1
         self._k = k
         info = self._info(k)
-        truncated = k >= self._n
-        if truncated:
+        sse = self._sse
+        sse[0] += (info["y_ref"] - info["y_true"]) ** 2
+        sse[1] += (info["y_ref"] - info["y_meas"]) ** 2
+        terminated = k >= self._n
+        if terminated:
             info["rms_true"], info["rms_meas"] = self.trial_rms()
-            if self.render_mode == "human":
-                self.render()
-        return obs, reward, False, truncated, info
+        else:  # the trial so far, for a wrapper that ends the episode early
+            info["rms_true"], info["rms_meas"] = math.sqrt(sse[0] / k), math.sqrt(sse[1] / k)
+        if self.render_mode == "human" and (terminated or k % self.render_every == 0):
+            self.render()
+        return obs, reward, terminated, False, info
 
     def _info(self, k: int) -> dict[str, Any]:
         s, ep = self._s, self._ep
@@ -222,30 +268,56 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
         """eq.(22): RMS of y_d − y over samples 1…k for the true and the measured position [m]."""
         return trial_rms(self._ep, self._k)
 
+    # ---- spec: max_episode_steps follows the trial length -----------------------------------
+    @property
+    def spec(self) -> EnvSpec | None:  # type: ignore[override]
+        """The spec ``gym.make`` gave this env, with ``max_episode_steps`` = the trial's N
+        (the env ends every trial itself; wrappers such as ``TimeAwareObservation`` read it)."""
+        if self._spec is None:
+            return None
+        return dataclasses.replace(self._spec, max_episode_steps=self.n_steps)
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        self._spec = value
+
     # ---- rendering --------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:
-        """``rgb_array``: an RGB uint8 image of reference vs position and the error so far;
-        ``human``: the same figure in a window."""
+        """``rgb_array``: an RGB uint8[384, 512, 3] image (read-only) of reference vs position
+        and the error so far; ``human``: the same figure in a window.
+
+        The figure is redrawn every ``render_every`` steps and at the end of the trial; in
+        between the last image is returned again (the same array), so a video recorder that
+        keeps one frame per step holds only N / ``render_every`` distinct images."""
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode at make()")
             return None
-        from pneumatic_gym.render import draw_trial
+        k = max(self._k, 0)
+        last_k, image = self._frame
+        if (
+            last_k >= 0
+            and k // self.render_every == last_k // self.render_every
+            and (k < self._n or last_k == k)
+        ):
+            return image
+        if self._renderer is None:
+            from pneumatic_gym.render import TrialRenderer
 
-        self._fig, image = draw_trial(
-            self._fig, self.trajectory(), human=self.render_mode == "human"
-        )
+            self._renderer = TrialRenderer(human=self.render_mode == "human")
+        image = self._renderer.draw(self.trajectory(), self.config.reference_array, self.config.dt)
+        self._frame = (k, image)
         return image
 
     def close(self) -> None:
-        if self._fig is not None:
-            from pneumatic_gym.render import close_figure
-
-            close_figure(self._fig)
-            self._fig = None
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self._frame = (-1, None)
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
-        state["_fig"] = None
+        state["_renderer"] = None
+        state["_frame"] = (-1, None)
         return state
 
 

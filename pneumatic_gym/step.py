@@ -250,7 +250,7 @@ def env_step_batch(
         parallel: thread the physics over the cores (numba prange) - worth it for large B.
 
     Returns:
-        (bad, obs float32[B, OBS_DIM], reward float64[B], truncated bool[B],
+        (bad, obs float32[B, OBS_DIM], reward float64[B], ended bool[B],
         info float64[len(INFO_KEYS), B]); ``bad`` ≥ 0 is the index of a non-finite command, in
         which case nothing was stepped.
     """

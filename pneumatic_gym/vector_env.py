@@ -54,6 +54,8 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
     observation is the first of the new trial). ``reset(options={"reset_mask": mask})`` resets
     only the masked sub-envs. The per-step ``info`` keys are arrays with ``_key`` masks
     (Gymnasium's vector convention); ``rms_true``/``rms_meas`` are set where a trial ended.
+    A trial's end is ``terminated`` (the single env's convention: a true end of the task, whose
+    phase is observed); ``truncated`` is always False.
 
     Memory: 6 float64 rows of N+1 samples per sub-env (≈ 192 kB each for the default 4 s trial).
     """
@@ -201,16 +203,16 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
             import numba
 
             numba.set_num_threads(min(self.num_threads, numba.config.NUMBA_NUM_THREADS))
-        bad, obs, rew, truncated, cols = d.env_step_batch(
+        bad, obs, rew, terminated, cols = d.env_step_batch(
             self._s, self._ep, self._c, self._k, u, skip, self._obs0, threaded
         )
         if bad >= 0:  # pragma: no cover - checked above; the kernel checks again
             raise ValueError(f"actions must be finite; got {u[bad]!r} for sub-env {bad}")
         if np.isnan(rew).any():
             raise RuntimeError(_DIVERGED)
-        info = self._info_from(cols, np.ones(m, dtype=bool), truncated)
-        self._autoreset = truncated
-        return obs, rew, np.zeros(m, dtype=bool), truncated, info
+        info = self._info_from(cols, np.ones(m, dtype=bool), terminated)
+        self._autoreset = terminated
+        return obs, rew, terminated, np.zeros(m, dtype=bool), info
 
     def _info_from(self, cols: np.ndarray, mask: np.ndarray, ended: np.ndarray) -> dict[str, Any]:
         """Vector info dict from the info columns (float64[len(INFO_KEYS), B]), Gymnasium style:

@@ -14,6 +14,12 @@ requires_sb3 = pytest.mark.skipif(
     importlib.util.find_spec("stable_baselines3") is None,
     reason="needs the rl extra (stable-baselines3, torch)",
 )
+requires_zoo = pytest.mark.skipif(
+    importlib.util.find_spec("rl_zoo3") is None, reason="needs rl_zoo3 (the test extra)"
+)
+requires_moviepy = pytest.mark.skipif(
+    importlib.util.find_spec("moviepy") is None, reason="needs moviepy (the test extra)"
+)
 requires_ray = pytest.mark.skipif(
     importlib.util.find_spec("ray") is None, reason="needs the distributed extra (ray)"
 )

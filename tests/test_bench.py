@@ -225,20 +225,3 @@ def test_ppo_agent_save_load_round_trip(tmp_path: Path) -> None:
     )
     with pytest.raises(ValueError, match="version"):
         PPOAgent.load(tmp_path / "m")
-
-
-@requires_sb3
-def test_sb3_adapter_resets_finished_envs_at_once() -> None:
-    from agents.rl import SB3VecEnv
-
-    vec = SB3VecEnv(2, duration=0.01)  # 10 steps per trial
-    vec.seed(4)
-    obs = vec.reset()
-    assert obs.shape == (2, 10)
-    for k in range(10):
-        vec.step_async(np.zeros((2, 1), np.float32))
-        obs, _rew, done, infos = vec.step_wait()
-        assert done.all() == (k == 9)
-    assert not infos[0]["TimeLimit.truncated"] and "terminal_observation" in infos[0]
-    assert obs[0, 8] == 0.0  # phase of the new trial: the env was reset in the same step
-    assert infos[0]["terminal_observation"][8] == 1.0

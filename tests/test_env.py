@@ -79,8 +79,11 @@ def test_episode_is_one_trial_with_rms_at_the_end() -> None:
     for k in range(n):
         obs, r, term, trunc, info = env.step(np.array([0.5 * obs[0]], np.float32))
         assert env.observation_space.contains(obs)
-        assert not term
-        assert trunc == (k == n - 1)
+        assert not trunc
+        assert term == (k == n - 1)
+        if not term:  # the trial so far: an episode cut short still reports its error
+            e_so_far = np.array([*errors, (info["y_ref"] - info["y_true"], 0.0)])[:, 0]
+            assert info["rms_true"] == pytest.approx(np.sqrt(np.mean(e_so_far**2)), rel=1e-9)
         rewards.append(r)
         errors.append((info["y_ref"] - info["y_true"], info["y_ref"] - info["y_meas"]))
     e = np.array(errors)
@@ -170,8 +173,8 @@ def test_load_pulse_disturbs_the_tracking() -> None:
         env = PneumaticServoEnv(duration=2.0, disturbance=dist, sensor=SensorParams(noise_std=0))
         obs, _ = env.reset(seed=0)
         while True:
-            obs, _, _, trunc, info = env.step(np.array([np.clip(0.8 * obs[0], -1, 1)], np.float32))
-            if trunc:
+            obs, _, term, _, info = env.step(np.array([np.clip(0.8 * obs[0], -1, 1)], np.float32))
+            if term:
                 return info["rms_true"]
 
     assert final_rms(DisturbanceParams(pulse_rate=4.0, pulse_force=150.0)) > 1.1 * final_rms(
@@ -211,7 +214,7 @@ def test_user_array_reference_and_reset_options() -> None:
     assert env.n_steps == 1000
     steps = 0
     env.reset(seed=1)
-    while not env.step(np.zeros(1, np.float32))[3]:
+    while not env.step(np.zeros(1, np.float32))[2]:
         steps += 1
     assert steps + 1 == 1000
 
@@ -294,7 +297,7 @@ def test_invalid_parameters_name_the_field(make: object, field: str) -> None:
         ({"randomize": {"cylinder.colour": (0, 1)}}, "cylinder.colour"),
         ({"randomize": {"cylinder.mass": (-1.0, 2.0)}}, "CylinderParams.mass"),
         ({"randomize": {"cylinder.mass": (3.0, 2.0)}}, "low"),
-        ({"params": "default"}, "params"),
+        ({"params": "nominal"}, "params: unknown preset"),
         ({"sensor": 1e-5}, "sensor"),
         ({"init_error_std": -1.0}, "init_error_std"),
         ({"error_scale": 0.0}, "error_scale"),

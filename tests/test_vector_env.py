@@ -58,18 +58,18 @@ def test_sub_envs_are_bitwise_single_envs(num_envs: int, threads: int) -> None:
         for i, env in enumerate(singles):
             if t == n:  # NEXT_STEP autoreset: this step resets, the action is ignored
                 obs, _ = env.reset()
-                rew, trunc, info = 0.0, False, None
+                rew, term, info = 0.0, False, None
                 assert vinfo["k"][i] == 0
             else:
-                obs, rew, _, trunc, info = env.step(actions[t, i])
+                obs, rew, term, _, info = env.step(actions[t, i])
                 assert vinfo["y_true"][i] == info["y_true"]
                 assert vinfo["p_a"][i] == info["p_a"]
-                if trunc:
+                if term:
                     assert vinfo["_rms_true"][i]
                     assert vinfo["rms_true"][i] == info["rms_true"]
             np.testing.assert_array_equal(vobs[i], obs)
             assert vrew[i] == rew
-            assert vtrunc[i] == trunc and not vterm[i]
+            assert vterm[i] == term and not vtrunc[i]
             assert env.params == venv.params[i]
 
 
@@ -104,10 +104,11 @@ def test_gymnasium_vectorizers(mode: str) -> None:
     np.testing.assert_array_equal(obs, nobs)
     for _ in range(60):  # through one autoreset (50 steps per trial)
         a = np.full((2, 1), 0.3, np.float32)
-        obs, rew, _term, trunc, _ = venv.step(a)
-        nobs, nrew, _nterm, ntrunc, _ = native.step(a)
+        obs, rew, term, trunc, _ = venv.step(a)
+        nobs, nrew, nterm, ntrunc, _ = native.step(a)
         np.testing.assert_array_equal(obs, nobs)
         np.testing.assert_array_equal(rew, nrew)
+        np.testing.assert_array_equal(term, nterm)
         np.testing.assert_array_equal(trunc, ntrunc)
     venv.close()
 

@@ -1,0 +1,57 @@
+"""rl_zoo3 hyperparameters for PneumaticServo-v0: the benchmark's PPO settings, in the zoo's form.
+
+    python -m rl_zoo3.train --algo ppo --env PneumaticServo-v0 --gym-packages pneumatic_gym \\
+        -conf agents.zoo
+
+rl_zoo3 reads ``hyperparams`` from this module (``-conf`` takes a Python module path as well as a
+YAML file); ``python -m agents.zoo`` prints the same as YAML for a file of your own. The values
+come from :class:`~agents.configs.PPOConfig`, the one place the project's PPO defaults are
+written, so the zoo trains what ``pneumatic-servo bench --methods ppo`` trains: observation and
+reward normalization (rewards here are large squared errors; without it the value loss is huge),
+8 envs × 512 steps per update, a [64, 64] tanh MLP with log-std −1.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from agents.configs import PPOConfig
+
+__all__ = ["hyperparams", "zoo_entry"]
+
+
+def zoo_entry(config: PPOConfig | None = None) -> dict[str, Any]:
+    """One rl_zoo3 hyperparameter entry (plain data) from a :class:`PPOConfig`."""
+    cfg = PPOConfig() if config is None else config
+    kw = cfg.sb3_kwargs()
+    return {
+        "n_envs": cfg.ppo_envs,
+        "n_timesteps": cfg.ppo_steps,
+        "policy": "MlpPolicy",
+        "normalize": {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0},
+        **{k: v for k, v in kw.items() if k != "policy_kwargs"},
+        "policy_kwargs": dict(kw["policy_kwargs"]),
+    }
+
+
+#: what rl_zoo3 reads: one entry per env id
+hyperparams: dict[str, dict[str, Any]] = {"PneumaticServo-v0": zoo_entry()}
+
+
+def to_yaml() -> str:
+    """:data:`hyperparams` as rl_zoo3 YAML (``policy_kwargs`` and ``normalize`` as the zoo's
+    Python-expression strings)."""
+    lines = []
+    for env_id, entry in hyperparams.items():
+        lines.append(f"{env_id}:")
+        for key, value in entry.items():
+            if isinstance(value, dict):
+                args = ", ".join(f"{k}={v!r}" for k, v in value.items())
+                value = f'"dict({args})"'
+            lines.append(f"  {key}: {value}")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    sys.stdout.write(to_yaml())

@@ -1,0 +1,105 @@
+"""Stable-Baselines3 adapter: the native vector env as an SB3 ``VecEnv`` (needs SB3 installed).
+
+SB3 2.x does not accept a Gymnasium ``VectorEnv``; :class:`SB3VecEnv` wraps
+:class:`~pneumatic_gym.vector_env.PneumaticServoVectorEnv` so SB3 steps all plants in one
+compiled call. It follows SB3's ``VecEnv`` contract: a finished sub-env is reset in the same step
+and its last observation is ``info["terminal_observation"]``. The end of a trial is reported as
+the env reports it, a true end (``done`` with ``info["TimeLimit.truncated"] = False``, as SB3's
+``DummyVecEnv`` does for ``terminated=True``), so PPO trained through this adapter and through
+``gym.make`` + ``DummyVecEnv`` see the same transitions and never bootstrap past a trial's end.
+
+```python
+from stable_baselines3 import PPO
+from pneumatic_gym.sb3 import SB3VecEnv
+
+model = PPO("MlpPolicy", SB3VecEnv(8, duration=2.0)).learn(100_000)
+```
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from pneumatic_gym.config import TrialConfig
+from pneumatic_gym.vector_env import PneumaticServoVectorEnv
+
+try:
+    from stable_baselines3.common.vec_env import VecEnv
+except ImportError as exc:  # pragma: no cover - exercised only without SB3
+    raise ImportError(
+        "pneumatic_gym.sb3 needs stable-baselines3: pip install torch==2.13.0 stable-baselines3"
+    ) from exc
+
+__all__ = ["SB3VecEnv"]
+
+
+class SB3VecEnv(VecEnv):
+    """SB3 ``VecEnv`` over ``num_envs`` plants of :class:`PneumaticServoVectorEnv`.
+
+    Arguments are those of the native vector env (``config=`` a
+    :class:`~pneumatic_gym.config.TrialConfig`, its field names, ``num_threads``). ``seed(s)``
+    seeds sub-env i with s + i at the next reset (SB3's convention, which is also the native
+    env's); a finished sub-env is reset at once with its own RNG stream. Observations float32
+    [num_envs, 10], rewards float32[num_envs]; ``infos[i]`` holds ``rms_true`` [m] where a trial
+    ended.
+    """
+
+    def __init__(self, num_envs: int, config: TrialConfig | None = None, **fields: Any) -> None:
+        self.venv = PneumaticServoVectorEnv(num_envs, config=config, **fields)
+        self.render_mode = None
+        super().__init__(
+            num_envs, self.venv.single_observation_space, self.venv.single_action_space
+        )
+        self._actions = np.zeros((num_envs, 1), np.float32)
+
+    def reset(self) -> np.ndarray:
+        seeds = self._seeds if any(s is not None for s in self._seeds) else None
+        obs, _ = self.venv.reset(seed=seeds)  # type: ignore[arg-type]
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, 1)
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        obs, rew, term, trunc, info = self.venv.step(np.clip(self._actions, -1.0, 1.0))
+        done = term | trunc
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        if done.any():
+            ended = np.flatnonzero(done)
+            for i in ended:
+                infos[i] = {
+                    "terminal_observation": obs[i].copy(),
+                    "TimeLimit.truncated": bool(trunc[i] and not term[i]),
+                    "rms_true": float(info["rms_true"][i]),
+                    "rms_meas": float(info["rms_meas"][i]),
+                }
+            new_obs, _ = self.venv.reset(options={"reset_mask": done})
+            obs = obs.copy()
+            obs[ended] = new_obs[ended]
+        return obs, rew.astype(np.float32), done, infos
+
+    def close(self) -> None:
+        self.venv.close()
+
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        return [getattr(self.venv, attr_name)] * len(self._indices(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        setattr(self.venv, attr_name, value)
+
+    def env_method(self, method_name: str, *args: Any, indices: Any = None, **kw: Any) -> list[Any]:
+        return [getattr(self.venv, method_name)(*args, **kw)] * len(self._indices(indices))
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: Any = None) -> list[bool]:
+        return [False] * len(self._indices(indices))
+
+    def _indices(self, indices: Any) -> Sequence[int]:
+        if indices is None:
+            return range(self.num_envs)
+        return [indices] if isinstance(indices, int) else list(indices)
