@@ -12,6 +12,8 @@ name            y_d(t)
 ``"s_curve"``   rest at ``start``, a minimum-jerk (quintic) move to ``end`` in ``move_time``
                 after ``hold``, then rest at ``end``
 ``"multisine"`` center − Σ a_i cos(2π f_i t)
+``"trapezoid"`` sharp corners: rest at center − amplitude for ``hold``, a straight ramp up in
+                ``ramp``, rest at the top for ``hold``, a ramp down, repeated
 array           a user-supplied float array of N+1 samples (``make_reference`` checks it)
 ==============  ==========================================================================
 """
@@ -23,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["REFERENCES", "make_reference", "multisine", "s_curve", "sine"]
+__all__ = ["REFERENCES", "make_reference", "multisine", "s_curve", "sine", "trapezoid"]
 
 
 def sine(
@@ -75,7 +77,29 @@ def multisine(
     return c - np.cos(2.0 * np.pi * np.outer(t, f)) @ a
 
 
-REFERENCES = {"sine": sine, "s_curve": s_curve, "multisine": multisine}
+def trapezoid(
+    t: np.ndarray,
+    L: float,
+    *,
+    center: float | None = None,
+    amplitude: float = 0.05,
+    ramp: float = 0.5,
+    hold: float = 0.5,
+) -> np.ndarray:
+    """A trapezoidal wave with sharp corners (velocity steps) [m]: rest at center − amplitude
+    for ``hold`` [s], a straight ramp to center + amplitude in ``ramp`` [s], rest for ``hold``,
+    a ramp back; period 2·(hold + ramp). Defaults: ±50 mm about L/2, period 2 s."""
+    if ramp <= 0.0 or hold < 0.0:
+        raise ValueError(f"trapezoid needs ramp > 0 and hold ≥ 0, got {ramp!r}, {hold!r}")
+    c = 0.5 * L if center is None else float(center)
+    half = float(hold) + float(ramp)
+    phase = np.mod(t, 2.0 * half)
+    up = np.clip((phase - hold) / ramp, 0.0, 1.0)
+    down = np.clip((phase - half - hold) / ramp, 0.0, 1.0)
+    return c - float(amplitude) + 2.0 * float(amplitude) * (up - down)
+
+
+REFERENCES = {"sine": sine, "s_curve": s_curve, "multisine": multisine, "trapezoid": trapezoid}
 
 
 def make_reference(
