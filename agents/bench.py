@@ -1,4 +1,4 @@
-"""The benchmark: every method tuned and evaluated on one task, the same way for all of them.
+"""The benchmark: every method tuned and evaluated on each task, the same way for all of them.
 
 Each method (:mod:`agents.methods`) is tuned with its stated budget on tuning seeds, then
 *evaluated on fresh trials* (other seeds, :func:`evaluate`), so selection does not flatter it.
@@ -29,7 +29,9 @@ import numpy as np
 
 from agents.base import EpisodicAgent, History, TrialRecord, run_trials, trial_seeds
 from agents.configs import MethodConfig
+from pneumatic_gym import tasks as suite
 from pneumatic_gym.config import TrialConfig
+from pneumatic_gym.tasks import Task
 
 __all__ = [
     "EVAL_SEED_KEY",
@@ -45,6 +47,8 @@ __all__ = [
 
 #: extra key of the evaluation trials' seeds: distinct from every tuning run's
 EVAL_SEED_KEY = 0xE7A1
+#: the results.json schema: 2 = several tasks (``meta.tasks``, a ``task`` per row)
+SCHEMA = 2
 
 
 @dataclass(frozen=True)
@@ -93,7 +97,10 @@ class BenchSettings:
 
 @dataclass(frozen=True)
 class BenchUnit:
-    """One (method, seed) of the benchmark: what a worker needs to tune and evaluate it."""
+    """One (task, method, seed) of the benchmark: what a worker needs to tune and evaluate it.
+
+    ``task`` is the configuration the agent is evaluated on, ``tune_task`` the one it is tuned
+    on (None: ``task``; a model-mismatch task differs)."""
 
     method: str
     seed: int
@@ -102,6 +109,13 @@ class BenchUnit:
     trials: int
     save_dir: str | None = None
     progress: bool = False
+    task_name: str = "default"
+    tune_task: TrialConfig | None = None
+
+
+def artifact_name(task: str, method: str, seed: int) -> str:
+    """The file stem of a saved agent in a run folder (the default task keeps the short form)."""
+    return f"{method}_seed{seed}" if task == "default" else f"{task}_{method}_seed{seed}"
 
 
 def _trial_metrics(rec: TrialRecord) -> dict[str, float]:
@@ -140,13 +154,17 @@ def bench_unit(unit: BenchUnit) -> tuple[dict[str, Any], TrialRecord]:
 
     recipe = methods.get(unit.method)
     t0 = time.perf_counter()
+    tune = unit.task if unit.tune_task is None else unit.tune_task
     built = recipe.build(
-        unit.task, unit.config, seed=unit.seed, progress=unit.progress, log_dir=unit.save_dir
+        tune, unit.config, seed=unit.seed, progress=unit.progress, log_dir=unit.save_dir
     )
     if unit.save_dir is not None and hasattr(built.agent, "save"):
-        built.agent.save(Path(unit.save_dir) / f"{unit.method}_seed{unit.seed}")
+        built.agent.save(
+            Path(unit.save_dir) / artifact_name(unit.task_name, unit.method, unit.seed)
+        )
     hist, out = evaluate(unit.task, built.agent, unit.trials, unit.seed)
     out |= {
+        "task": unit.task_name,
         "method": unit.method,
         "seed": unit.seed,
         "trials": unit.trials,
@@ -342,9 +360,30 @@ def git_commit() -> str | None:
 RESUME_KEYS = ("methods", "seeds", "trials", "target_mm")
 
 
+def as_tasks(tasks: Mapping[str, Task] | TrialConfig) -> dict[str, Task]:
+    """The tasks of a run: a mapping name -> :class:`~pneumatic_gym.tasks.Task`, or one trial
+    configuration (then named ``default`` if it is the default task, else ``custom``)."""
+    if isinstance(tasks, TrialConfig):
+        if tasks == TrialConfig():
+            return {"default": suite.get("default")}
+        return {"custom": custom_task(tasks)}
+    out = dict(tasks)
+    if not out:
+        raise ValueError("a benchmark needs at least one task")
+    for name, t in out.items():
+        if not isinstance(t, Task):
+            raise ValueError(f"task {name!r} must be a Task, got {type(t).__name__}")
+    return out
+
+
+def custom_task(config: TrialConfig, name: str = "custom") -> Task:
+    """A user's trial configuration as a (dev) task of its own."""
+    return Task(name, "custom", "a user's trial configuration", "dev", config)
+
+
 def _meta(
     settings: BenchSettings,
-    task: TrialConfig,
+    tasks: Mapping[str, Task],
     configs: Mapping[str, MethodConfig],
     argv: Sequence[str] | None,
 ) -> dict[str, Any]:
@@ -352,8 +391,7 @@ def _meta(
         "argv": list(argv if argv is not None else sys.argv[1:]),
         "settings": asdict(settings),
         "env_id": "PneumaticServo-v0",
-        "task": task.to_dict(),
-        "task_fingerprint": task.fingerprint(),
+        "tasks": {name: t.to_dict() for name, t in tasks.items()},
         "configs": {m: configs[m].to_dict() for m in settings.methods},
         "versions": versions(),
         "git_commit": git_commit(),
@@ -362,17 +400,35 @@ def _meta(
     }
 
 
+def upgrade(results: Mapping[str, Any]) -> dict[str, Any]:
+    """A ``results.json`` of any schema in the current one (schema 1: one task, stored as
+    ``meta.task``; its rows get that task's name)."""
+    res = copy.deepcopy(dict(results))
+    if res.get("schema", 1) >= SCHEMA:
+        return res
+    meta = res["meta"]
+    cfg = TrialConfig.from_dict(meta.pop("task"))
+    meta.pop("task_fingerprint", None)
+    tasks = as_tasks(cfg)
+    meta["tasks"] = {n: t.to_dict() for n, t in tasks.items()}
+    name = next(iter(tasks))
+    for row in res["runs"]:
+        row.setdefault("task", name)
+    res["schema"] = SCHEMA
+    return res
+
+
 def resume_mismatches(
     stored: Mapping[str, Any],
     settings: BenchSettings,
-    task: TrialConfig,
+    tasks: Mapping[str, Task] | TrialConfig,
     configs: Mapping[str, MethodConfig],
 ) -> list[str]:
     """What differs between a stored run's ``results.json`` and the current settings (empty:
-    the run can be resumed). Compares the run settings of :data:`RESUME_KEYS`, the task, every
-    method's configuration and the git commit."""
-    meta = stored.get("meta", {})
-    now = _meta(settings, task, configs, None)
+    the run can be resumed). Compares the run settings of :data:`RESUME_KEYS`, the tasks (names
+    and both configurations), every method's configuration and the git commit."""
+    meta = upgrade(stored).get("meta", {})
+    now = _meta(settings, as_tasks(tasks), configs, None)
     out = []
     for key in RESUME_KEYS:
         a, b = meta.get("settings", {}).get(key), now["settings"][key]
@@ -380,13 +436,20 @@ def resume_mismatches(
             list(b) if isinstance(b, (list, tuple)) else b
         ):
             out.append(f"{key}: stored {a!r}, now {b!r}")
-    if meta.get("task_fingerprint") != now["task_fingerprint"]:
-        diff = [
-            k
-            for k in now["task"]
-            if meta.get("task", {}).get(k) != json.loads(json.dumps(now["task"][k]))
-        ]
-        out.append(f"task: differs in {', '.join(diff) or 'its fields'}")
+    old_tasks = meta.get("tasks", {})
+    if list(old_tasks) != list(now["tasks"]):
+        out.append(f"tasks: stored {list(old_tasks)}, now {list(now['tasks'])}")
+    for name, t in now["tasks"].items():
+        old = old_tasks.get(name)
+        if old is None:
+            continue
+        for part in ("config", "tune_config"):
+            new_part = json.loads(json.dumps(t[part]))
+            if old.get(part) != new_part:
+                diff = sorted(
+                    k for k in (new_part or {}) if (old.get(part) or {}).get(k) != new_part[k]
+                )
+                out.append(f"task {name} {part}: differs in {', '.join(diff) or 'its fields'}")
     for m, cfg in now["configs"].items():
         old = meta.get("configs", {}).get(m)
         if old != cfg:
@@ -465,45 +528,72 @@ class _Interrupt:
             signal.signal(signal.SIGTERM, self._old_term)
 
 
+#: relative cost of a unit per trial sample, to start the longest units first
+_COST = {"wilc-ga": 8.0, "q-ilc": 4.0, "p-ilc": 2.5, "zn-pid": 2.0, "grid-pid": 2.0, "ppo": 100.0}
+
+
+def record_task(tasks: Sequence[str]) -> str:
+    """The task whose seed-0 evaluation trials are saved (``trial_<method>.npz``, the tracking
+    plots): ``default`` when it runs, else the first."""
+    return "default" if "default" in tasks else tasks[0]
+
+
 def run_benchmark(
     settings: BenchSettings,
-    task: TrialConfig,
+    tasks: Mapping[str, Task] | TrialConfig,
     configs: Mapping[str, MethodConfig],
     *,
     argv: Sequence[str] | None = None,
     resume: bool = False,
 ) -> dict[str, Any]:
-    """Run every (method, seed) unit into the run folder ``settings.out``; write
+    """Run every (task, method, seed) unit into the run folder ``settings.out``; write
     ``results.json`` after each (atomically: an interrupted run keeps what finished), then
-    ``results.md`` and the plots. With ``resume``, the units already in the folder's
-    ``results.json`` are kept and only the others run (check :func:`resume_mismatches` first).
-    Returns the results; ``results["complete"]`` is False after Ctrl-C or a failed unit
-    (``results["interrupted"]`` tells which)."""
+    ``results.md`` and the plots. ``tasks`` maps names to
+    :class:`~pneumatic_gym.tasks.Task` (or is one trial configuration). With ``resume``, the
+    units already in the folder's ``results.json`` are kept and only the others run (check
+    :func:`resume_mismatches` first). Returns the results; ``results["complete"]`` is False
+    after Ctrl-C or a failed unit (``results["interrupted"]`` tells which)."""
     from agents.executor import UnitFailed, caused_by_interrupt, make_executor
 
+    tasks = as_tasks(tasks)
     out = Path(settings.out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "results.json"
-    target = settings.target_mm * 1e-3
     results: dict[str, Any] = {
-        "meta": _meta(settings, task, configs, argv),
+        "schema": SCHEMA,
+        "meta": _meta(settings, tasks, configs, argv),
         "runs": [],
         "complete": False,
     }
     if resume:
-        stored = json.loads(path.read_text())
+        stored = upgrade(json.loads(path.read_text()))
         results["runs"] = list(stored.get("runs", []))
         results["meta"]["resumed_from_argv"] = stored.get("meta", {}).get("argv")
-    done = {(r["method"], r["seed"]) for r in results["runs"]}
+    done = {(r["task"], r["method"], r["seed"]) for r in results["runs"]}
     every = [
-        BenchUnit(m, seed, task, configs[m], settings.trials, str(out), settings.progress)
+        BenchUnit(
+            m,
+            seed,
+            t.config,
+            configs[m],
+            settings.trials,
+            str(out),
+            settings.progress,
+            name,
+            t.tune_config,
+        )
+        for name, t in tasks.items()
         for seed in range(settings.seeds)
         for m in settings.methods
     ]
-    order = {(u.method, u.seed): i for i, u in enumerate(every)}
-    units = [u for u in every if (u.method, u.seed) not in done]
+    order = {(u.task_name, u.method, u.seed): i for i, u in enumerate(every)}
+    units = [u for u in every if (u.task_name, u.method, u.seed) not in done]
+    if (settings.workers or 1) > 1 or settings.backend == "ray":
+        # the longest units first, so the last ones to finish are short (the pool stays busy)
+        units.sort(key=lambda u: -_COST.get(u.method, 1.0) * u.task.n_steps)
+    keep = record_task(list(tasks))
     print(
-        f"run folder {out}: {len(units)} of {len(every)} (method, seed) units to run",
+        f"run folder {out}: {len(units)} of {len(every)} (task, method, seed) units to run",
         flush=True,
     )
     _write_json(path, results)
@@ -512,13 +602,14 @@ def run_benchmark(
         try:
             for _, (row, rec) in executor.imap(bench_unit, units):
                 results["runs"].append(row)
-                results["runs"].sort(key=lambda r: order[(r["method"], r["seed"])])
-                if row["seed"] == 0:
+                results["runs"].sort(key=lambda r: order[(r["task"], r["method"], r["seed"])])
+                if row["seed"] == 0 and row["task"] == keep:
                     _save_record(out, row["method"], rec)
-                results["summary"] = summarize(results["runs"], target, settings.methods)
+                results["summary"] = summarize_run(results)
                 _write_json(path, results)
+                where = "" if len(tasks) == 1 else f"{row['task']} "
                 print(
-                    f"[seed {row['seed']}] {row['method']}: final RMS "
+                    f"[{where}seed {row['seed']}] {row['method']}: final RMS "
                     f"{1e3 * row['final_rms_m']:.3f} mm, {row['total_steps']:,} env steps, "
                     f"{row['wall_s']:.1f} s",
                     flush=True,
@@ -531,8 +622,16 @@ def run_benchmark(
                 results["interrupted"] = True
             else:
                 u = units[exc.index]
-                results["failed"] = {"method": u.method, "seed": u.seed, "error": str(exc)}
-                print(f"method {u.method!r}, seed {u.seed} failed: {exc}", file=sys.stderr)
+                results["failed"] = {
+                    "task": u.task_name,
+                    "method": u.method,
+                    "seed": u.seed,
+                    "error": str(exc),
+                }
+                print(
+                    f"task {u.task_name}, method {u.method!r}, seed {u.seed} failed: {exc}",
+                    file=sys.stderr,
+                )
         finally:
             executor.close()
         if results.get("interrupted"):
@@ -541,16 +640,28 @@ def run_benchmark(
                 f"with the same options and --resume {out}",
                 file=sys.stderr,
             )
-        results["summary"] = summarize(results["runs"], target, settings.methods)
+        results["summary"] = summarize_run(results)
         _write_json(path, results)
         write_report(results, out)
     return results
 
 
+def summarize_run(results: Mapping[str, Any]) -> dict[str, Any]:
+    """Per task, :func:`summarize` of its rows: ``{task: {method: ...}}``."""
+    meta = results["meta"]
+    st = meta["settings"]
+    target = st["target_mm"] * 1e-3
+    return {
+        name: summarize([r for r in results["runs"] if r["task"] == name], target, st["methods"])
+        for name in meta["tasks"]
+    }
+
+
 def write_report(results: Mapping[str, Any], out: Path) -> None:
     """``results.md`` and the plots of a run folder from its results (and saved trials)."""
-    from agents.plots import bench_plots
+    from agents.plots import bench_plots, suite_plots
 
+    results = upgrade(results)
     meta = results["meta"]
     st = meta["settings"]
     target = st["target_mm"] * 1e-3
@@ -560,16 +671,24 @@ def write_report(results: Mapping[str, Any], out: Path) -> None:
         for m in st["methods"]
         if (out / f"trial_{m}.npz").is_file()
     }
-    if results["runs"]:
-        bench_plots(results["runs"], records, out, st["methods"], target)
+    keep = record_task(list(meta["tasks"]))
+    rows = [r for r in results["runs"] if r["task"] == keep]
+    if rows:
+        bench_plots(rows, records, out, st["methods"], target)
+    if len(meta["tasks"]) > 1 and results["runs"]:
+        suite_plots(results, out)
 
 
 def report(results: Mapping[str, Any]) -> str:
-    """The run's ``results.md``: what ran (settings, seeds, commit), the headline, the table."""
+    """The run's ``results.md``: what ran (settings, seeds, commit), the suite tables when it
+    ran several tasks, then per task its headline and table."""
+    from agents.suite import suite_markdown
+
+    results = upgrade(results)
     meta = results["meta"]
     st = meta["settings"]
     target = st["target_mm"] * 1e-3
-    summary = results.get("summary", {})
+    summary = summarize_run(results)
     state = (
         "complete"
         if results.get("complete")
@@ -579,30 +698,43 @@ def report(results: Mapping[str, Any]) -> str:
         if results.get("failed")
         else "running"
     )
+    tasks = meta["tasks"]
     lines = [
         "# Benchmark run",
         "",
-        f"* status: {state}; {len(results['runs'])} (method, seed) units finished",
+        f"* status: {state}; {len(results['runs'])} (task, method, seed) units finished",
         f"* command: `pneumatic-servo bench {' '.join(meta['argv'])}`",
         f"* methods: {', '.join(st['methods'])}; seeds 0..{st['seeds'] - 1}; "
         f"{st['trials']} evaluation trials (RMS of the true position, eq.(22))",
-        f"* task fingerprint {meta['task_fingerprint']}: {_task_line(meta['task'])}",
+        f"* tasks: {', '.join(tasks)}",
         f"* commit {meta.get('git_commit') or 'unknown'}; {meta['machine']}, {meta['cpus']} CPUs",
         "",
     ]
-    if "headline" in summary:
-        h = summary["headline"]
-        ppo_train = next((r["tuning_steps"] for r in results["runs"] if r["method"] == "ppo"), None)
+    if len(tasks) > 1 and results["runs"]:
+        lines += ["## The suite", "", suite_markdown(results), ""]
+    for name, t in tasks.items():
+        rows = [r for r in results["runs"] if r["task"] == name]
+        if len(tasks) > 1:
+            lines += [f"## {name} ({t['split']}): {t['purpose']}", ""]
         lines += [
-            f"**Headline:** WILC (GA rules) after {st['trials']} trials "
-            f"{1e3 * h['wilc_ga_final_rms_m']:.3f} mm; PPO after {ppo_train:,} training env "
-            f"steps {1e3 * h['ppo_final_rms_m']:.3f} mm "
-            f"({h['ppo_steps_over_wilc_trial_steps']:.0f}× WILC's trial steps, "
-            f"{h['ppo_steps_over_wilc_total_steps']:.2f}× its total with tuning).",
+            f"* task {name}, fingerprint {t['fingerprint']}: {_task_line(t['config'])}; "
+            f"{t['protocol']}",
             "",
         ]
-    lines.append(table(summary, target))
-    return "\n".join(lines)
+        task_summary = summary.get(name, {})
+        if "headline" in task_summary:
+            h = task_summary["headline"]
+            ppo_train = next((r["tuning_steps"] for r in rows if r["method"] == "ppo"), None)
+            lines += [
+                f"**Headline:** WILC (GA rules) after {st['trials']} trials "
+                f"{1e3 * h['wilc_ga_final_rms_m']:.3f} mm; PPO after {ppo_train:,} training env "
+                f"steps {1e3 * h['ppo_final_rms_m']:.3f} mm "
+                f"({h['ppo_steps_over_wilc_trial_steps']:.0f}× WILC's trial steps, "
+                f"{h['ppo_steps_over_wilc_total_steps']:.2f}× its total with tuning).",
+                "",
+            ]
+        lines += [table(task_summary, target), ""]
+    return "\n".join(lines).rstrip()
 
 
 def _task_line(task: Mapping[str, Any]) -> str:

@@ -1,7 +1,8 @@
 """The ``pneumatic-servo`` command line.
 
-* ``pneumatic-servo bench [...]``: every method tuned and evaluated on one task
+* ``pneumatic-servo bench [...]``: every method tuned and evaluated on each selected task
   (``pneumatic-servo bench --help`` lists every option of every method, with units and defaults).
+* ``pneumatic-servo tasks``: the task suite (name, family, split, purpose, protocol).
 * ``pneumatic-servo report RUN_FOLDER``: rewrite a run folder's ``results.md`` and plots from
   its ``results.json`` and saved trials (no env steps).
 * ``pneumatic-servo demo``: a few trials of the env under a fixed PID, per-trial RMS.
@@ -21,8 +22,10 @@ from typing import Any, NamedTuple
 from agents import methods
 from agents.configs import MethodConfig
 from agents.settings import SettingError, add_options, collect
+from pneumatic_gym import tasks as suite
 from pneumatic_gym.config import TrialConfig
 from pneumatic_gym.references import REFERENCES
+from pneumatic_gym.tasks import Task
 
 __all__ = ["BenchRequest", "bench_parser", "main", "parse_bench"]
 
@@ -36,6 +39,7 @@ examples:
   pneumatic-servo bench                                     # every method, small budget
   pneumatic-servo bench --methods wilc-paper,q-ilc --alpha 0.6 --level 7 --trials 30
   pneumatic-servo bench --ppo-steps 4000000 --seeds 2 --out results/full
+  pneumatic-servo bench --task all --trials 30 --seeds 3 --methods zn-pid,q-ilc,wilc-ga
 """
 
 
@@ -131,7 +135,15 @@ def bench_parser() -> argparse.ArgumentParser:
         help="parallel units: local process pool size (default 1: in this process) or Ray "
         "CPUs of a local instance (default: all)",
     )
-    task = p.add_argument_group("task (the trial configuration; default: the default task)")
+    task = p.add_argument_group(
+        "tasks (default: the default task; the options below change every selected task)"
+    )
+    task.add_argument(
+        "--task",
+        default="default",
+        help="a task of the suite (pneumatic-servo tasks lists them), a comma-separated list, "
+        "or all / dev / test (default: default)",
+    )
     by_name = {f.name: f for f in dataclasses.fields(TrialConfig)}
     for name in _TASK_FIELDS:
         f = by_name[name]
@@ -174,9 +186,39 @@ class BenchRequest(NamedTuple):
     """A parsed and checked ``pneumatic-servo bench`` command."""
 
     settings: Any  # agents.bench.BenchSettings
-    task: TrialConfig
+    tasks: dict[str, Task]
     configs: dict[str, MethodConfig]
     resume: bool
+
+
+def select_tasks(spec: str, changes: dict[str, Any]) -> dict[str, Task]:
+    """The tasks ``--task`` names (``all``, ``dev``, ``test`` or names, comma-separated) with
+    ``changes`` (trial-configuration fields) applied to both their configurations."""
+    picked: list[str] = []
+    for part in (p.strip() for p in spec.split(",")):
+        if not part:
+            continue
+        if part == "all":
+            picked += suite.names()
+        elif part in ("dev", "test"):
+            picked += suite.names(part)
+        else:
+            picked.append(suite.get(part).name)
+    if not picked:
+        raise ValueError("name at least one task")
+    out: dict[str, Task] = {}
+    for name in dict.fromkeys(picked):
+        t = suite.get(name)
+        if changes:
+            changed = ", ".join(f"{k}={v}" for k, v in changes.items())
+            t = dataclasses.replace(
+                t,
+                purpose=f"{t.purpose} (changed: {changed})",
+                config=t.config.replace(**changes),
+                tune_config=None if t.tune_config is None else t.tune_config.replace(**changes),
+            )
+        out[name] = t
+    return out
 
 
 def parse_bench(argv: Sequence[str] | None) -> BenchRequest:
@@ -195,18 +237,20 @@ def parse_bench(argv: Sequence[str] | None) -> BenchRequest:
         ap.error("--trials must be ≥ 2 (trial 1 of a learner is its first-trial controller)")
     task_kw = {k.split(":", 1)[1]: v for k, v in vars(ns).items() if k.startswith("task:")}
     try:
-        task = TrialConfig(**task_kw)
+        tasks = select_tasks(ns.task, task_kw)
     except ValueError as exc:
-        ap.error(f"task: {exc}")
+        ap.error(f"--task: {exc}")
     try:
         configs = collect(ns, _method_groups(), names)
     except SettingError as exc:
         ap.error(str(exc))
     for m in names:
-        try:
-            methods.get(m).check(task, configs[m])
-        except ValueError as exc:
-            ap.error(f"method {m}: {exc}")
+        for tname, t in tasks.items():
+            for cfg in {id(c): c for c in (t.config, t.tune_on)}.values():
+                try:
+                    methods.get(m).check(cfg, configs[m])
+                except ValueError as exc:
+                    ap.error(f"method {m} on task {tname}: {exc}")
     if ns.resume is not None:
         if ns.name is not None:
             ap.error("--resume continues an existing run folder: leave --name out")
@@ -264,13 +308,13 @@ def parse_bench(argv: Sequence[str] | None) -> BenchRequest:
             stored = json.loads((run_dir / "results.json").read_text())
         except (OSError, ValueError) as exc:
             ap.error(f"--resume: {run_dir / 'results.json'} cannot be read: {exc}")
-        diff = resume_mismatches(stored, settings, task, configs)
+        diff = resume_mismatches(stored, settings, tasks, configs)
         if diff:
             ap.error(
                 f"--resume {str(run_dir)!r}: the stored run differs from these settings: "
                 + "; ".join(diff)
             )
-    return BenchRequest(settings, task, configs, ns.resume is not None)
+    return BenchRequest(settings, tasks, configs, ns.resume is not None)
 
 
 def _fresh_run_dir(parent: Path) -> Path:
@@ -286,9 +330,9 @@ def bench(argv: Sequence[str] | None = None) -> int:
     """``pneumatic-servo bench``: exit 0 when every unit finished, 130 otherwise."""
     from agents.bench import report, run_benchmark
 
-    settings, task, configs, resume = parse_bench(argv)
+    settings, tasks, configs, resume = parse_bench(argv)
     try:
-        res = run_benchmark(settings, task, configs, argv=argv, resume=resume)
+        res = run_benchmark(settings, tasks, configs, argv=argv, resume=resume)
     except KeyboardInterrupt:  # outside the units (e.g. while plotting): results.json is saved
         print(f"interrupted; the run folder is {settings.out}", file=sys.stderr)
         return 130
@@ -334,12 +378,30 @@ def demo(trials: int, seed: int) -> int:
     return 0
 
 
+def list_tasks() -> int:
+    """``pneumatic-servo tasks``: the suite, one line per task, then the split rule."""
+    print(f"{'task':<18} {'family':<15} {'split':<5} {'steps':>5}  purpose; protocol")
+    for name, t in suite.TASKS.items():
+        rep = "" if t.repeatable else " [non-repeatable]"
+        print(
+            f"{name:<18} {t.family:<15} {t.split:<5} {t.config.n_steps:>5}  {t.purpose}{rep}; "
+            f"{t.protocol}"
+        )
+    n_dev, n_test = len(suite.names("dev")), len(suite.names("test"))
+    print(
+        f"\n{len(suite.TASKS)} tasks: {n_dev} dev, {n_test} test. Split rule (fixed before any "
+        "method ran on a test task): within each family, in this order, dev and test alternate, "
+        "starting with dev. Design choices use dev tasks only."
+    )
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="pneumatic-servo",
-        description="Commands: bench (every method on one task; see pneumatic-servo bench "
-        "--help), report (rewrite a run's results.md and plots) and demo (the env under a "
-        "fixed PID).",
+        description="Commands: bench (every method on the selected tasks; see pneumatic-servo "
+        "bench --help), tasks (the task suite), report (rewrite a run's results.md and "
+        "plots) and demo (the env under a fixed PID).",
     )
     sub = parser.add_subparsers(dest="command", required=True)
     p_demo = sub.add_parser("demo", help="a few trials of the env under a PID, per-trial RMS")
@@ -350,6 +412,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         add_help=False,
         help="every method tuned and evaluated on one task (see: pneumatic-servo bench --help)",
     )
+    sub.add_parser("tasks", help="the task suite: name, family, split, purpose, protocol")
     p_rep = sub.add_parser("report", help="rewrite a run folder's results.md and plots")
     p_rep.add_argument("run_folder", type=Path, help="a folder written by pneumatic-servo bench")
     args, rest = parser.parse_known_args(argv)
@@ -370,6 +433,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(f"unrecognized arguments: {' '.join(rest)}")
     if args.command == "demo":
         return demo(args.trials, args.seed)
+    if args.command == "tasks":
+        return list_tasks()
     return 2  # pragma: no cover - argparse rejects unknown commands
 
 

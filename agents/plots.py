@@ -18,7 +18,7 @@ import numpy as np
 
 from agents.base import TrialRecord
 
-__all__ = ["bench_plots"]
+__all__ = ["bench_plots", "suite_plots"]
 
 
 def _plt() -> Any:
@@ -111,3 +111,75 @@ def bench_plots(
         fig.tight_layout()
         fig.savefig(out / f"tracking_{m}.png", dpi=100)
         plt.close(fig)
+
+
+def suite_plots(results: Mapping[str, Any], out: Path) -> None:
+    """A run over several tasks: ``suite_heatmap.png`` (task × method RMS at the last reported
+    trial, log colour scale, dev and test tasks apart) and ``suite_curves.png`` (RMS per trial,
+    mean over seeds, one panel per task)."""
+    from matplotlib.colors import LogNorm
+
+    from agents.suite import suite_summary
+
+    plt = _plt()
+    s = suite_summary(results)
+    meta = results["meta"]
+    methods = list(meta["settings"]["methods"])
+    names = [n for sp in ("dev", "test") for n, t in meta["tasks"].items() if t["split"] == sp]
+    names = [n for n in names if n in s["tasks"]]
+    t_last = str(s["trial"])
+    grid = np.full((len(names), len(methods)), np.nan)
+    for i, n in enumerate(names):
+        for j, m in enumerate(methods):
+            if m in s["tasks"][n]:
+                grid[i, j] = 1e3 * s["tasks"][n][m]["rms_m"][t_last]
+    fig, ax = plt.subplots(figsize=(1.3 * len(methods) + 3, 0.36 * len(names) + 1.6))
+    finite = grid[np.isfinite(grid)]
+    norm = LogNorm(vmin=max(finite.min(), 1e-3), vmax=finite.max()) if finite.size else None
+    im = ax.imshow(grid, cmap="viridis_r", norm=norm, aspect="auto")
+    for i in range(len(names)):
+        for j in range(len(methods)):
+            if np.isfinite(grid[i, j]):
+                ax.text(
+                    j,
+                    i,
+                    f"{grid[i, j]:.2g}",
+                    ha="center",
+                    va="center",
+                    fontsize=7,
+                    color="w" if norm is not None and norm(grid[i, j]) > 0.6 else "k",
+                )
+    labels = [f"{n} ({meta['tasks'][n]['split']})" for n in names]
+    ax.set_yticks(range(len(names)), labels, fontsize=8)
+    ax.set_xticks(range(len(methods)), methods, fontsize=8, rotation=30, ha="right")
+    n_dev = sum(meta["tasks"][n]["split"] == "dev" for n in names)
+    if 0 < n_dev < len(names):
+        ax.axhline(n_dev - 0.5, color="r", lw=1.5)
+    ax.set_title(f"RMS error of x_p at trial {t_last} [mm], mean over seeds", fontsize=10)
+    fig.colorbar(im, ax=ax, label="mm")
+    fig.tight_layout()
+    fig.savefig(out / "suite_heatmap.png", dpi=110)
+    plt.close(fig)
+
+    cols = 5
+    rows_n = -(-len(names) // cols)
+    fig, axes = plt.subplots(rows_n, cols, figsize=(3.2 * cols, 2.4 * rows_n), squeeze=False)
+    for ax, n in zip(axes.flat, names, strict=False):
+        for j, m in enumerate(methods):
+            rs = [r for r in results["runs"] if r["task"] == n and r["method"] == m]
+            if not rs:
+                continue
+            curve = 1e3 * np.mean([r["rms_per_trial_m"] for r in rs], axis=0)
+            ax.semilogy(np.arange(1, curve.size + 1), curve, color=f"C{j}", lw=1, label=m)
+        ax.set_title(f"{n} ({meta['tasks'][n]['split']})", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(True, which="both", alpha=0.2)
+    for ax in list(axes.flat)[len(names) :]:
+        ax.axis("off")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower right", fontsize=8, ncol=2, frameon=False)
+    fig.supxlabel("evaluation trial", fontsize=9)
+    fig.supylabel("RMS error of x_p [mm] (mean over seeds)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out / "suite_curves.png", dpi=100)
+    plt.close(fig)

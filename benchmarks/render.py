@@ -8,8 +8,8 @@ the same figure rebuilt from scratch every frame (how the env rendered before it
 figure: clear, new axes, plot, layout, draw), and of Gymnasium's Pendulum-v1 (needs pygame:
 ``pip install "gymnasium[classic-control]"``; its row is left out without it), all in one run.
 Then ``RecordVideo`` records one whole default trial in a fresh subprocess: wall time, peak
-resident memory of that process (ffmpeg, a child, is not counted), the video's length and size. Target: a frame
-≥ 10× cheaper than the rebuilt figure.
+resident memory of that process (ffmpeg, a child, is not counted), the video's length and
+size. Target: a frame ≥ 10× cheaper than the rebuilt figure.
 """
 
 from __future__ import annotations

@@ -328,7 +328,18 @@ class TrialConfig:
     @classmethod
     def from_kwargs(cls, config: TrialConfig | None = None, **kwargs: Any) -> TrialConfig:
         """``config`` (default: the default task) with ``kwargs`` applied: what the envs do with
-        their keyword arguments. Unknown names raise ValueError listing the known ones."""
+        their keyword arguments. ``task="name"`` starts from a task of the suite
+        (:mod:`pneumatic_gym.tasks`: its run-on configuration) instead. Unknown names raise
+        ValueError listing the known ones."""
+        task = kwargs.pop("task", None)
+        if task is not None:
+            from pneumatic_gym import tasks
+
+            if config is not None:
+                raise ValueError("give config or task, not both")
+            if not isinstance(task, str):
+                raise ValueError(f"task must be a task name, got {task!r}")
+            config = tasks.get(task).config
         base = cls() if config is None else config
         if not isinstance(base, TrialConfig):
             raise ValueError(f"config must be a TrialConfig, got {type(config).__name__}")

@@ -31,7 +31,7 @@ def test_bench_cli_tiny_run(tmp_path: Path) -> None:
     assert res["complete"] and len(res["runs"]) == 3
     assert res["meta"]["versions"]["gymnasium"] == gym.__version__
     assert res["meta"]["configs"]["wilc-paper"]["level"] == 5
-    assert res["meta"]["task"]["duration"] == 0.512
+    assert res["meta"]["tasks"]["default"]["config"]["duration"] == 0.512
     for row in res["runs"]:
         assert len(row["rms_per_trial_m"]) == 2 and row["final_rms_m"] > 0
         assert row["total_steps"] >= row["eval_steps"] == 2 * 512
@@ -53,9 +53,10 @@ def test_bench_cli_tiny_run(tmp_path: Path) -> None:
 def test_cli_alpha_and_level_reach_the_learning_law() -> None:
     """``--alpha 0.6 --level 7`` from the command line: the learned profile's increment between
     trials is α·W*(u^f) of the previous trial with W* at level 7 (the law, measured on a run)."""
-    _, task, configs, _ = parse_bench(
+    _, tasks, configs, _ = parse_bench(
         ["--methods", "wilc-paper", "--alpha", "0.6", "--level", "7", "--duration", "1.024"]
     )
+    task = tasks["default"].config
     built = methods.get("wilc-paper").build(task, configs["wilc-paper"])
     env = gym.make("PneumaticServo-v0", config=task)
     r1, r2, r3 = run_trials(env, built.agent, 3, seed=5).records
@@ -164,7 +165,8 @@ def test_resume_refusal_names_what_differs(
     for extra, says in (
         (["--trials", "3"], "trials: stored 2, now 3"),
         (["--zn-gains", "8"], "zn-pid configuration: differs in zn_gains"),
-        (["--duration", "0.256"], "task: differs in duration"),
+        (["--duration", "0.256"], "task default config: differs in duration"),
+        (["--task", "noise-free"], "tasks: stored ['default'], now ['noise-free']"),
         (["--methods", "zn-pid,grid-pid"], "methods: stored"),
     ):
         with pytest.raises(SystemExit):
