@@ -206,11 +206,13 @@ def select_tasks(spec: str, changes: dict[str, Any]) -> dict[str, Task]:
             picked.append(suite.get(part).name)
     if not picked:
         raise ValueError("name at least one task")
+    if "reference" in changes and "reference_kwargs" not in changes:
+        changes = {**changes, "reference_kwargs": None}  # a new reference: its own defaults
     out: dict[str, Task] = {}
     for name in dict.fromkeys(picked):
         t = suite.get(name)
         if changes:
-            changed = ", ".join(f"{k}={v}" for k, v in changes.items())
+            changed = ", ".join(f"{k}={v}" for k, v in changes.items() if v is not None)
             t = dataclasses.replace(
                 t,
                 purpose=f"{t.purpose} (changed: {changed})",

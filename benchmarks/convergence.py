@@ -186,6 +186,27 @@ def study(seconds: float, substeps: tuple[int, ...]) -> dict[str, Any]:
     return res
 
 
+def tables(res: dict[str, Any]) -> str:
+    """The study's tables (markdown), one per friction model, as the README shows them."""
+    lines = []
+    for name, r in res.items():
+        lines += [
+            f"{name[0].upper()}{name[1:]}: {r['stick_events_in_reference']} stick events in the "
+            f"reference; the kernel at 1000 sub-steps is {r['kernel_1000_vs_reference_um']:.3f} "
+            "µm RMS from it.",
+            "",
+            "| sub-steps | vs hybrid reference, RMS [µm] | max [µm] | vs kernel at 1000 [µm] |",
+            "|---:|---:|---:|---:|",
+        ]
+        for n, row in r["substeps"].items():
+            lines.append(
+                f"| {n} | {row['vs_reference_um']:.3f} | {row['vs_reference_max_um']:.2f} | "
+                f"{row['vs_kernel_1000_um']:.3f} |"
+            )
+        lines.append("")
+    return "\n".join(lines).rstrip()
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=2.4, help="length of the run [s] (2.4)")
@@ -196,18 +217,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     res = study(args.seconds, (2, 5, 10, 20, 40, 100))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(res, indent=1))
-    for name, r in res.items():
-        print(
-            f"\n{name}: {r['stick_events_in_reference']} stick events in the reference; kernel at "
-            f"1000 sub-steps vs reference {r['kernel_1000_vs_reference_um']:.3f} µm RMS"
-        )
-        print("| sub-steps | vs hybrid reference, RMS [µm] | max [µm] | vs kernel at 1000 [µm] |")
-        print("|---:|---:|---:|---:|")
-        for n, row in r["substeps"].items():
-            print(
-                f"| {n} | {row['vs_reference_um']:.3f} | {row['vs_reference_max_um']:.2f} | "
-                f"{row['vs_kernel_1000_um']:.3f} |"
-            )
+    print(tables(res))
     print(f"\nwrote {args.out}")
     return res
 

@@ -1,12 +1,14 @@
-"""Robustness: controllers tuned on the default plant, run on plant variants.
+"""Robustness: controllers tuned on the default plant, run on the suite's plant variants.
 
     python -m benchmarks.robustness [--out results/robustness] [--ppo-model PATH] [--seed 0]
 
-Every method is tuned once on the default plant by its recipe (:mod:`agents.methods`, the
-budgets of ``pneumatic-servo bench``: ZN, the PID grid, the P-/Q-ILC grids, the GA), then run
-for 8 fresh trials on each variant:
-heavier payload, lower supply pressure, higher friction, more sensor noise, non-repeatable load
-pulses, a slow load drift. The learners (ILC, WILC) keep their tuned hyperparameters but learn
+A view of the task suite (:mod:`pneumatic_gym.tasks`): every task that changes the plant, the
+sensor or the disturbances (the payload, supply, friction, noise, non-repeatable and mismatch
+families) applied to the *default* 4 s trial, so a policy trained on the default task (PPO) can
+run on it too. That is the suite's model-mismatch protocol for every plant variant: every method
+is tuned once on the default plant by its recipe (:mod:`agents.methods`, the budgets of
+``pneumatic-servo bench``: ZN, the PID grid, the P-/Q-ILC grids, the GA), then run for 8 fresh
+trials on each variant. The learners (ILC, WILC) keep their tuned hyperparameters but learn
 their feedforward anew on each variant (that is what ILC does on a new plant); PID and PPO do
 not learn. PPO is included when ``--ppo-model`` names a model saved by the benchmark
 (``results/ppo_seed0``; SB3 zips use pickle: trusted files only).
@@ -18,7 +20,6 @@ Writes ``robustness.json``, ``robustness.md`` (RMS at trial 8 per variant, mm) a
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import time
 from pathlib import Path
@@ -26,26 +27,28 @@ from typing import Any
 
 import numpy as np
 
-from pneumatic_gym import DisturbanceParams, PlantParams, SensorParams, TrialConfig
+from pneumatic_gym import TrialConfig
+from pneumatic_gym import tasks as suite
 
-_P = PlantParams()
-VARIANTS: dict[str, TrialConfig] = {
-    "nominal": TrialConfig(),
-    "payload 6 kg": TrialConfig(
-        params=dataclasses.replace(_P, cylinder=dataclasses.replace(_P.cylinder, mass=6.0))
-    ),
-    "supply 5 bar abs": TrialConfig(
-        params=dataclasses.replace(_P, gas=dataclasses.replace(_P.gas, P_s=5.0e5))
-    ),
-    "friction 1.8x": TrialConfig(
-        params=dataclasses.replace(
-            _P, friction=dataclasses.replace(_P.friction, coulomb=61.0, static=94.0)
-        )
-    ),
-    "noise 30 um": TrialConfig(sensor=SensorParams(noise_std=30e-6)),
-    "load pulses": TrialConfig(disturbance=DisturbanceParams(pulse_rate=2.0, pulse_force=80.0)),
-    "load drift": TrialConfig(disturbance=DisturbanceParams(drift_force=40.0)),
-}
+#: the suite's families whose tasks change the plant, sensor or disturbance (not the reference)
+PLANT_FAMILIES = ("payload", "supply", "friction", "noise", "non-repeatable", "mismatch")
+
+
+def variants() -> dict[str, TrialConfig]:
+    """``nominal`` (the default task) and each plant-variant task of the suite on the default
+    trial: its plant, sensor, disturbance and randomization with the default reference."""
+    base = TrialConfig()
+    out = {"nominal": base}
+    for name, t in suite.TASKS.items():
+        if t.family in PLANT_FAMILIES:
+            c = t.config
+            out[name] = base.replace(
+                params=c.params, sensor=c.sensor, disturbance=c.disturbance, randomize=c.randomize
+            )
+    return out
+
+
+VARIANTS: dict[str, TrialConfig] = variants()
 TUNED_ON = TrialConfig()
 #: the non-RL methods, tuned on :data:`TUNED_ON`
 METHODS = ("zn-pid", "grid-pid", "p-ilc", "q-ilc", "wilc-paper", "wilc-ga")
@@ -122,9 +125,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     finally:
         executor.close()
     table = {m: {v: row[v] for v in VARIANTS if v in row} for m, row in table.items()}
-    md = ["| method | " + " | ".join(names) + " |", "|---|" + "---:|" * len(names)]
-    for m, row in table.items():
-        md.append(f"| {m} | " + " | ".join(f"{1e3 * row[v][-1]:.3f}" for v in names) + " |")
+    ms = list(table)
+    md = ["| variant (suite task) | " + " | ".join(ms) + " |", "|---|" + "---:|" * len(ms)]
+    for v in names:
+        md.append(f"| {v} | " + " | ".join(f"{1e3 * table[m][v][-1]:.3f}" for m in ms) + " |")
     text = (
         f"RMS of the true position at trial {args.trials} [mm], controllers tuned on the "
         "default plant\n\n" + "\n".join(md)
@@ -143,11 +147,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(9, 4))
+    fig, ax = plt.subplots(figsize=(13, 4.4))
     w = 0.8 / len(table)
     for j, (m, row) in enumerate(table.items()):
         ax.bar(np.arange(len(names)) + j * w, [1e3 * row[v][-1] for v in names], w, label=m)
-    ax.set_xticks(np.arange(len(names)) + 0.4 - w / 2, names, rotation=15, fontsize=8)
+    ax.set_xticks(np.arange(len(names)) + 0.4 - w / 2, names, rotation=30, ha="right", fontsize=8)
     ax.set(
         ylabel=f"RMS at trial {args.trials} [mm]",
         yscale="log",

@@ -7,6 +7,13 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
+#: the README with every run of whitespace made one space (claims may wrap anywhere)
+FLAT = " ".join(README.split())
+
+
+def claim(text: str) -> bool:
+    """``text`` (whitespace-normalized) is in the README."""
+    return " ".join(text.split()) in FLAT
 
 
 def render_figures() -> dict[str, str]:
@@ -27,13 +34,91 @@ def render_figures() -> dict[str, str]:
 
 def test_readme_render_figures_match_the_committed_run() -> None:
     f = render_figures()
-    sentence = (
+    assert claim(
         f"({f['render_ms']} ms per frame against {f['rebuilt_ms']} ms for a figure rebuilt each "
-        f"frame, and\n  {f['pendulum_ms']} ms for Pendulum-v1, in one run of"
+        f"frame, and {f['pendulum_ms']} ms for Pendulum-v1, in one run of"
     )
-    assert sentence in README
-    video = (
-        f"one\n  default trial took {f['video_s']} s and peaked at {f['video_mib']} MiB "
-        f"resident ({f['video_base_mib']} MiB before recording), for a {f['video_len']} s\n  video."
+    assert claim(
+        f"one default trial took {f['video_s']} s and peaked at {f['video_mib']} MiB "
+        f"resident ({f['video_base_mib']} MiB before recording), for a {f['video_len']} s video."
     )
-    assert video in README
+
+
+def test_readme_tables_are_the_committed_results() -> None:
+    """Every generated block of the README is what ``python -m benchmarks.readme`` builds from
+    the committed JSON (regenerate with that command after committing new results)."""
+    from benchmarks.readme import BLOCKS, blocks_in, render
+
+    now = blocks_in(README)
+    assert set(now) == set(BLOCKS)
+    fresh = blocks_in(render(README))
+    for name in BLOCKS:
+        assert now[name] == fresh[name], f"README block {name!r} differs from its results"
+
+
+def test_readme_ppo_statement_matches_the_full_run() -> None:
+    """The sentence on PPO's best evaluations: each seed's best RMS and when it was reached."""
+    res = json.loads((ROOT / "benchmarks/figures/bench/results.json").read_text())
+    best = {}
+    for row in res["runs"]:
+        if row["method"] == "ppo":
+            steps, rms = min(row["info"]["curve"], key=lambda p: p[1])
+            best[row["seed"]] = (rms, steps)
+    reached = [s for s, (rms, _) in best.items() if rms <= 1e-3]
+    assert not reached, "a PPO seed reached 1 mm: the README says none did"
+    assert claim("PPO did not reach 1 mm RMS in 4 M steps")
+    for seed, (rms, steps) in best.items():
+        assert claim(f"{1e3 * rms:.2f} mm (seed {seed}, {steps / 1e6:.1f} M steps)")
+
+
+def test_readme_suite_claims_match_the_suite_run() -> None:
+    from agents.suite import suite_summary
+
+    res = json.loads((ROOT / "benchmarks/figures/suite/results.json").read_text())
+    s = suite_summary(res)
+    tasks, splits = s["tasks"], s["splits"]
+
+    def at(task: str, method: str, trial: int) -> str:
+        return f"{1e3 * tasks[task][method]['rms_m'][str(trial)]:.2f}"
+
+    wins = {sp: len(splits[sp]["wilc-ga"]["wins"]) for sp in splits}
+    n = {sp: sum(t["split"] == sp for t in res["meta"]["tasks"].values()) for sp in splits}
+    assert claim(
+        f"lowest trial-30 RMS on {wins['dev'] + wins['test']} of {len(tasks)} tasks** "
+        f"({wins['dev']} of {n['dev']} dev, {wins['test']} of {n['test']} test)"
+    )
+    assert all(v["wilc-ga"]["diverged_seeds"] == 0 for v in tasks.values())
+    agg = {sp: splits[sp]["wilc-ga"]["median_ratio_to_zn_pid"] for sp in splits}
+    assert claim(f"aggregate is {agg['dev']:.3f} (dev) and {agg['test']:.3f} (test)")
+    lost = [
+        t
+        for t, v in tasks.items()
+        if t not in splits["dev"]["wilc-ga"]["wins"] and t not in splits["test"]["wilc-ga"]["wins"]
+    ]
+    assert lost == ["amp-3mm"]
+    assert (
+        min(tasks["amp-3mm"].values(), key=lambda v: v["rms_m"]["30"])
+        is tasks["amp-3mm"]["grid-pid"]
+    )
+    assert claim(f"grid-tuned PID is best ({at('amp-3mm', 'grid-pid', 30)} mm)")
+    best = min(tasks, key=lambda t: tasks[t]["wilc-ga"]["rms_m"]["30"])
+    assert claim(f"best figure anywhere is {at(best, 'wilc-ga', 30)} mm (`{best}`)")
+    p_div = sum(v["p-ilc"]["diverged_seeds"] > 0 for v in tasks.values())
+    assert claim(f"P-ILC diverges by trial 30 on {p_div} of {len(tasks)} tasks")
+    assert claim(
+        f"task {at('default', 'p-ilc', 8)} mm at trial 8, {at('default', 'p-ilc', 30)} mm at trial"
+    )
+    assert tasks["mismatch-payload"]["q-ilc"]["diverged_seeds"] > 0
+    assert claim(
+        f"goes from {at('mismatch-payload', 'q-ilc', 8)} mm at trial 8 to "
+        f"{at('mismatch-payload', 'q-ilc', 30)} mm"
+    )
+    q_better = sum(
+        v["q-ilc"]["rms_m"]["30"] < v["wilc-paper"]["rms_m"]["30"] for v in tasks.values()
+    )
+    assert claim(f"Q-ILC beats WILC with the paper's rules on {q_better} of {len(tasks)} tasks")
+    q, w = (
+        {sp: splits[sp][m]["median_ratio_to_zn_pid"] for sp in splits}
+        for m in ("q-ilc", "wilc-paper")
+    )
+    assert claim(f"(dev {q['dev']:.3f} vs {w['dev']:.3f}, test {q['test']:.3f} vs {w['test']:.3f})")
