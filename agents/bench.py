@@ -47,6 +47,8 @@ __all__ = [
 
 #: extra key of the evaluation trials' seeds: distinct from every tuning run's
 EVAL_SEED_KEY = 0xE7A1
+#: the last evaluation trials the table's repeatable / non-repeatable split pools
+DIAGNOSED_TRIALS = 5
 #: the results.json schema: 2 = several tasks (``meta.tasks``, a ``task`` per row)
 SCHEMA = 2
 
@@ -138,12 +140,15 @@ def evaluate(
     hist = run_trials(env, agent, trials, seed=seeds, keep="all")
     env.close()
     rms = hist.rms_true[:, 0]
+    from agents.diagnostics import diagnose_records
+
     out = {
         "rms_per_trial_m": rms.tolist(),
         "final_rms_m": float(rms[-1]),
         **_trial_metrics(hist.records[-1]),
         "eval_steps": hist.env_steps,
         "best_trial": int(np.argmin(rms)) + 1,
+        "diagnostics": diagnose_records(hist.records[-DIAGNOSED_TRIALS:]).to_dict(),
     }
     return hist, out
 
@@ -236,7 +241,14 @@ def summarize(
             v = np.array([r[key] for r in rs], dtype=float)
             return [float(v.mean()), float(v.std())]
 
+        diag = [r.get("diagnostics") for r in rs]
         out[m] = {
+            "diagnostics": None
+            if any(d is None for d in diag)
+            else {
+                key: float(np.mean([d[key] for d in diag]))
+                for key in ("repeatable_rms_m", "nonrepeatable_rms_m", "u_rms", "u_rms_above_high")
+            },
             "seeds": len(rs),
             "final_rms_m": stat("final_rms_m"),
             "iae_m_s": stat("iae_m_s"),
@@ -271,10 +283,11 @@ def _median(values: list[int | None]) -> int | None:
 def table(summary: Mapping[str, Any], target: float) -> str:
     """The results table (markdown)."""
     lines = [
-        "| method | final RMS [mm] (mean ± std over seeds) | IAE [mm s] | max abs e [mm] "
+        "| method | final RMS [mm] (mean ± std over seeds) | repeatable / non-rep. [mm] "
+        "| IAE [mm s] | max abs e [mm] | u RMS / above 50 Hz "
         f"| env steps total (incl. tuning) | steps to RMS ≤ {target * 1e3:g} mm, median of seeds "
         "(w/o / with tuning) | wall [s] |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for m, s in summary.items():
         if m == "headline":
@@ -288,9 +301,16 @@ def table(summary: Mapping[str, Any], target: float) -> str:
             return f"{v:,}" if v is not None else "not reached"
 
         spread = f" ± {1e3 * s['final_rms_m'][1]:.3f}" if s["seeds"] >= 2 else ""
+        d = s.get("diagnostics")
+        split = (
+            "–"
+            if d is None
+            else f"{1e3 * d['repeatable_rms_m']:.3f} / {1e3 * d['nonrepeatable_rms_m']:.3f}"
+        )
+        effort = "–" if d is None else f"{d['u_rms']:.3f} / {d['u_rms_above_high']:.3f}"
         lines.append(
-            f"| {m} | {1e3 * s['final_rms_m'][0]:.3f}{spread} "
-            f"| {1e3 * s['iae_m_s'][0]:.3f} | {1e3 * s['max_abs_e_m'][0]:.2f} "
+            f"| {m} | {1e3 * s['final_rms_m'][0]:.3f}{spread} | {split} "
+            f"| {1e3 * s['iae_m_s'][0]:.3f} | {1e3 * s['max_abs_e_m'][0]:.2f} | {effort} "
             f"| {s['total_steps'][0]:,.0f} | {fmt(reach['without_tuning'])} / "
             f"{fmt(reach['with_tuning'])} | {s['wall_s'][0]:.1f} |"
         )

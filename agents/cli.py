@@ -380,6 +380,53 @@ def demo(trials: int, seed: int) -> int:
     return 0
 
 
+def diagnose_cmd(args: argparse.Namespace) -> int:
+    """``pneumatic-servo diagnose``: one method on one task, where its error sits."""
+    import json
+
+    from agents.diagnostics import diagnose_method
+    from agents.plots import diagnosis_plot
+
+    task = suite.get(args.task)
+    res = diagnose_method(
+        args.method,
+        task,
+        trials=args.trials,
+        replicas=args.replicas,
+        seed=args.seed,
+        pooled=min(args.pooled, args.trials),
+    )
+    args.out.mkdir(parents=True, exist_ok=True)
+    stem = args.out / f"diagnosis_{args.task}_{args.method}"
+    tmp = stem.with_suffix(".tmp")
+    tmp.write_text(json.dumps(res))
+    os.replace(tmp, stem.with_suffix(".json"))
+    diagnosis_plot(res, stem.with_suffix(".png"))
+    d = res["diagnosis"]
+    mm = 1e3
+    print(
+        f"{args.method} on {args.task}: RMS per trial [mm] "
+        + " ".join(f"{mm * v:.3f}" for v in res["rms_per_trial_m"])
+    )
+    print(
+        f"last {res['pooled']} trials: RMS {mm * d['rms_m']:.3f} mm = repeatable "
+        f"{mm * d['repeatable_rms_m']:.3f} (+) non-repeatable {mm * d['nonrepeatable_rms_m']:.3f}"
+        f" mm; trial-to-trial {mm * (d['trial_to_trial_rms_m'] or 0.0):.3f} mm; replica spread "
+        f"{mm * d['replica_spread_rms_m']:.3f} mm ({res['replicas']} replicas)"
+    )
+    print(
+        "repeatable energy by band: "
+        + ", ".join(f"{k} {100 * v:.1f} %" for k, v in d["bands"].items())
+    )
+    print(
+        "repeatable energy by time: "
+        + ", ".join(f"{k} {100 * v:.1f} %" for k, v in d["windows"].items())
+    )
+    print(f"command: RMS {d['u_rms']:.3f}, above 50 Hz {d['u_rms_above_high']:.3f}")
+    print(f"wrote {stem.with_suffix('.json')} and {stem.with_suffix('.png')}")
+    return 0
+
+
 def list_tasks() -> int:
     """``pneumatic-servo tasks``: the suite, one line per task, then the split rule."""
     print(f"{'task':<18} {'family':<15} {'split':<5} {'steps':>5}  purpose; protocol")
@@ -415,6 +462,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="every method tuned and evaluated on one task (see: pneumatic-servo bench --help)",
     )
     sub.add_parser("tasks", help="the task suite: name, family, split, purpose, protocol")
+    p_diag = sub.add_parser(
+        "diagnose",
+        help="one method on one task: repeatable / non-repeatable error, bands, time windows",
+    )
+    p_diag.add_argument("--method", required=True, choices=methods.names())
+    p_diag.add_argument("--task", default="default", help="a task of the suite (default)")
+    p_diag.add_argument("--trials", type=_positive_int, default=8, help="evaluation trials (8)")
+    p_diag.add_argument(
+        "--pooled", type=_positive_int, default=5, help="last trials pooled for the split (5)"
+    )
+    p_diag.add_argument(
+        "--replicas", type=_positive_int, default=8, help="replicas of the final state (8)"
+    )
+    p_diag.add_argument("--seed", type=int, default=0, help="tuning and evaluation seed (0)")
+    p_diag.add_argument(
+        "--out", type=Path, default=Path("results"), help="output folder (default results)"
+    )
     p_rep = sub.add_parser("report", help="rewrite a run folder's results.md and plots")
     p_rep.add_argument("run_folder", type=Path, help="a folder written by pneumatic-servo bench")
     args, rest = parser.parse_known_args(argv)
@@ -437,6 +501,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return demo(args.trials, args.seed)
     if args.command == "tasks":
         return list_tasks()
+    if args.command == "diagnose":
+        if args.task not in suite.TASKS:
+            p_diag.error(f"--task: unknown task {args.task!r}; known: {', '.join(suite.TASKS)}")
+        if args.replicas < 2:
+            p_diag.error("--replicas must be ≥ 2")
+        return diagnose_cmd(args)
     return 2  # pragma: no cover - argparse rejects unknown commands
 
 

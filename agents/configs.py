@@ -21,6 +21,7 @@ from agents.wilc import WILC_MODE
 __all__ = [
     "GridPIDConfig",
     "MethodConfig",
+    "NOILCConfig",
     "PILCConfig",
     "PPOConfig",
     "QILCConfig",
@@ -120,6 +121,25 @@ class ILCConfig(ZNConfig):
     )
     ilc_leads: tuple[int, ...] = setting(
         (1, 10), "leads δ of the ILC grid", unit="samples", low=0, high=10_000
+    )
+    tune_trials: int = setting(8, "trials per grid point of the ILC tuning", low=2, high=1000)
+
+
+@dataclass(frozen=True)
+class NOILCConfig(ZNConfig):
+    """``noilc``: norm-optimal ILC on the fuzzy PD loop (paper chromosome, ZN-normalized) with an
+    impulse response identified from two trials; the relative weight r is grid-tuned."""
+
+    noilc_weights: tuple[float, ...] = setting(
+        (1e-3, 1e-2, 1e-1, 1.0), "relative weights r of the NOILC grid", low=0.0, low_open=True
+    )
+    noilc_taps: int = setting(400, "impulse-response taps of the identified model", low=2)
+    noilc_probe: float = setting(
+        0.05, "amplitude of the identification PRBS", low=0.0, low_open=True, high=1.0
+    )
+    noilc_hold: int = setting(10, "samples each PRBS level is held", unit="samples", low=1)
+    noilc_cutoff: float = setting(
+        20.0, "Q-filter cut-off of the NOILC update (0: none)", unit="Hz", low=0.0
     )
     tune_trials: int = setting(8, "trials per grid point of the ILC tuning", low=2, high=1000)
 

@@ -30,6 +30,7 @@ from agents.configs import (
     GridPIDConfig,
     ILCConfig,
     MethodConfig,
+    NOILCConfig,
     PILCConfig,
     PPOConfig,
     QILCConfig,
@@ -221,6 +222,55 @@ def _ilc(kind: str) -> Callable[..., Built]:
     return build
 
 
+def _check_noilc(task: TrialConfig, cfg: NOILCConfig) -> None:
+    if cfg.noilc_taps >= task.n_steps:
+        raise ValueError(f"noilc_taps must be below the trial's {task.n_steps} samples")
+    if cfg.noilc_cutoff >= 0.5 / task.dt:
+        raise ValueError(f"noilc_cutoff must be below the Nyquist frequency {0.5 / task.dt:g} Hz")
+
+
+def _noilc(task: TrialConfig, cfg: NOILCConfig, *, seed: int, **_: Any) -> Built:
+    from agents.base import run_trials
+    from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
+    from agents.noilc import NOILCAgent, identify
+    from agents.wilc import FuzzyFeedback, fuzzy_for_plant
+    from pneumatic_gym import PneumaticServoVectorEnv
+
+    zn = zn_for(task, cfg, seed)
+    fz = fuzzy_for_plant(zn, dt=task.dt)
+
+    def loop(b: int) -> FuzzyFeedback:
+        chromosomes = np.tile(PAPER_CHROMOSOME, (b, 1))
+        return FuzzyFeedback(FuzzyPD(chromosomes, e_max=fz.e_max, de_max=fz.de_max))
+
+    h, id_steps = identify(
+        task, loop(2), taps=cfg.noilc_taps, probe=cfg.noilc_probe, hold=cfg.noilc_hold, seed=seed
+    )
+    weights = np.array(cfg.noilc_weights, dtype=float)
+    grid = NOILCAgent(loop(weights.size), h=h, weight=weights, cutoff=cfg.noilc_cutoff, dt=task.dt)
+    venv = PneumaticServoVectorEnv(weights.size, config=task)
+    hist = run_trials(venv, grid, cfg.tune_trials, seed=seed, keep="none")
+    venv.close()
+    best = int(np.argmin(hist.rms_true[-1]))
+    agent = NOILCAgent(
+        FuzzyFeedback(fz), h=h, weight=float(weights[best]), cutoff=cfg.noilc_cutoff, dt=task.dt
+    )
+    agent._gt, agent._gtg = grid._gt, grid._gtg  # the same model: reuse its lifted matrices
+    table = [
+        {"weight": float(w), "rms_final": float(r)}
+        for w, r in zip(weights, hist.rms_true[-1], strict=True)
+    ]
+    info = {
+        "weight": float(weights[best]),
+        "sigma": agent.sigma,
+        "taps": int(h.size),
+        "identification_steps": id_steps,
+        "grid": table,
+    }
+    steps = zn.env_steps + id_steps + hist.env_steps
+    return Built(agent, steps, info, {"zn": zn, "h": h})
+
+
 def _wilc_paper(task: TrialConfig, cfg: WILCConfig, *, seed: int, **_: Any) -> Built:
     from agents.fuzzy_pd import PAPER_CHROMOSOME
     from agents.wilc import WILCSpec
@@ -311,6 +361,14 @@ _RECIPES: dict[str, Recipe] = {
             True,
             _ilc("q"),
             _check_ilc,
+        ),
+        Recipe(
+            "noilc",
+            "norm-optimal ILC on the fuzzy PD, identified lifted model",
+            NOILCConfig,
+            True,
+            _noilc,
+            _check_noilc,
         ),
         Recipe(
             "wilc-paper",

@@ -18,7 +18,7 @@ import numpy as np
 
 from agents.base import TrialRecord
 
-__all__ = ["bench_plots", "suite_plots"]
+__all__ = ["bench_plots", "diagnosis_plot", "suite_plots"]
 
 
 def _plt() -> Any:
@@ -182,4 +182,48 @@ def suite_plots(results: Mapping[str, Any], out: Path) -> None:
     fig.supylabel("RMS error of x_p [mm] (mean over seeds)", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "suite_curves.png", dpi=100)
+    plt.close(fig)
+
+
+def diagnosis_plot(res: Mapping[str, Any], path: Path) -> None:
+    """The plot of :func:`agents.diagnostics.diagnose_method`'s result: the repeatable error with
+    the start-up and reversal windows shaded, the replica spread, and the repeatable error's
+    spectrum with the band edges."""
+    from agents.diagnostics import BAND_EDGES_HZ, STARTUP_S, reversal_windows
+
+    plt = _plt()
+    dt = res["dt"]
+    y_ref = np.asarray(res["y_ref"])
+    r = 1e3 * np.asarray(res["repeatable_m"])
+    sd = 1e3 * np.asarray(res["replica_std_m"])
+    t = np.arange(1, r.size + 1) * dt
+    d = res["diagnosis"]
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(8, 7.5))
+    mask = reversal_windows(y_ref, dt)
+    a1.fill_between(t, r.min(), r.max(), where=mask, color="0.85", label="reversal windows")
+    a1.axvspan(0, STARTUP_S, color="C1", alpha=0.15, label="start-up")
+    a1.plot(t, r, color="C3", lw=0.8, label="repeatable error r(t)")
+    a1.set(xlabel="time [s]", ylabel="mm")
+    a1.set_title(
+        f"{res['method']} on {res['task']}, trials {res['trials'] - res['pooled'] + 1}-"
+        f"{res['trials']}: repeatable {1e3 * d['repeatable_rms_m']:.3f} mm, non-repeatable "
+        f"{1e3 * d['nonrepeatable_rms_m']:.3f} mm, replica spread "
+        f"{1e3 * d['replica_spread_rms_m']:.3f} mm",
+        fontsize=9,
+    )
+    a1.legend(fontsize=7, loc="upper right")
+    a2.plot(t, sd, color="C0", lw=0.8)
+    a2.set(xlabel="time [s]", ylabel="mm", title=f"replica spread ({res['replicas']} replicas)")
+    spec = np.abs(np.fft.rfft(r / 1e3)) ** 2
+    f = np.fft.rfftfreq(r.size, dt)
+    a3.loglog(f[1:], spec[1:], color="k", lw=0.7)
+    for edge in BAND_EDGES_HZ:
+        a3.axvline(edge, color="C2", ls="--", lw=0.8)
+    shares = ", ".join(f"{k} {100 * v:.0f} %" for k, v in d["bands"].items())
+    a3.set(xlabel="frequency [Hz]", ylabel="|R(f)|²", title=f"repeatable energy: {shares}")
+    for ax in (a1, a2, a3):
+        ax.grid(True, which="both", alpha=0.25)
+        ax.title.set_fontsize(9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
     plt.close(fig)

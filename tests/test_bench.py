@@ -191,6 +191,7 @@ def test_every_method_is_one_recipe() -> None:
         "grid-pid",
         "p-ilc",
         "q-ilc",
+        "noilc",
         "wilc-paper",
         "wilc-ga",
         "ppo",

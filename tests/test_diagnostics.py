@@ -1,0 +1,148 @@
+"""Diagnostics (repeatable / non-repeatable split, bands, windows, effort) and norm-optimal ILC."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from agents import methods
+from agents.diagnostics import diagnose, replica_spread, reversal_windows
+from agents.noilc import NOILCAgent, identify, lifted
+from agents.pid import PID
+from pneumatic_gym import TrialConfig
+
+DT = 1e-3
+N = 4000
+T = np.arange(N + 1) * DT
+Y_REF = 0.1 - 0.05 * np.cos(np.pi * T)
+
+
+def test_split_of_a_repeated_error_plus_noise() -> None:
+    rng = np.random.default_rng(0)
+    k, sigma = 5, 0.3e-3
+    r = 1e-3 * np.sin(2 * np.pi * 1.0 * T)
+    errors = r + sigma * rng.standard_normal((k, N + 1))
+    d = diagnose(Y_REF, errors, np.zeros((k, N)), DT)
+    assert d.trials == k
+    # the mean keeps 1/K of the noise variance; the deviations hold the rest
+    assert d.nonrepeatable_rms_m == pytest.approx(sigma * np.sqrt((k - 1) / k), rel=0.02)
+    assert d.repeatable_rms_m == pytest.approx(np.sqrt(1e-6 / 2 + sigma**2 / k), rel=0.02)
+    assert d.rms_m**2 == pytest.approx(d.repeatable_rms_m**2 + d.nonrepeatable_rms_m**2)
+    assert d.trial_to_trial_rms_m == pytest.approx(sigma, rel=0.03)
+
+
+@pytest.mark.parametrize(
+    ("f_hz", "band"), [(1.0, "below 2 Hz"), (5.0, "2-10 Hz"), (20.0, "above 10 Hz")]
+)
+def test_band_split(f_hz: float, band: str) -> None:
+    e = 1e-3 * np.sin(2 * np.pi * f_hz * T)[None]
+    d = diagnose(Y_REF, e, np.zeros((1, N)), DT)
+    assert d.bands[band] > 0.99
+    assert sum(d.bands.values()) == pytest.approx(1.0)
+
+
+def test_reversal_windows_of_the_default_reference() -> None:
+    mask = reversal_windows(Y_REF, DT)
+    t = T[1:]
+    # velocity reversals of L/2 - 0.05 cos(pi t) at t = 1, 2, 3 s: 50 ms before to 250 ms after
+    for tr in (1.0, 2.0, 3.0):
+        assert mask[(t > tr - 0.04) & (t < tr + 0.24)].all()
+    assert not mask[(t > 0.2) & (t < 0.9)].any() and not mask[t > 3.3].any()
+    # an error only inside the windows is all "reversals"
+    e = np.where(np.concatenate([[False], mask]), 1e-3, 0.0)[None]
+    d = diagnose(Y_REF, e, np.zeros((1, N)), DT)
+    assert d.windows["reversals"] == pytest.approx(1.0)
+
+
+def test_effort_above_50_hz() -> None:
+    u = np.stack([0.2 * np.sin(2 * np.pi * 100.0 * T[:-1]), 0.3 * np.sin(2 * np.pi * 3 * T[:-1])])
+    d = diagnose(Y_REF, np.zeros((2, N + 1)), u, DT)
+    # Parseval: the 100 Hz part is 0.2/sqrt(2) RMS in one of two trials
+    assert d.u_rms_above_high == pytest.approx(np.sqrt(0.02 / 2), rel=1e-3)
+    assert d.u_rms == pytest.approx(np.sqrt((0.02 + 0.045) / 2), rel=1e-3)
+
+
+def test_replica_spread_is_zero_without_noise_and_positive_with() -> None:
+    quiet = TrialConfig(duration=0.5, sensor="noise_free")
+    agent = PID(30.0, 100.0, 0.5, dt=DT)
+    from agents.base import EpisodicAgent
+
+    class P(EpisodicAgent):
+        def begin_trial(self, batch: int, n_steps: int, dt: float) -> None:
+            agent.reset(batch)
+
+        def act(self, obs, info):  # type: ignore[no-untyped-def]
+            return agent(np.asarray(info["y_ref"]) - np.asarray(info["y_meas"]))[:, None]
+
+    assert replica_spread(P(), quiet, 3, seed=0, trial=1)[0] == 0.0
+    assert replica_spread(P(), quiet.replace(sensor="default"), 3, seed=0, trial=1)[0] > 0.0
+
+
+# ---- norm-optimal ILC
+def test_noilc_update_decreases_the_model_error_monotonically() -> None:
+    rng = np.random.default_rng(1)
+    n = 300
+    h = np.exp(-np.arange(60) / 10.0) * 1e-3
+    g = lifted(h, n)
+    for w in (1e-3, 1e-1, 1.0):
+        agent = NOILCAgent(lambda e: 0 * e, h=h, weight=w, cutoff=0.0)  # type: ignore[arg-type]
+        e = rng.standard_normal(n)
+        norms = [np.linalg.norm(e)]
+        u = np.zeros((1, n))
+        for _ in range(5):
+            new = agent.update(u, u, np.concatenate([[0.0], e])[None])
+            e = e - g @ (new - u)[0]  # the model's error after the update
+            u = new
+            norms.append(np.linalg.norm(e))
+        assert all(b < a for a, b in itertools.pairwise(norms)), (w, norms)
+
+
+def test_identified_model_predicts_a_new_perturbation() -> None:
+    from agents.base import run_trials
+    from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
+    from agents.noilc import _Fixed
+    from agents.pid import ziegler_nichols
+    from agents.wilc import FuzzyFeedback, fuzzy_for_plant
+    from pneumatic_gym import PneumaticServoVectorEnv
+
+    task = TrialConfig(duration=1.0, sensor="noise_free")
+    zn = ziegler_nichols(task)
+    fz = fuzzy_for_plant(zn, dt=task.dt)
+
+    def loop(b: int) -> FuzzyFeedback:
+        return FuzzyFeedback(
+            FuzzyPD(np.tile(PAPER_CHROMOSOME, (b, 1)), e_max=fz.e_max, de_max=fz.de_max)
+        )
+
+    h, steps = identify(task, loop(2), taps=200, probe=0.05, hold=10, seed=0)
+    assert steps == 2 * task.n_steps
+    # a new, smoother perturbation: the model's prediction explains most of the response
+    du = 0.03 * np.sin(2 * np.pi * 3.0 * np.arange(task.n_steps) * task.dt)
+    venv = PneumaticServoVectorEnv(2, config=task)
+    rec = run_trials(venv, _Fixed(loop(2), np.stack([np.zeros_like(du), du])), 1, seed=3).records[0]
+    dy = rec.y_true[1, 1:] - rec.y_true[0, 1:]
+    pred = lifted(h, task.n_steps) @ du
+    # a linear model catches the shape (correlation 0.81 measured) but not the stick: the
+    # piston does not move until the perturbation breaks it away (residual 0.60 measured)
+    corr = float(dy @ pred / (np.linalg.norm(dy) * np.linalg.norm(pred)))
+    assert corr > 0.7
+    assert np.linalg.norm(dy - pred) < 0.75 * np.linalg.norm(dy)
+
+
+def test_noilc_recipe_learns_and_counts_its_steps() -> None:
+    task = TrialConfig(duration=1.0)
+    recipe = methods.get("noilc")
+    cfg = recipe.config(noilc_taps=200, noilc_weights=(0.1, 1.0), tune_trials=3)
+    built = recipe.build(task, cfg, seed=0)
+    assert built.info["identification_steps"] == 2 * task.n_steps
+    zn_steps = built.tuned["zn"].env_steps
+    assert built.tuning_steps == zn_steps + 2 * task.n_steps + 2 * 3 * task.n_steps
+    from agents.bench import evaluate
+
+    _, row = evaluate(task, built.agent, 6, 0)
+    rms = row["rms_per_trial_m"]
+    assert rms[-1] < 0.6 * rms[0]
+    with pytest.raises(ValueError, match="noilc_taps"):
+        recipe.check(task, recipe.config(noilc_taps=1000))
