@@ -85,8 +85,9 @@ def bench_parser() -> argparse.ArgumentParser:
     run = p.add_argument_group("run")
     run.add_argument(
         "--methods",
-        default=",".join(methods.names()),
-        help=f"comma-separated subset of {','.join(methods.names())} (default: all)",
+        default=",".join(methods.default_names()),
+        help=f"comma-separated subset of {','.join(methods.names())} (default: all but "
+        f"{', '.join(sorted(set(methods.names()) - set(methods.default_names())))})",
     )
     run.add_argument("--seeds", type=_positive_int, default=1, help="seeds 0..n-1 (default 1)")
     run.add_argument(
@@ -427,6 +428,68 @@ def diagnose_cmd(args: argparse.Namespace) -> int:
     return 0
 
 
+def oracle_cmd(args: argparse.Namespace) -> int:
+    """``pneumatic-servo oracle``: the oracle feedforward of one task and feedback loop."""
+    import json
+
+    import numpy as np
+
+    from agents.configs import ZNConfig
+    from agents.fuzzy_pd import PAPER_CHROMOSOME
+    from agents.oracle import fuzzy_loop, oracle_feedforward, replay
+
+    task = suite.get(args.task)
+    cfg = task.tune_on
+    zn = methods.zn_for(cfg, ZNConfig(), args.seed)
+    steps = zn.env_steps
+    if args.loop == "paper":
+        chromosome = PAPER_CHROMOSOME
+    else:  # the GA-tuned rules of wilc-ga, tuned with the same seed
+        built = methods.get("wilc-ga").build(cfg, seed=args.seed)
+        chromosome = np.asarray(built.info["chromosome"], dtype=float).reshape(6)
+        steps = built.tuning_steps
+    loop = fuzzy_loop(zn, chromosome, cfg.dt)
+    res = oracle_feedforward(
+        task.config,
+        loop,
+        spacing=args.spacing,
+        max_iter=args.iterations,
+        tol=args.tol,
+        progress=print,
+    )
+    replayed = replay(task.config, loop, res.u_ff, args.trials, args.seed)
+    out = {
+        "task": task.name,
+        "loop": args.loop,
+        "chromosome": [float(x) for x in chromosome],
+        "seed": args.seed,
+        "spacing": args.spacing,
+        "basis": int(res.coefficients.size),
+        "noise_free_rms_m": res.rms_m,
+        "replayed_rms_m": replayed,
+        "replayed_mean_rms_m": float(np.mean(replayed)),
+        "history": res.history,
+        "stopped": res.stopped,
+        "search_env_steps": res.env_steps,
+        "loop_tuning_steps": steps,
+        "wall_s": res.wall_s,
+    }
+    args.out.mkdir(parents=True, exist_ok=True)
+    stem = args.out / f"oracle_{task.name}_{args.loop}"
+    tmp = stem.with_suffix(".tmp")
+    tmp.write_text(json.dumps(out, indent=1))
+    os.replace(tmp, stem.with_suffix(".json"))
+    np.save(stem.with_suffix(".npy"), res.u_ff)
+    print(
+        f"oracle of {task.name}, {args.loop} loop: noise-free {1e3 * res.rms_m:.4f} mm, with the "
+        f"task's noise replayed {1e3 * out['replayed_mean_rms_m']:.4f} mm (mean of "
+        f"{args.trials} trials); {len(res.history) - 1} iterations ({res.stopped}), "
+        f"{res.env_steps:,} env steps, {res.wall_s:.0f} s"
+    )
+    print(f"wrote {stem.with_suffix('.json')} and {stem.with_suffix('.npy')}")
+    return 0
+
+
 def list_tasks() -> int:
     """``pneumatic-servo tasks``: the suite, one line per task, then the split rule."""
     print(f"{'task':<18} {'family':<15} {'split':<5} {'steps':>5}  purpose; protocol")
@@ -479,6 +542,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_diag.add_argument(
         "--out", type=Path, default=Path("results"), help="output folder (default results)"
     )
+    p_or = sub.add_parser(
+        "oracle", help="the model-access oracle feedforward of one task and feedback loop"
+    )
+    p_or.add_argument("--task", default="default", help="a task of the suite (default)")
+    p_or.add_argument(
+        "--loop",
+        choices=("paper", "ga"),
+        default="paper",
+        help="the fuzzy PD with the paper's rules (wilc-paper, p-/q-ILC, noilc) or wilc-ga's "
+        "GA-tuned rules (tuned here with --seed)",
+    )
+    p_or.add_argument("--spacing", type=_positive_int, default=5, help="samples per knot (5)")
+    p_or.add_argument("--iterations", type=_positive_int, default=30, help="at most (30)")
+    p_or.add_argument(
+        "--tol", type=_positive_float, default=0.01, help="relative improvement to stop (0.01)"
+    )
+    p_or.add_argument("--trials", type=_positive_int, default=8, help="replayed trials (8)")
+    p_or.add_argument("--seed", type=int, default=0, help="ZN / GA and evaluation seed (0)")
+    p_or.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     p_rep = sub.add_parser("report", help="rewrite a run folder's results.md and plots")
     p_rep.add_argument("run_folder", type=Path, help="a folder written by pneumatic-servo bench")
     args, rest = parser.parse_known_args(argv)
@@ -501,6 +583,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return demo(args.trials, args.seed)
     if args.command == "tasks":
         return list_tasks()
+    if args.command == "oracle":
+        if args.task not in suite.TASKS:
+            p_or.error(f"--task: unknown task {args.task!r}; known: {', '.join(suite.TASKS)}")
+        from agents.oracle import check_task
+
+        try:
+            check_task(suite.get(args.task).config)
+        except ValueError as exc:
+            p_or.error(f"--task {args.task}: {exc}")
+        return oracle_cmd(args)
     if args.command == "diagnose":
         if args.task not in suite.TASKS:
             p_diag.error(f"--task: unknown task {args.task!r}; known: {', '.join(suite.TASKS)}")

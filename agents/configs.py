@@ -22,6 +22,7 @@ __all__ = [
     "GridPIDConfig",
     "MethodConfig",
     "NOILCConfig",
+    "OracleConfig",
     "PILCConfig",
     "PPOConfig",
     "QILCConfig",
@@ -142,6 +143,21 @@ class NOILCConfig(ZNConfig):
         20.0, "Q-filter cut-off of the NOILC update (0: none)", unit="Hz", low=0.0
     )
     tune_trials: int = setting(8, "trials per grid point of the ILC tuning", low=2, high=1000)
+
+
+@dataclass(frozen=True)
+class OracleConfig(ZNConfig):
+    """``oracle``: the model-access oracle feedforward of the paper-rules fuzzy-PD loop (a local
+    optimum found with the noise-free plant: an upper bound of that loop's floor)."""
+
+    oracle_spacing: int = setting(5, "samples between the oracle's basis knots", low=1)
+    oracle_delta: float = setting(
+        0.01, "finite-difference step of a basis coefficient", low=0.0, low_open=True, high=0.5
+    )
+    oracle_iterations: int = setting(30, "most Levenberg-Marquardt iterations", low=1)
+    oracle_tol: float = setting(
+        0.01, "stop when an iteration improves the RMS by less (relative)", low=0.0, high=1.0
+    )
 
 
 @dataclass(frozen=True)

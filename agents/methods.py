@@ -31,6 +31,7 @@ from agents.configs import (
     ILCConfig,
     MethodConfig,
     NOILCConfig,
+    OracleConfig,
     PILCConfig,
     PPOConfig,
     QILCConfig,
@@ -73,6 +74,9 @@ class Recipe:
     learns: bool
     _build: Callable[..., Built] = field(repr=False)
     _check: Callable[[TrialConfig, Any], None] | None = field(default=None, repr=False)
+    #: run by ``pneumatic-servo bench`` without ``--methods`` (the oracle is not: minutes, and
+    #: it uses model access)
+    default: bool = True
 
     def config(self, **changes: Any) -> Any:
         """The method's configuration: the defaults with ``changes`` (validated)."""
@@ -271,6 +275,43 @@ def _noilc(task: TrialConfig, cfg: NOILCConfig, *, seed: int, **_: Any) -> Built
     return Built(agent, steps, info, {"zn": zn, "h": h})
 
 
+def _check_oracle(task: TrialConfig, cfg: OracleConfig) -> None:
+    from agents.oracle import check_task
+
+    check_task(task)
+    if cfg.oracle_spacing >= task.n_steps:
+        raise ValueError(f"oracle_spacing must be below the trial's {task.n_steps} samples")
+
+
+def _oracle(task: TrialConfig, cfg: OracleConfig, *, seed: int, progress: bool, **_: Any) -> Built:
+    from agents.fuzzy_pd import PAPER_CHROMOSOME
+    from agents.noilc import _Fixed
+    from agents.oracle import fuzzy_loop, oracle_feedforward
+
+    zn = zn_for(task, cfg, seed)
+    loop = fuzzy_loop(zn, PAPER_CHROMOSOME, task.dt)
+    res = oracle_feedforward(
+        task,
+        loop,
+        spacing=cfg.oracle_spacing,
+        delta=cfg.oracle_delta,
+        max_iter=cfg.oracle_iterations,
+        tol=cfg.oracle_tol,
+        progress=print if progress else None,
+    )
+    agent = _Fixed(loop(1), res.u_ff[None])
+    agent.name = "oracle"
+    info = {
+        "noise_free_rms_m": res.rms_m,
+        "iterations": len(res.history) - 1,
+        "history": res.history,
+        "stopped": res.stopped,
+        "basis": int(res.coefficients.size),
+        "search_wall_s": res.wall_s,
+    }
+    return Built(agent, zn.env_steps + res.env_steps, info, {"zn": zn, "oracle": res})
+
+
 def _wilc_paper(task: TrialConfig, cfg: WILCConfig, *, seed: int, **_: Any) -> Built:
     from agents.fuzzy_pd import PAPER_CHROMOSOME
     from agents.wilc import WILCSpec
@@ -387,6 +428,15 @@ _RECIPES: dict[str, Recipe] = {
             _check_wavelet,
         ),
         Recipe("ppo", "stable-baselines3 PPO (rl extra)", PPOConfig, False, _ppo, _check_ppo),
+        Recipe(
+            "oracle",
+            "model-access oracle feedforward for the paper-rules fuzzy PD loop (upper bound)",
+            OracleConfig,
+            False,
+            _oracle,
+            _check_oracle,
+            default=False,
+        ),
     )
 }
 
@@ -394,6 +444,11 @@ _RECIPES: dict[str, Recipe] = {
 def names() -> tuple[str, ...]:
     """The registered method names, in the benchmark's order."""
     return tuple(_RECIPES)
+
+
+def default_names() -> tuple[str, ...]:
+    """The methods ``pneumatic-servo bench`` runs when ``--methods`` is not given."""
+    return tuple(n for n, r in _RECIPES.items() if r.default)
 
 
 def get(name: str) -> Recipe:

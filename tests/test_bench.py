@@ -195,7 +195,9 @@ def test_every_method_is_one_recipe() -> None:
         "wilc-paper",
         "wilc-ga",
         "ppo",
+        "oracle",
     )
+    assert methods.default_names() == methods.names()[:-1]  # the oracle only when asked
     with pytest.raises(ValueError, match="choose from"):
         methods.get("wilc")
     recipe = methods.get("wilc-paper")

@@ -1,0 +1,220 @@
+"""The oracle reference: the best feedforward for a given feedback loop, found with model access.
+
+**Labelled as using model access**: the oracle runs the noise-free plant as often as it likes and
+differentiates it numerically, which no learner here can. It is a *local* optimum of a
+nonsmooth problem (stick-slip), so its RMS is an upper bound on the floor achievable with that
+loop, not the floor itself; a learner that beats it has found a better local optimum (or a
+different loop), which is worth finding out before either number is reported.
+
+**Problem.** For a task's trial configuration with the sensor noise switched off and a feedback
+law u^f = f(e), find the feedforward u_ff = B c (B: piecewise-linear hat functions on knots
+every ``spacing`` samples, M ≈ N / spacing of them) minimizing the true-position error
+‖y_d − x_p(c)‖² over samples 1…N, with u = u_ff + u^f applied (and clipped) as in every ILC here.
+
+**Method.** Levenberg-Marquardt (Gauss-Newton with an adaptive damping λ): each iteration runs
+M + 1 closed-loop trials in one vector env, c and c + δ·e_j for every basis function j, for a
+finite-difference Jacobian J (N × M); steps Δc = (JᵀJ + λ D)⁻¹ Jᵀ r with D = diag(JᵀJ) plus
+1 % of its mean (so a basis function the stuck piston ignores is still damped), for
+three values of λ are tried in one more batched run and the best is kept if it lowers the RMS
+(else λ grows tenfold). **Convergence criterion**: stop when an accepted step lowers the RMS by
+less than ``tol`` (relative, default 1 %), when λ exceeds 10⁸, or after ``max_iter`` iterations.
+scipy's ``least_squares`` would do the same with one env run per Jacobian column; batching all
+columns into one vector-env run is the point, so the (ten-line) iteration is written here.
+
+**Reported**: the noise-free RMS, and the RMS with the task's noise replayed (the feedforward
+run with the task's sensor noise on fresh evaluation seeds). Tasks with per-trial randomized
+plants or disturbances have no single oracle (it is per draw) and are refused.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy import linalg
+
+from agents.ilc import Feedback
+from pneumatic_gym.config import TrialConfig
+
+__all__ = [
+    "OracleResult",
+    "check_task",
+    "fuzzy_loop",
+    "hat_basis",
+    "oracle_feedforward",
+    "replay",
+    "rollout",
+]
+
+
+def hat_basis(n: int, spacing: int) -> np.ndarray:
+    """float64[n, m]: piecewise-linear hats on knots 0, s, 2s, …, n − 1 (s = ``spacing``)."""
+    if spacing < 1 or spacing >= n:
+        raise ValueError(f"spacing must be in [1, {n - 1}] samples, got {spacing!r}")
+    knots = np.unique(np.append(np.arange(0, n, spacing), n - 1))
+    t = np.arange(n)
+    basis = np.zeros((n, knots.size))
+    for j, k in enumerate(knots):
+        left = knots[j - 1] if j > 0 else k
+        right = knots[j + 1] if j + 1 < knots.size else k
+        up = (t >= left) & (t <= k)
+        down = (t > k) & (t <= right)
+        if k > left:
+            basis[up, j] = (t[up] - left) / (k - left)
+        else:
+            basis[t == k, j] = 1.0
+        if right > k:
+            basis[down, j] = (right - t[down]) / (right - k)
+    return basis
+
+
+def rollout(
+    task: TrialConfig, loop: Callable[[int], Feedback], u_ff: np.ndarray, seed: int = 0
+) -> tuple[np.ndarray, int]:
+    """One closed-loop trial of each feedforward row of ``u_ff`` float[P, N] on ``task`` with the
+    feedback law ``loop(P)``; returns (true positions float64[P, N+1] [m], env steps)."""
+    from agents.base import run_trials, trial_seeds
+    from agents.noilc import _Fixed
+    from pneumatic_gym import PneumaticServoVectorEnv
+
+    p = u_ff.shape[0]
+    venv = PneumaticServoVectorEnv(p, config=task)
+    seeds = trial_seeds(seed, 1, p, 0x0AC1E)
+    hist = run_trials(venv, _Fixed(loop(p), u_ff), 1, seed=seeds, keep="all")
+    venv.close()
+    return hist.records[0].y_true, hist.env_steps
+
+
+@dataclass
+class OracleResult:
+    """What :func:`oracle_feedforward` found.
+
+    Attributes:
+        u_ff: the feedforward float64[N]; coefficients: c float64[M].
+        rms_m: noise-free RMS of the true-position error [m] at u_ff.
+        history: (iteration, RMS [m], λ) of every accepted step, from the start (c = 0).
+        env_steps: every env step the search took; wall_s: seconds.
+        stopped: why the iteration ended.
+    """
+
+    u_ff: np.ndarray
+    coefficients: np.ndarray
+    rms_m: float
+    history: list[tuple[int, float, float]] = field(default_factory=list)
+    env_steps: int = 0
+    wall_s: float = 0.0
+    stopped: str = ""
+
+
+def check_task(task: TrialConfig) -> None:
+    """Refuse a task without a single oracle (per-trial randomization or disturbances)."""
+    if task.randomize or task.disturbance.enabled:
+        raise ValueError(
+            "this task changes from trial to trial (randomized plant or disturbances): its best "
+            "feedforward is per draw, so there is no single oracle reference"
+        )
+
+
+def oracle_feedforward(
+    task: TrialConfig,
+    loop: Callable[[int], Feedback],
+    *,
+    spacing: int = 5,
+    delta: float = 0.01,
+    max_iter: int = 30,
+    tol: float = 0.01,
+    start: np.ndarray | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> OracleResult:
+    """The oracle feedforward of ``task`` for the feedback law ``loop`` (see the module
+    docstring): ``spacing`` samples between knots, ``delta`` the finite-difference step of a
+    coefficient (command units), ``start`` an initial feedforward float[N] (default 0)."""
+    check_task(task)
+    quiet = task.replace(sensor={"noise_std": 0.0, "resolution": task.sensor.resolution})
+    n = quiet.n_steps
+    basis = hat_basis(n, spacing)
+    m = basis.shape[1]
+    y_ref = quiet.reference_array[1:]
+    c = np.zeros(m) if start is None else linalg.lstsq(basis, np.asarray(start, float))[0]
+    t0 = time.perf_counter()
+    steps = 0
+
+    def rms_of(y: np.ndarray) -> np.ndarray:
+        return np.sqrt(np.mean((y_ref - y[:, 1:]) ** 2, axis=1))
+
+    lam, history, stopped = 1e-3, [], f"max_iter = {max_iter}"
+    current = None
+    for it in range(max_iter):
+        u0 = basis @ c
+        batch = np.vstack([u0[None], u0[None] + delta * basis.T])
+        y, s = rollout(quiet, loop, batch)
+        steps += s
+        r = y_ref - y[0, 1:]
+        current = float(np.sqrt(np.mean(r**2)))
+        if not history:
+            history.append((0, current, lam))
+        jac = (y[1:, 1:] - y[0, 1:]).T / delta  # N x M
+        jtj = jac.T @ jac
+        jtr = jac.T @ r
+        # Marquardt scaling, floored: a column the plant does not respond to (stuck piston)
+        # is damped like an average one instead of not at all
+        d = np.diag(jtj) + 0.01 * max(float(np.trace(jtj)) / m, 1e-30)
+        accepted = False
+        while lam < 1e8 and not accepted:
+            lams = lam * np.array([0.1, 1.0, 10.0])
+            cands = [linalg.solve(jtj + lv * np.diag(d), jtr, assume_a="pos") for lv in lams]
+            yc, s = rollout(quiet, loop, np.stack([basis @ (c + dc) for dc in cands]))
+            steps += s
+            rc = rms_of(yc)
+            best = int(np.argmin(rc))
+            if rc[best] < current:
+                c = c + cands[best]
+                lam = float(lams[best])
+                gain = (current - rc[best]) / current
+                current = float(rc[best])
+                history.append((it + 1, current, lam))
+                accepted = True
+                if progress is not None:
+                    progress(f"iteration {it + 1}: RMS {1e3 * current:.4f} mm (λ {lam:.1e})")
+                if gain < tol:
+                    stopped = f"relative improvement {gain:.2%} < {tol:.0%}"
+            else:
+                lam *= 10.0
+        if not accepted:
+            stopped = "λ > 1e8: no step lowers the RMS"
+            break
+        if stopped.startswith("relative"):
+            break
+    return OracleResult(
+        basis @ c, c, float(current), history, steps, time.perf_counter() - t0, stopped
+    )
+
+
+def fuzzy_loop(zn: Any, chromosome: np.ndarray, dt: float) -> Callable[[int], Feedback]:
+    """The fuzzy-PD feedback law with ``chromosome`` normalized by the ZN gains of ``zn`` (the
+    loop of the ILC agents), for any batch size."""
+    from agents.fuzzy_pd import FuzzyPD
+    from agents.wilc import FuzzyFeedback, fuzzy_for_plant
+
+    fz = fuzzy_for_plant(zn, dt=dt)
+
+    def loop(b: int) -> Feedback:
+        chromosomes = np.tile(np.asarray(chromosome, dtype=float), (b, 1))
+        return FuzzyFeedback(FuzzyPD(chromosomes, e_max=fz.e_max, de_max=fz.de_max))
+
+    return loop
+
+
+def replay(
+    task: TrialConfig, loop: Callable[[int], Feedback], u_ff: np.ndarray, trials: int, seed: int
+) -> list[float]:
+    """RMS [m] of ``trials`` trials of the feedforward ``u_ff`` float[N] with the task's noise
+    (the benchmark's evaluation seeds)."""
+    from agents.bench import evaluate
+    from agents.noilc import _Fixed
+
+    _, row = evaluate(task, _Fixed(loop(1), u_ff[None]), trials, seed)
+    return list(row["rms_per_trial_m"])

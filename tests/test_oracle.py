@@ -1,0 +1,51 @@
+"""The oracle reference: basis, the Levenberg-Marquardt search, refusals."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from agents import methods
+from agents.cli import parse_bench
+from agents.configs import ZNConfig
+from agents.fuzzy_pd import PAPER_CHROMOSOME
+from agents.oracle import fuzzy_loop, hat_basis, oracle_feedforward, replay
+from pneumatic_gym import TrialConfig
+from pneumatic_gym import tasks as suite
+
+
+def test_hat_basis_interpolates_its_knots() -> None:
+    b = hat_basis(23, 5)  # knots 0, 5, 10, 15, 20, 22
+    assert b.shape == (23, 6)
+    np.testing.assert_allclose(b.sum(axis=1), 1.0)  # a partition of unity
+    c = np.array([1.0, -2.0, 0.5, 3.0, 0.0, 1.0])
+    u = b @ c
+    np.testing.assert_allclose(u[[0, 5, 10, 15, 20, 22]], c)
+    assert u[7] == pytest.approx(-2.0 + 0.4 * 2.5)  # linear between knots
+    with pytest.raises(ValueError, match="spacing"):
+        hat_basis(10, 10)
+
+
+def test_oracle_search_lowers_the_noise_free_error_step_by_step() -> None:
+    task = TrialConfig(duration=0.4)
+    zn = methods.zn_for(task, ZNConfig(), 0)
+    loop = fuzzy_loop(zn, PAPER_CHROMOSOME, task.dt)
+    res = oracle_feedforward(task, loop, spacing=20, max_iter=4, tol=1e-6)
+    rms = [h[1] for h in res.history]
+    assert len(rms) >= 3 and all(b < a for a, b in itertools.pairwise(rms))
+    assert res.rms_m == rms[-1] < 0.5 * rms[0]
+    # the steps: per iteration one Jacobian batch (M + 1 plants) and candidate batches
+    m = res.coefficients.size
+    assert res.env_steps >= (len(rms) - 1) * (m + 1 + 3) * task.n_steps
+    noisy = replay(task, loop, res.u_ff, 2, 0)
+    assert all(abs(r - res.rms_m) < 0.2 * res.rms_m for r in noisy)  # 10 µm noise, mm errors
+
+
+def test_oracle_refuses_tasks_without_a_single_optimum() -> None:
+    for name in ("nonrep-pulses", "nonrep-friction"):
+        with pytest.raises(ValueError, match="per draw"):
+            methods.get("oracle").check(suite.get(name).config)
+    with pytest.raises(SystemExit):
+        parse_bench(["--methods", "oracle", "--task", "nonrep-drift"])
