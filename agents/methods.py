@@ -312,11 +312,41 @@ def _oracle(task: TrialConfig, cfg: OracleConfig, *, seed: int, progress: bool, 
     return Built(agent, zn.env_steps + res.env_steps, info, {"zn": zn, "oracle": res})
 
 
+def warn_if_not_contracting(task: TrialConfig, cfg: WILCConfig, zn: ZNResult) -> str | None:
+    """Warn (and return the message) when ``cfg.level`` is shallower than the safe level of
+    :func:`agents.analysis.analyze` for ``cfg.alpha`` on the task's plant linearized with the
+    ZN-normalized paper loop: outside the range where the analysis shows contraction. Only a
+    warning: the nonlinear plant may still converge (level 7 does on the default task)."""
+    import warnings
+
+    from agents.analysis import analyze
+
+    row = analyze(task, alpha=cfg.alpha, dt=task.dt, zn=zn, sample_times=(task.dt,))["levels"][
+        task.dt
+    ]
+    safe = row.get("safe_level")
+    if safe is not None and cfg.level >= safe:
+        return None
+    where = (
+        f"level = {cfg.level} is shallower than {safe}, the shallowest level at which"
+        if safe is not None
+        else f"no level this trial allows (level = {cfg.level} asked) is one at which"
+    )
+    msg = (
+        f"{where} the linearized loop's learning contracts with alpha = {cfg.alpha:g} "
+        f"(agents.analysis: learning bandwidth {row['f_c']:.1f} Hz); the nonlinear plant may "
+        "still converge"
+    )
+    warnings.warn(msg, UserWarning, stacklevel=3)
+    return msg
+
+
 def _wilc_paper(task: TrialConfig, cfg: WILCConfig, *, seed: int, **_: Any) -> Built:
     from agents.fuzzy_pd import PAPER_CHROMOSOME
     from agents.wilc import WILCSpec
 
     zn = zn_for(task, cfg, seed)
+    warn_if_not_contracting(task, cfg, zn)
     spec = WILCSpec.from_zn(zn, dt=task.dt, **cfg.wilc_kwargs())
     agent = spec.agent(PAPER_CHROMOSOME)
     agent.zn = zn
@@ -329,6 +359,7 @@ def _wilc_ga(
     from agents.ga import tune_fuzzy_pd_ga
 
     zn = zn_for(task, cfg, seed)
+    warn_if_not_contracting(task, cfg, zn)
     ga = tune_fuzzy_pd_ga(
         task,
         generations=cfg.ga_generations,

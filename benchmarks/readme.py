@@ -31,6 +31,18 @@ SOURCES = {
     "bench": FIGURES / "bench" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
     "robustness": FIGURES / "robustness" / "robustness.json",
+    "oracle": FIGURES / "oracle",
+    "diagnostics": FIGURES / "diagnostics",
+}
+#: the methods whose diagnosis of the default task the README shows, in table order
+DIAGNOSED = ("zn-pid", "grid-pid", "p-ilc", "q-ilc", "noilc", "wilc-paper", "wilc-ga")
+#: which oracle loop each method's feedforward sits on
+ORACLE_LOOP = {
+    "p-ilc": "paper",
+    "q-ilc": "paper",
+    "noilc": "paper",
+    "wilc-paper": "paper",
+    "wilc-ga": "ga",
 }
 
 
@@ -86,12 +98,71 @@ def _robustness() -> str:
     return "\n".join(lines)
 
 
+def _oracle() -> str:
+    from agents.suite import suite_summary
+
+    folder = SOURCES["oracle"]
+    loops = {
+        loop: json.loads((folder / f"oracle_default_{loop}.json").read_text())
+        for loop in ("paper", "ga")
+    }
+    lines = [
+        "| loop | noise-free RMS [mm] | with the noise replayed [mm] | iterations | env steps "
+        "| wall [s] |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for loop, o in loops.items():
+        lines.append(
+            f"| {loop} | {1e3 * o['noise_free_rms_m']:.4f} | {1e3 * o['replayed_mean_rms_m']:.4f} "
+            f"| {len(o['history']) - 1} | {o['search_env_steps']:,} | {o['wall_s']:.0f} |"
+        )
+    s = suite_summary(_load("suite"))["tasks"]["default"]
+    lines += [
+        "",
+        "Each learner on the default task against the oracle of its own loop (trial-30 RMS, mean "
+        "over the suite run's 3 seeds, over the oracle's RMS with the noise replayed):",
+        "",
+        "| method | loop | RMS at trial 30 [mm] | × the oracle |",
+        "|---|---|---:|---:|",
+    ]
+    for m, loop in ORACLE_LOOP.items():
+        if m not in s:
+            continue
+        rms = s[m]["rms_m"]["30"]
+        ratio = rms / loops[loop]["replayed_mean_rms_m"]
+        lines.append(f"| {m} | {loop} | {1e3 * rms:.3f} | {ratio:.1f} |")
+    return "\n".join(lines)
+
+
+def _diagnostics() -> str:
+    folder = SOURCES["diagnostics"]
+    lines = [
+        "| method | RMS [mm] | repeatable | non-rep. | replica spread | < 2 Hz | 2–10 Hz "
+        "| > 10 Hz | start-up | reversals | elsewhere | u RMS | u > 50 Hz |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for m in DIAGNOSED:
+        res = json.loads((folder / f"diagnosis_default_{m}.json").read_text())
+        d = res["diagnosis"]
+        b = list(d["bands"].values())
+        w = list(d["windows"].values())
+        lines.append(
+            f"| {m} | {1e3 * d['rms_m']:.3f} | {1e3 * d['repeatable_rms_m']:.3f} "
+            f"| {1e3 * d['nonrepeatable_rms_m']:.3f} | {1e3 * d['replica_spread_rms_m']:.3f} | "
+            + " | ".join(f"{100 * x:.0f} %" for x in (*b, *w))
+            + f" | {d['u_rms']:.3f} | {d['u_rms_above_high']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "convergence": _convergence,
     "speed": _speed,
     "bench": _bench,
     "suite": _suite,
     "robustness": _robustness,
+    "oracle": _oracle,
+    "diagnostics": _diagnostics,
 }
 
 

@@ -49,3 +49,18 @@ def test_oracle_refuses_tasks_without_a_single_optimum() -> None:
             methods.get("oracle").check(suite.get(name).config)
     with pytest.raises(SystemExit):
         parse_bench(["--methods", "oracle", "--task", "nonrep-drift"])
+
+
+def test_a_level_outside_the_contraction_range_warns_and_still_runs() -> None:
+    import warnings
+
+    task = TrialConfig()
+    recipe = methods.get("wilc-paper")
+    with pytest.warns(UserWarning, match=r"level = 6 is shallower than 8.*alpha = 1"):
+        built = recipe.build(task, recipe.config(level=6), seed=0)
+    assert built.agent is not None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        recipe.build(task, recipe.config(level=8), seed=0)  # the default: no warning
+    with pytest.warns(UserWarning, match="no level this trial allows"):
+        recipe.build(TrialConfig(duration=1.024), recipe.config(level=7), seed=0)
