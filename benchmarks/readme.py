@@ -183,9 +183,15 @@ def blocks_in(text: str) -> dict[str, str]:
     return out
 
 
+def available() -> list[str]:
+    """The blocks whose committed results exist (a new benchmark's block appears with them)."""
+    return [n for n in BLOCKS if SOURCES[n].exists()]
+
+
 def render(text: str) -> str:
-    """``text`` with every generated block rebuilt; a missing marker is an error."""
-    for name, build in BLOCKS.items():
+    """``text`` with every available generated block rebuilt; a missing marker is an error."""
+    for name in available():
+        build = BLOCKS[name]
         pat = _pattern(name)
         if not pat.search(text):
             raise ValueError(f"README.md has no block '<!-- generated: {name} -->'")

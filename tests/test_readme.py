@@ -47,12 +47,12 @@ def test_readme_render_figures_match_the_committed_run() -> None:
 def test_readme_tables_are_the_committed_results() -> None:
     """Every generated block of the README is what ``python -m benchmarks.readme`` builds from
     the committed JSON (regenerate with that command after committing new results)."""
-    from benchmarks.readme import BLOCKS, blocks_in, render
+    from benchmarks.readme import available, blocks_in, render
 
     now = blocks_in(README)
-    assert set(now) == set(BLOCKS)
+    assert set(available()) <= set(now)
     fresh = blocks_in(render(README))
-    for name in BLOCKS:
+    for name in available():
         assert now[name] == fresh[name], f"README block {name!r} differs from its results"
 
 
