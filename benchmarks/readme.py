@@ -31,8 +31,8 @@ SOURCES = {
     "bench": FIGURES / "bench" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
     "robustness": FIGURES / "robustness" / "robustness.json",
-    "oracle": FIGURES / "oracle",
-    "diagnostics": FIGURES / "diagnostics",
+    "oracle": FIGURES / "oracle" / "oracle_default_ga.json",
+    "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
 }
 #: the methods whose diagnosis of the default task the README shows, in table order
 DIAGNOSED = ("zn-pid", "grid-pid", "p-ilc", "q-ilc", "noilc", "wilc-paper", "wilc-ga")
@@ -101,7 +101,7 @@ def _robustness() -> str:
 def _oracle() -> str:
     from agents.suite import suite_summary
 
-    folder = SOURCES["oracle"]
+    folder = SOURCES["oracle"].parent
     loops = {
         loop: json.loads((folder / f"oracle_default_{loop}.json").read_text())
         for loop in ("paper", "ga")
@@ -135,7 +135,7 @@ def _oracle() -> str:
 
 
 def _diagnostics() -> str:
-    folder = SOURCES["diagnostics"]
+    folder = SOURCES["diagnostics"].parent
     lines = [
         "| method | RMS [mm] | repeatable | non-rep. | replica spread | < 2 Hz | 2–10 Hz "
         "| > 10 Hz | start-up | reversals | elsewhere | u RMS | u > 50 Hz |",
@@ -213,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
         print("README.md agrees with the committed results")
         return 0
     README.write_text(new)
-    print(f"rewrote {len(BLOCKS)} blocks of {README}")
+    print(f"rewrote {len(available())} blocks of {README}")
     return 0
 
 

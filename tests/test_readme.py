@@ -95,12 +95,26 @@ def test_readme_suite_claims_match_the_suite_run() -> None:
         for t, v in tasks.items()
         if t not in splits["dev"]["wilc-ga"]["wins"] and t not in splits["test"]["wilc-ga"]["wins"]
     ]
-    assert lost == ["amp-3mm"]
-    assert (
-        min(tasks["amp-3mm"].values(), key=lambda v: v["rms_m"]["30"])
-        is tasks["amp-3mm"]["grid-pid"]
-    )
+    assert lost == ["freq-1hz", "amp-3mm"]
+
+    def winner(task: str) -> str:
+        return min(tasks[task], key=lambda m: tasks[task][m]["rms_m"]["30"])
+
+    assert winner("amp-3mm") == "grid-pid" and winner("freq-1hz") == "noilc"
     assert claim(f"grid-tuned PID is best ({at('amp-3mm', 'grid-pid', 30)} mm)")
+    assert claim(f"`freq-1hz` the norm-optimal ILC reaches {at('freq-1hz', 'noilc', 30)} mm")
+    seeds = sorted(
+        r["rms_per_trial_m"][-1]
+        for r in res["runs"]
+        if r["task"] == "default" and r["method"] == "noilc"
+    )
+    assert claim(
+        f"its seeds end at {1e3 * seeds[0]:.2f}, {1e3 * seeds[1]:.2f} and {1e3 * seeds[2]:.2f} mm"
+    )
+    n_div = sum(v["noilc"]["diverged_seeds"] > 0 for v in tasks.values())
+    agg_n = {sp: splits[sp]["noilc"]["median_ratio_to_zn_pid"] for sp in splits}
+    assert claim(f"it diverges on {n_div} of {len(tasks)} tasks")
+    assert claim(f"aggregate (dev {agg_n['dev']:.3f}, test {agg_n['test']:.3f})")
     best = min(tasks, key=lambda t: tasks[t]["wilc-ga"]["rms_m"]["30"])
     assert claim(f"best figure anywhere is {at(best, 'wilc-ga', 30)} mm (`{best}`)")
     p_div = sum(v["p-ilc"]["diverged_seeds"] > 0 for v in tasks.values())
