@@ -573,6 +573,7 @@ def run_benchmark(
     units already in the folder's ``results.json`` are kept and only the others run (check
     :func:`resume_mismatches` first). Returns the results; ``results["complete"]`` is False
     after Ctrl-C or a failed unit (``results["interrupted"]`` tells which)."""
+    from agents import methods
     from agents.executor import UnitFailed, caused_by_interrupt, make_executor
 
     tasks = as_tasks(tasks)
@@ -605,6 +606,7 @@ def run_benchmark(
         for name, t in tasks.items()
         for seed in range(settings.seeds)
         for m in settings.methods
+        if methods.get(m).applies(t.config)
     ]
     order = {(u.task_name, u.method, u.seed): i for i, u in enumerate(every)}
     units = [u for u in every if (u.task_name, u.method, u.seed) not in done]

@@ -248,10 +248,15 @@ def parse_bench(argv: Sequence[str] | None) -> BenchRequest:
     except SettingError as exc:
         ap.error(str(exc))
     for m in names:
-        for tname, t in tasks.items():
+        recipe = methods.get(m)
+        runs_on = [n for n, t in tasks.items() if recipe.applies(t.config)]
+        if not runs_on:
+            ap.error(f"method {m} applies to none of the selected tasks ({', '.join(tasks)})")
+        for tname in runs_on:
+            t = tasks[tname]
             for cfg in {id(c): c for c in (t.config, t.tune_on)}.values():
                 try:
-                    methods.get(m).check(cfg, configs[m])
+                    recipe.check(cfg, configs[m])
                 except ValueError as exc:
                     ap.error(f"method {m} on task {tname}: {exc}")
     if ns.resume is not None:
@@ -449,12 +454,27 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         chromosome = np.asarray(built.info["chromosome"], dtype=float).reshape(6)
         steps = built.tuning_steps
     loop = fuzzy_loop(zn, chromosome, cfg.dt)
+    start = None
+    if args.start is not None:  # a learner's profile after its trials: the oracle's start
+        from agents.bench import evaluate
+
+        built = methods.get(args.start).build(cfg, seed=args.seed)
+        _, row = evaluate(task.config, built.agent, args.start_trials, args.seed)
+        # the profile the last trial ran with (u_l is already the next trial's, updated)
+        start = np.asarray(built.agent.efforts()["u_l"], dtype=float)[0]
+        steps += built.tuning_steps + row["eval_steps"]
+        print(
+            f"start: {args.start}'s learned profile after {args.start_trials} trials "
+            f"(trial {args.start_trials}: {1e3 * row['final_rms_m']:.3f} mm)"
+        )
     res = oracle_feedforward(
         task.config,
         loop,
         spacing=args.spacing,
+        delta=args.delta,
         max_iter=args.iterations,
         tol=args.tol,
+        start=start,
         progress=print,
     )
     replayed = replay(task.config, loop, res.u_ff, args.trials, args.seed)
@@ -464,6 +484,10 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         "chromosome": [float(x) for x in chromosome],
         "seed": args.seed,
         "spacing": args.spacing,
+        "delta": args.delta,
+        "tol": args.tol,
+        "start": args.start,
+        "start_trials": args.start_trials if args.start else None,
         "basis": int(res.coefficients.size),
         "noise_free_rms_m": res.rms_m,
         "replayed_rms_m": replayed,
@@ -559,6 +583,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--tol", type=_positive_float, default=0.01, help="relative improvement to stop (0.01)"
     )
     p_or.add_argument("--trials", type=_positive_int, default=8, help="replayed trials (8)")
+    p_or.add_argument(
+        "--delta", type=_positive_float, default=0.01, help="finite-difference step (0.01)"
+    )
+    p_or.add_argument(
+        "--start",
+        choices=("p-ilc", "q-ilc", "noilc", "wilc-paper", "wilc-ga"),
+        default=None,
+        help="start from the profile this learner ran its last of --start-trials trials with (its "
+        "loop must be --loop's: wilc-ga with ga, the others with paper); default: zero",
+    )
+    p_or.add_argument(
+        "--start-trials", type=_positive_int, default=30, help="trials of --start (30)"
+    )
     p_or.add_argument("--seed", type=int, default=0, help="ZN / GA and evaluation seed (0)")
     p_or.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     p_rep = sub.add_parser("report", help="rewrite a run folder's results.md and plots")
@@ -592,6 +629,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             check_task(suite.get(args.task).config)
         except ValueError as exc:
             p_or.error(f"--task {args.task}: {exc}")
+        if args.start is not None and (args.start == "wilc-ga") != (args.loop == "ga"):
+            p_or.error(f"--start {args.start} learns on another loop than --loop {args.loop}")
         return oracle_cmd(args)
     if args.command == "diagnose":
         if args.task not in suite.TASKS:

@@ -77,6 +77,12 @@ class Recipe:
     #: run by ``pneumatic-servo bench`` without ``--methods`` (the oracle is not: minutes, and
     #: it uses model access)
     default: bool = True
+    #: the tasks the method applies to (None: all); the benchmark skips the others
+    _applies: Callable[[TrialConfig], bool] | None = field(default=None, repr=False)
+
+    def applies(self, task: TrialConfig) -> bool:
+        """Whether the method can run on ``task`` at all (the oracle: repeatable tasks only)."""
+        return self._applies is None or self._applies(task)
 
     def config(self, **changes: Any) -> Any:
         """The method's configuration: the defaults with ``changes`` (validated)."""
@@ -467,6 +473,7 @@ _RECIPES: dict[str, Recipe] = {
             _oracle,
             _check_oracle,
             default=False,
+            _applies=lambda t: not (t.randomize or t.disturbance.enabled),
         ),
     )
 }

@@ -13,10 +13,15 @@ every ``spacing`` samples, M ≈ N / spacing of them) minimizing the true-positi
 
 **Method.** Levenberg-Marquardt (Gauss-Newton with an adaptive damping λ): each iteration runs
 M + 1 closed-loop trials in one vector env, c and c + δ·e_j for every basis function j, for a
-finite-difference Jacobian J (N × M); steps Δc = (JᵀJ + λ D)⁻¹ Jᵀ r with D = diag(JᵀJ) plus
-1 % of its mean (so a basis function the stuck piston ignores is still damped), for
-three values of λ are tried in one more batched run and the best is kept if it lowers the RMS
-(else λ grows tenfold). **Convergence criterion**: stop when an accepted step lowers the RMS by
+finite-difference Jacobian J (N × M) of the true plant (``jacobian="smooth"`` takes it from the
+kernel's tanh-friction variant with the same forces instead, with residuals and steps still on
+the true plant: measured on the default task it stalled at 0.57 mm, worse than the true plant's
+own finite differences, so it is not the default). Steps Δc = (JᵀJ + λ D)⁻¹ Jᵀ r with
+D = diag(JᵀJ) plus 1 % of its mean (so a basis function the stuck piston ignores is still
+damped), for
+three values of λ, and the nearly undamped Gauss-Newton step at full, half and quarter length,
+are tried in one more batched run, and the best is kept if it lowers the RMS (else λ grows
+tenfold). **Convergence criterion**: stop when an accepted step lowers the RMS by
 less than ``tol`` (relative, default 1 %), when λ exceeds 10⁸, or after ``max_iter`` iterations.
 scipy's ``least_squares`` would do the same with one env run per Jacobian column; batching all
 columns into one vector-env run is the point, so the (ten-line) iteration is written here.
@@ -127,13 +132,25 @@ def oracle_feedforward(
     max_iter: int = 30,
     tol: float = 0.01,
     start: np.ndarray | None = None,
+    jacobian: str = "true",
     progress: Callable[[str], None] | None = None,
 ) -> OracleResult:
     """The oracle feedforward of ``task`` for the feedback law ``loop`` (see the module
     docstring): ``spacing`` samples between knots, ``delta`` the finite-difference step of a
     coefficient (command units), ``start`` an initial feedforward float[N] (default 0)."""
     check_task(task)
+    if jacobian not in ("smooth", "true"):
+        raise ValueError(f"jacobian must be 'smooth' or 'true', got {jacobian!r}")
     quiet = task.replace(sensor={"noise_std": 0.0, "resolution": task.sensor.resolution})
+    # the Jacobian's plant: the same plant with the smooth (tanh) friction model, which has a
+    # derivative where the piston sticks; every residual and step is measured on the true one
+    import dataclasses
+
+    p = quiet.params
+    smooth = quiet.replace(
+        params=dataclasses.replace(p, friction=dataclasses.replace(p.friction, model="smooth"))
+    )
+    jac_task = smooth if jacobian == "smooth" else quiet
     n = quiet.n_steps
     basis = hat_basis(n, spacing)
     m = basis.shape[1]
@@ -149,13 +166,14 @@ def oracle_feedforward(
     current = None
     for it in range(max_iter):
         u0 = basis @ c
-        batch = np.vstack([u0[None], u0[None] + delta * basis.T])
-        y, s = rollout(quiet, loop, batch)
+        y0, s = rollout(quiet, loop, u0[None])
         steps += s
-        r = y_ref - y[0, 1:]
+        r = y_ref - y0[0, 1:]
         current = float(np.sqrt(np.mean(r**2)))
         if not history:
             history.append((0, current, lam))
+        y, s = rollout(jac_task, loop, np.vstack([u0[None], u0[None] + delta * basis.T]))
+        steps += s
         jac = (y[1:, 1:] - y[0, 1:]).T / delta  # N x M
         jtj = jac.T @ jac
         jtr = jac.T @ r
@@ -164,8 +182,14 @@ def oracle_feedforward(
         d = np.diag(jtj) + 0.01 * max(float(np.trace(jtj)) / m, 1e-30)
         accepted = False
         while lam < 1e8 and not accepted:
+            # three damped steps around λ, and the (barely damped) Gauss-Newton step at full,
+            # half and quarter length: the nonsmooth plant often rewards a shorter GN step
+            # more than a more damped one
             lams = lam * np.array([0.1, 1.0, 10.0])
             cands = [linalg.solve(jtj + lv * np.diag(d), jtr, assume_a="pos") for lv in lams]
+            gn = linalg.solve(jtj + 1e-6 * np.diag(d), jtr, assume_a="pos")
+            cands += [gn, 0.5 * gn, 0.25 * gn]
+            lams = np.concatenate([lams, [lam, lam, lam]])
             yc, s = rollout(quiet, loop, np.stack([basis @ (c + dc) for dc in cands]))
             steps += s
             rc = rms_of(yc)
@@ -180,7 +204,7 @@ def oracle_feedforward(
                 if progress is not None:
                     progress(f"iteration {it + 1}: RMS {1e3 * current:.4f} mm (λ {lam:.1e})")
                 if gain < tol:
-                    stopped = f"relative improvement {gain:.2%} < {tol:.0%}"
+                    stopped = f"relative improvement {gain:.2%} < {tol:.2%}"
             else:
                 lam *= 10.0
         if not accepted:

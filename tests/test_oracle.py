@@ -48,7 +48,11 @@ def test_oracle_refuses_tasks_without_a_single_optimum() -> None:
         with pytest.raises(ValueError, match="per draw"):
             methods.get("oracle").check(suite.get(name).config)
     with pytest.raises(SystemExit):
-        parse_bench(["--methods", "oracle", "--task", "nonrep-drift"])
+        parse_bench(["--methods", "oracle", "--task", "nonrep-drift"])  # applies to none
+    # with other tasks it runs where it applies, and the rest of the methods everywhere
+    req = parse_bench(["--methods", "zn-pid,oracle", "--task", "noise-free,nonrep-drift"])
+    oracle = methods.get("oracle")
+    assert [n for n, t in req.tasks.items() if oracle.applies(t.config)] == ["noise-free"]
 
 
 def test_a_level_outside_the_contraction_range_warns_and_still_runs() -> None:

@@ -136,3 +136,18 @@ def test_readme_suite_claims_match_the_suite_run() -> None:
         for m in ("q-ilc", "wilc-paper")
     )
     assert claim(f"(dev {q['dev']:.3f} vs {w['dev']:.3f}, test {q['test']:.3f} vs {w['test']:.3f})")
+
+
+def test_readme_diagnostics_claims_quote_the_generated_table() -> None:
+    """Every figure the diagnostics discussion quotes (x.xxx mm, n %, 0.0xx) is in its table."""
+    import re
+
+    from benchmarks.readme import blocks_in
+
+    table = blocks_in(README)["diagnostics"]
+    start = README.index("<!-- claims: diagnostics -->")
+    text = README[start : README.index("<!-- end claims: diagnostics -->")]
+    figures = re.findall(r"\b\d+\.\d{3}\b|\b\d+ %", text)
+    assert len(figures) >= 12
+    missing = [f for f in figures if f not in table]
+    assert not missing, f"quoted but not in the table: {missing}"
