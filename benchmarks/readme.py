@@ -107,14 +107,16 @@ def _oracle() -> str:
         for loop in ("paper", "ga")
     }
     lines = [
-        "| loop | noise-free RMS [mm] | with the noise replayed [mm] | iterations | env steps "
-        "| wall [s] |",
-        "|---|---:|---:|---:|---:|---:|",
+        "| loop | started from | noise-free RMS [mm] | with the noise replayed [mm] | iterations "
+        "| stopped | search env steps | search wall [s] |",
+        "|---|---|---:|---:|---:|---|---:|---:|",
     ]
     for loop, o in loops.items():
+        start = "zero" if o["start"] is None else f"{o['start']}, trial {o['start_trials']}"
         lines.append(
-            f"| {loop} | {1e3 * o['noise_free_rms_m']:.4f} | {1e3 * o['replayed_mean_rms_m']:.4f} "
-            f"| {len(o['history']) - 1} | {o['search_env_steps']:,} | {o['wall_s']:.0f} |"
+            f"| {loop} | {start} | {1e3 * o['noise_free_rms_m']:.4f} "
+            f"| {1e3 * o['replayed_mean_rms_m']:.4f} | {len(o['history']) - 1} | {o['stopped']} "
+            f"| {o['search_env_steps']:,} | {o['wall_s']:.0f} |"
         )
     s = suite_summary(_load("suite"))["tasks"]["default"]
     lines += [

@@ -151,3 +151,24 @@ def test_readme_diagnostics_claims_quote_the_generated_table() -> None:
     assert len(figures) >= 12
     missing = [f for f in figures if f not in table]
     assert not missing, f"quoted but not in the table: {missing}"
+
+
+def test_readme_oracle_claims_quote_the_generated_table() -> None:
+    import re
+
+    from benchmarks.readme import blocks_in
+
+    table = blocks_in(README)["oracle"]
+    start = README.index("<!-- claims: oracle -->")
+    text = README[start : README.index("<!-- end claims: oracle -->")]
+    for fig in re.findall(r"\b\d+\.\d{4}\b|\b\d+\.\d×", text):
+        assert fig.rstrip("×") in table, fig
+    res = json.loads((ROOT / "benchmarks/figures/suite/results.json").read_text())
+    noilc = [
+        r["rms_per_trial_m"][-1]
+        for r in res["runs"]
+        if r["task"] == "default" and r["method"] == "noilc"
+    ]
+    paper = json.loads((ROOT / "benchmarks/figures/oracle/oracle_default_paper.json").read_text())
+    assert min(noilc) < paper["replayed_mean_rms_m"]  # "NOILC's best seed ends below it"
+    assert all(r > paper["noise_free_rms_m"] for r in noilc)
