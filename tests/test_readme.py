@@ -172,3 +172,25 @@ def test_readme_oracle_claims_quote_the_generated_table() -> None:
     paper = json.loads((ROOT / "benchmarks/figures/oracle/oracle_default_paper.json").read_text())
     assert min(noilc) < paper["replayed_mean_rms_m"]  # "NOILC's best seed ends below it"
     assert all(r > paper["noise_free_rms_m"] for r in noilc)
+
+
+def test_readme_quick_run_figures_match_its_committed_results() -> None:
+    res = json.loads((ROOT / "benchmarks/figures/quick/results.json").read_text())
+    # the default main job, only the output folder named
+    assert res["meta"]["argv"] == [
+        "--out",
+        "benchmarks/figures",
+        "--name",
+        "quick",
+        "--no-progress",
+    ]
+    rows = {r["method"]: r for r in res["runs"]}
+    ppo = rows["ppo"]
+    first = ppo["info"]["curve"][0][1]
+    assert claim(
+        f"it ends at {1e3 * ppo['final_rms_m']:.1f} mm RMS, where its first evaluation before "
+        f"any training was {1e3 * first:.1f} mm"
+    )
+    ratio = ppo["final_rms_m"] / rows["grid-pid"]["final_rms_m"]
+    assert 9.5 <= ratio < 10.5  # "ten times the grid PID's"
+    assert claim(f"ten times the grid PID's {1e3 * rows['grid-pid']['final_rms_m']:.2f} mm")
