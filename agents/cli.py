@@ -441,7 +441,8 @@ def oracle_cmd(args: argparse.Namespace) -> int:
 
     from agents.configs import ZNConfig
     from agents.fuzzy_pd import PAPER_CHROMOSOME
-    from agents.oracle import fuzzy_loop, oracle_feedforward, replay
+    from agents.oracle import oracle_feedforward, replay
+    from agents.wilc import fuzzy_loop
 
     task = suite.get(args.task)
     cfg = task.tune_on

@@ -29,6 +29,7 @@ from pneumatic_gym.config import TrialConfig
 __all__ = [
     "Feedback",
     "FeedbackILCAgent",
+    "FixedFeedforward",
     "PILCAgent",
     "QILCAgent",
     "ilc_agent",
@@ -121,6 +122,19 @@ def _gain(value: float | np.ndarray, name: str) -> np.ndarray:
     if not np.all(np.isfinite(g)) or np.any(g < 0):
         raise ValueError(f"{name} must be finite and ≥ 0, got {value!r}")
     return g
+
+
+class FixedFeedforward(FeedbackILCAgent):
+    """A fixed feedforward u^l float[B, N] plus the feedback loop (nothing is learned)."""
+
+    name = "fixed feedforward"
+
+    def __init__(self, feedback: Feedback, u_l: np.ndarray) -> None:
+        super().__init__(feedback)
+        self.u_l = np.asarray(u_l, dtype=float)
+
+    def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
+        return u_l
 
 
 class PILCAgent(FeedbackILCAgent):

@@ -187,17 +187,14 @@ def _grid_pid(task: TrialConfig, cfg: GridPIDConfig, *, seed: int, **_: Any) -> 
 
 def _ilc(kind: str) -> Callable[..., Built]:
     def build(task: TrialConfig, cfg: ILCConfig, *, seed: int, **_: Any) -> Built:
-        from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
+        from agents.fuzzy_pd import PAPER_CHROMOSOME
         from agents.ilc import ilc_agent, tune_ilc
         from agents.pid import PID
-        from agents.wilc import FuzzyFeedback, fuzzy_for_plant
+        from agents.wilc import FuzzyFeedback, fuzzy_for_plant, fuzzy_loop
 
         zn = zn_for(task, cfg, seed)
         fz = fuzzy_for_plant(zn, dt=task.dt)
-
-        def loop(b: int) -> FuzzyFeedback:
-            chromosomes = np.tile(PAPER_CHROMOSOME, (b, 1))
-            return FuzzyFeedback(FuzzyPD(chromosomes, e_max=fz.e_max, de_max=fz.de_max))
+        loop = fuzzy_loop(zn, PAPER_CHROMOSOME, task.dt)
 
         def first() -> PID:
             return PID(zn.kp, zn.ki, zn.kd, dt=task.dt)
@@ -241,17 +238,14 @@ def _check_noilc(task: TrialConfig, cfg: NOILCConfig) -> None:
 
 def _noilc(task: TrialConfig, cfg: NOILCConfig, *, seed: int, **_: Any) -> Built:
     from agents.base import run_trials
-    from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
+    from agents.fuzzy_pd import PAPER_CHROMOSOME
     from agents.noilc import NOILCAgent, identify
-    from agents.wilc import FuzzyFeedback, fuzzy_for_plant
+    from agents.wilc import FuzzyFeedback, fuzzy_for_plant, fuzzy_loop
     from pneumatic_gym import PneumaticServoVectorEnv
 
     zn = zn_for(task, cfg, seed)
     fz = fuzzy_for_plant(zn, dt=task.dt)
-
-    def loop(b: int) -> FuzzyFeedback:
-        chromosomes = np.tile(PAPER_CHROMOSOME, (b, 1))
-        return FuzzyFeedback(FuzzyPD(chromosomes, e_max=fz.e_max, de_max=fz.de_max))
+    loop = fuzzy_loop(zn, PAPER_CHROMOSOME, task.dt)
 
     h, id_steps = identify(
         task, loop(2), taps=cfg.noilc_taps, probe=cfg.noilc_probe, hold=cfg.noilc_hold, seed=seed
@@ -291,8 +285,9 @@ def _check_oracle(task: TrialConfig, cfg: OracleConfig) -> None:
 
 def _oracle(task: TrialConfig, cfg: OracleConfig, *, seed: int, progress: bool, **_: Any) -> Built:
     from agents.fuzzy_pd import PAPER_CHROMOSOME
-    from agents.noilc import _Fixed
-    from agents.oracle import fuzzy_loop, oracle_feedforward
+    from agents.ilc import FixedFeedforward
+    from agents.oracle import oracle_feedforward
+    from agents.wilc import fuzzy_loop
 
     zn = zn_for(task, cfg, seed)
     loop = fuzzy_loop(zn, PAPER_CHROMOSOME, task.dt)
@@ -305,7 +300,7 @@ def _oracle(task: TrialConfig, cfg: OracleConfig, *, seed: int, progress: bool, 
         tol=cfg.oracle_tol,
         progress=print if progress else None,
     )
-    agent = _Fixed(loop(1), res.u_ff[None])
+    agent = FixedFeedforward(loop(1), res.u_ff[None])
     agent.name = "oracle"
     info = {
         "noise_free_rms_m": res.rms_m,

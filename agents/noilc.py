@@ -33,7 +33,7 @@ import numpy as np
 from scipy import linalg
 from scipy.signal import butter, filtfilt
 
-from agents.ilc import Feedback, FeedbackILCAgent
+from agents.ilc import Feedback, FeedbackILCAgent, FixedFeedforward
 
 __all__ = ["NOILCAgent", "identify", "lifted"]
 
@@ -47,19 +47,6 @@ def lifted(h: np.ndarray, n: int) -> np.ndarray:
     m = min(h.size, n)
     col[:m] = h[:m]
     return linalg.toeplitz(col, np.zeros(n))
-
-
-class _Fixed(FeedbackILCAgent):
-    """A fixed feedforward u^l float[B, N] plus the feedback loop (nothing is learned)."""
-
-    name = "fixed feedforward"
-
-    def __init__(self, feedback: Feedback, u_l: np.ndarray) -> None:
-        super().__init__(feedback)
-        self.u_l = np.asarray(u_l, dtype=float)
-
-    def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
-        return u_l
 
 
 def identify(
@@ -85,7 +72,7 @@ def identify(
     u_l = np.stack([np.zeros(n), prbs])
     venv = PneumaticServoVectorEnv(2, config=task)
     seeds = trial_seeds(seed, 1, 2, ID_SEED_KEY)
-    hist = run_trials(venv, _Fixed(feedback, u_l), 1, seed=seeds, keep="all")
+    hist = run_trials(venv, FixedFeedforward(feedback, u_l), 1, seed=seeds, keep="all")
     venv.close()
     rec = hist.records[0]
     dy = rec.y_meas[1, 1:] - rec.y_meas[0, 1:]

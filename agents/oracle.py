@@ -36,18 +36,16 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from scipy import linalg
 
-from agents.ilc import Feedback
+from agents.ilc import Feedback, FixedFeedforward
 from pneumatic_gym.config import TrialConfig
 
 __all__ = [
     "OracleResult",
     "check_task",
-    "fuzzy_loop",
     "hat_basis",
     "oracle_feedforward",
     "replay",
@@ -82,13 +80,12 @@ def rollout(
     """One closed-loop trial of each feedforward row of ``u_ff`` float[P, N] on ``task`` with the
     feedback law ``loop(P)``; returns (true positions float64[P, N+1] [m], env steps)."""
     from agents.base import run_trials, trial_seeds
-    from agents.noilc import _Fixed
     from pneumatic_gym import PneumaticServoVectorEnv
 
     p = u_ff.shape[0]
     venv = PneumaticServoVectorEnv(p, config=task)
     seeds = trial_seeds(seed, 1, p, 0x0AC1E)
-    hist = run_trials(venv, _Fixed(loop(p), u_ff), 1, seed=seeds, keep="all")
+    hist = run_trials(venv, FixedFeedforward(loop(p), u_ff), 1, seed=seeds, keep="all")
     venv.close()
     return hist.records[0].y_true, hist.env_steps
 
@@ -217,28 +214,12 @@ def oracle_feedforward(
     )
 
 
-def fuzzy_loop(zn: Any, chromosome: np.ndarray, dt: float) -> Callable[[int], Feedback]:
-    """The fuzzy-PD feedback law with ``chromosome`` normalized by the ZN gains of ``zn`` (the
-    loop of the ILC agents), for any batch size."""
-    from agents.fuzzy_pd import FuzzyPD
-    from agents.wilc import FuzzyFeedback, fuzzy_for_plant
-
-    fz = fuzzy_for_plant(zn, dt=dt)
-
-    def loop(b: int) -> Feedback:
-        chromosomes = np.tile(np.asarray(chromosome, dtype=float), (b, 1))
-        return FuzzyFeedback(FuzzyPD(chromosomes, e_max=fz.e_max, de_max=fz.de_max))
-
-    return loop
-
-
 def replay(
     task: TrialConfig, loop: Callable[[int], Feedback], u_ff: np.ndarray, trials: int, seed: int
 ) -> list[float]:
     """RMS [m] of ``trials`` trials of the feedforward ``u_ff`` float[N] with the task's noise
     (the benchmark's evaluation seeds)."""
     from agents.bench import evaluate
-    from agents.noilc import _Fixed
 
-    _, row = evaluate(task, _Fixed(loop(1), u_ff[None]), trials, seed)
+    _, row = evaluate(task, FixedFeedforward(loop(1), u_ff[None]), trials, seed)
     return list(row["rms_per_trial_m"])

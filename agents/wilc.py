@@ -23,7 +23,7 @@ chromosomes relative to a loop that is known to be stable on this plant.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from typing import Any, Literal
 
@@ -35,7 +35,7 @@ from agents.ilc import Feedback, FeedbackILCAgent
 from agents.pid import PID, ZNResult, ziegler_nichols
 from agents.wavelet import lowpass
 
-__all__ = ["FuzzyFeedback", "WILCAgent", "WILCSpec", "fuzzy_for_plant"]
+__all__ = ["FuzzyFeedback", "WILCAgent", "WILCSpec", "fuzzy_for_plant", "fuzzy_loop"]
 
 #: W*'s boundary handling in the learning loop: the wavelet module's default, also measured in
 #: closed loop (the reflecting extensions on the stationary transform were best; 'smooth' makes
@@ -73,6 +73,18 @@ def fuzzy_for_plant(
     e_max = ref.e_max * float(kp0) / zn.kp
     de_max = ref.de_max * float(kd0) / kd_sample
     return FuzzyPD(chromosome, e_max=e_max, de_max=de_max)
+
+
+def fuzzy_loop(zn: ZNResult, chromosome: np.ndarray, dt: float) -> Callable[[int], Feedback]:
+    """The fuzzy-PD feedback law with ``chromosome`` normalized by the ZN gains of ``zn`` (the
+    loop of the ILC agents), for any batch size."""
+    fz = fuzzy_for_plant(zn, dt=dt)
+
+    def loop(b: int) -> Feedback:
+        chromosomes = np.tile(np.asarray(chromosome, dtype=float), (b, 1))
+        return FuzzyFeedback(FuzzyPD(chromosomes, e_max=fz.e_max, de_max=fz.de_max))
+
+    return loop
 
 
 class WILCAgent(FeedbackILCAgent):

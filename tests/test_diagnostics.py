@@ -101,27 +101,23 @@ def test_noilc_update_decreases_the_model_error_monotonically() -> None:
 
 def test_identified_model_predicts_a_new_perturbation() -> None:
     from agents.base import run_trials
-    from agents.fuzzy_pd import PAPER_CHROMOSOME, FuzzyPD
-    from agents.noilc import _Fixed
+    from agents.fuzzy_pd import PAPER_CHROMOSOME
+    from agents.ilc import FixedFeedforward
     from agents.pid import ziegler_nichols
-    from agents.wilc import FuzzyFeedback, fuzzy_for_plant
+    from agents.wilc import fuzzy_loop
     from pneumatic_gym import PneumaticServoVectorEnv
 
     task = TrialConfig(duration=1.0, sensor="noise_free")
-    zn = ziegler_nichols(task)
-    fz = fuzzy_for_plant(zn, dt=task.dt)
-
-    def loop(b: int) -> FuzzyFeedback:
-        return FuzzyFeedback(
-            FuzzyPD(np.tile(PAPER_CHROMOSOME, (b, 1)), e_max=fz.e_max, de_max=fz.de_max)
-        )
+    loop = fuzzy_loop(ziegler_nichols(task), PAPER_CHROMOSOME, task.dt)
 
     h, steps = identify(task, loop(2), taps=200, probe=0.05, hold=10, seed=0)
     assert steps == 2 * task.n_steps
     # a new, smoother perturbation: the model's prediction explains most of the response
     du = 0.03 * np.sin(2 * np.pi * 3.0 * np.arange(task.n_steps) * task.dt)
     venv = PneumaticServoVectorEnv(2, config=task)
-    rec = run_trials(venv, _Fixed(loop(2), np.stack([np.zeros_like(du), du])), 1, seed=3).records[0]
+    rec = run_trials(
+        venv, FixedFeedforward(loop(2), np.stack([np.zeros_like(du), du])), 1, seed=3
+    ).records[0]
     dy = rec.y_true[1, 1:] - rec.y_true[0, 1:]
     pred = lifted(h, task.n_steps) @ du
     # a linear model catches the shape (correlation 0.81 measured) but not the stick: the

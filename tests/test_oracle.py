@@ -11,7 +11,8 @@ from agents import methods
 from agents.cli import parse_bench
 from agents.configs import ZNConfig
 from agents.fuzzy_pd import PAPER_CHROMOSOME
-from agents.oracle import fuzzy_loop, hat_basis, oracle_feedforward, replay
+from agents.oracle import hat_basis, oracle_feedforward, replay
+from agents.wilc import fuzzy_loop
 from pneumatic_gym import TrialConfig
 from pneumatic_gym import tasks as suite
 
