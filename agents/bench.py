@@ -14,6 +14,7 @@ package, so a process-pool or Ray worker needs nothing else. ``pneumatic-servo b
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import os
 import platform
@@ -31,6 +32,7 @@ from agents.base import EpisodicAgent, History, TrialRecord, run_trials, trial_s
 from agents.configs import MethodConfig
 from pneumatic_gym import tasks as suite
 from pneumatic_gym.config import TrialConfig
+from pneumatic_gym.params import SensorParams
 from pneumatic_gym.tasks import Task
 
 __all__ = [
@@ -49,8 +51,9 @@ __all__ = [
 EVAL_SEED_KEY = 0xE7A1
 #: the last evaluation trials the table's repeatable / non-repeatable split pools
 DIAGNOSED_TRIALS = 5
-#: the results.json schema: 2 = several tasks (``meta.tasks``, a ``task`` per row)
-SCHEMA = 2
+#: the results.json schema: 2 = several tasks (``meta.tasks``, a ``task`` per row); 3 = the
+#: sensor block has pressure noise (older runs were made with exact pressures)
+SCHEMA = 3
 
 
 @dataclass(frozen=True)
@@ -422,18 +425,32 @@ def _meta(
 
 def upgrade(results: Mapping[str, Any]) -> dict[str, Any]:
     """A ``results.json`` of any schema in the current one (schema 1: one task, stored as
-    ``meta.task``; its rows get that task's name)."""
+    ``meta.task``; its rows get that task's name; schemas 1-2: the stored sensors get the
+    pressure fields at 0, the exact pressures those runs observed)."""
     res = copy.deepcopy(dict(results))
-    if res.get("schema", 1) >= SCHEMA:
+    schema = res.get("schema", 1)
+    if schema >= SCHEMA:
         return res
     meta = res["meta"]
-    cfg = TrialConfig.from_dict(meta.pop("task"))
-    meta.pop("task_fingerprint", None)
-    tasks = as_tasks(cfg)
-    meta["tasks"] = {n: t.to_dict() for n, t in tasks.items()}
-    name = next(iter(tasks))
-    for row in res["runs"]:
-        row.setdefault("task", name)
+    if schema < 3:  # what those runs measured with: exact pressures (the fields are new)
+        stored = [meta["task"]] if "task" in meta else []
+        for t in meta.get("tasks", {}).values():
+            stored += [c for c in (t["config"], t.get("tune_config")) if c is not None]
+        for cfg in stored:
+            cfg["sensor"].setdefault("pressure_noise_std", 0.0)
+            cfg["sensor"].setdefault("pressure_resolution", 0.0)
+        for t in meta.get("tasks", {}).values():
+            t["fingerprint"] = TrialConfig.from_dict(t["config"]).fingerprint()
+    if schema < 2:
+        cfg = TrialConfig.from_dict(meta.pop("task"))
+        meta.pop("task_fingerprint", None)
+        # the default task of then had exact pressures: it keeps its name and its own config
+        then = TrialConfig(sensor=dataclasses.replace(SensorParams(), pressure_noise_std=0.0))
+        name = "default" if cfg == then else "custom"
+        task = dataclasses.replace(suite.get("default"), config=cfg) if cfg == then else None
+        meta["tasks"] = {name: (task or custom_task(cfg)).to_dict()}
+        for row in res["runs"]:
+            row.setdefault("task", name)
     res["schema"] = SCHEMA
     return res
 

@@ -433,6 +433,14 @@ def diagnose_cmd(args: argparse.Namespace) -> int:
     return 0
 
 
+#: the oracle's feedback loops and the learners that run on each (the possible --start)
+ORACLE_LOOPS = {
+    "paper": ("p-ilc", "q-ilc", "noilc", "wilc-paper"),
+    "ga": ("wilc-ga",),
+    "force": ("q-ilc-force", "wilc-force"),
+}
+
+
 def oracle_cmd(args: argparse.Namespace) -> int:
     """``pneumatic-servo oracle``: the oracle feedforward of one task and feedback loop."""
     import json
@@ -445,16 +453,28 @@ def oracle_cmd(args: argparse.Namespace) -> int:
     from agents.wilc import fuzzy_loop
 
     task = suite.get(args.task)
+    if args.start is not None and args.start not in ORACLE_LOOPS[args.loop]:
+        raise SystemExit(
+            f"--start {args.start} runs on another loop than --loop {args.loop} (that loop's "
+            f"learners: {', '.join(ORACLE_LOOPS[args.loop])})"
+        )
     cfg = task.tune_on
     zn = methods.zn_for(cfg, ZNConfig(), args.seed)
     steps = zn.env_steps
-    if args.loop == "paper":
-        chromosome = PAPER_CHROMOSOME
-    else:  # the GA-tuned rules of wilc-ga, tuned with the same seed
-        built = methods.get("wilc-ga").build(cfg, seed=args.seed)
-        chromosome = np.asarray(built.info["chromosome"], dtype=float).reshape(6)
-        steps = built.tuning_steps
-    loop = fuzzy_loop(zn, chromosome, cfg.dt)
+    actuator = None
+    chromosome = None
+    if args.loop == "force":
+        from agents.configs import ForceLoopConfig
+
+        _, steps, loop, actuator, _, _ = methods._force_parts(cfg, ForceLoopConfig(), args.seed)
+    else:
+        if args.loop == "paper":
+            chromosome = PAPER_CHROMOSOME
+        else:  # the GA-tuned rules of wilc-ga, tuned with the same seed
+            built = methods.get("wilc-ga").build(cfg, seed=args.seed)
+            chromosome = np.asarray(built.info["chromosome"], dtype=float).reshape(6)
+            steps = built.tuning_steps
+        loop = fuzzy_loop(zn, chromosome, cfg.dt)
     start = None
     if args.start is not None:  # a learner's profile after its trials: the oracle's start
         from agents.bench import evaluate
@@ -477,12 +497,13 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         tol=args.tol,
         start=start,
         progress=print,
+        actuator=actuator,
     )
-    replayed = replay(task.config, loop, res.u_ff, args.trials, args.seed)
+    replayed = replay(task.config, loop, res.u_ff, args.trials, args.seed, actuator=actuator)
     out = {
         "task": task.name,
         "loop": args.loop,
-        "chromosome": [float(x) for x in chromosome],
+        "chromosome": None if chromosome is None else [float(x) for x in chromosome],
         "seed": args.seed,
         "spacing": args.spacing,
         "delta": args.delta,
@@ -573,10 +594,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_or.add_argument("--task", default="default", help="a task of the suite (default)")
     p_or.add_argument(
         "--loop",
-        choices=("paper", "ga"),
+        choices=tuple(ORACLE_LOOPS),
         default="paper",
-        help="the fuzzy PD with the paper's rules (wilc-paper, p-/q-ILC, noilc) or wilc-ga's "
-        "GA-tuned rules (tuned here with --seed)",
+        help="the fuzzy PD with the paper's rules (wilc-paper, p-/q-ILC, noilc), wilc-ga's "
+        "GA-tuned rules (tuned here with --seed) or the force loop (force-pd, q-ilc-force, "
+        "wilc-force; the feedforward is then a force [N], and --delta is in newtons)",
     )
     p_or.add_argument("--spacing", type=_positive_int, default=5, help="samples per knot (5)")
     p_or.add_argument("--iterations", type=_positive_int, default=30, help="at most (30)")
@@ -589,10 +611,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     p_or.add_argument(
         "--start",
-        choices=("p-ilc", "q-ilc", "noilc", "wilc-paper", "wilc-ga"),
+        choices=tuple(m for ms in ORACLE_LOOPS.values() for m in ms),
         default=None,
         help="start from the profile this learner ran its last of --start-trials trials with (its "
-        "loop must be --loop's: wilc-ga with ga, the others with paper); default: zero",
+        "loop must be --loop's); default: zero",
     )
     p_or.add_argument(
         "--start-trials", type=_positive_int, default=30, help="trials of --start (30)"

@@ -19,6 +19,7 @@ from agents.wavelet import MODES
 from agents.wilc import WILC_MODE
 
 __all__ = [
+    "ForceLoopConfig",
     "GridPIDConfig",
     "MethodConfig",
     "NOILCConfig",
@@ -26,8 +27,11 @@ __all__ = [
     "PILCConfig",
     "PPOConfig",
     "QILCConfig",
+    "QILCForceConfig",
     "WILCConfig",
+    "WILCForceConfig",
     "WILCGAConfig",
+    "WStarConfig",
     "ZNConfig",
     "ZNPIDConfig",
 ]
@@ -180,8 +184,8 @@ class QILCConfig(ILCConfig):
 
 
 @dataclass(frozen=True)
-class WILCConfig(ZNConfig):
-    """``wilc-paper``: the paper's WILC (eq.(4)-(6)) with its own fuzzy rules eq.(24)."""
+class WStarConfig(MethodConfig):
+    """The learning law eq.(5) of every WILC: the gain α and the wavelet filter W*."""
 
     alpha: float = setting(
         1.0, "WILC learning gain α of eq.(5)", low=0.0, high=2.0, low_open=True, high_open=True
@@ -195,6 +199,12 @@ class WILCConfig(ZNConfig):
         high=30,
     )
     mode: str = setting(WILC_MODE, "boundary extension of W*", choices=MODES)
+
+
+@dataclass(frozen=True)
+class WILCConfig(ZNConfig, WStarConfig):
+    """``wilc-paper``: the paper's WILC (eq.(4)-(6)) with its own fuzzy rules eq.(24)."""
+
     first_trial: str = setting(
         "pid", "controller of trial 1: the ZN-PID or the fuzzy PD", choices=("pid", "fuzzy")
     )
@@ -217,6 +227,91 @@ class WILCGAConfig(WILCConfig):
     ga_generations: int = setting(5, "GA generations after the first", low=0, high=1000)
     ga_population: int = setting(20, "GA population", low=4, high=10_000)
     ga_trials: int = setting(8, "trials per GA fitness evaluation (k of eq.(22))", low=2, high=1000)
+
+
+@dataclass(frozen=True)
+class ForceLoopConfig(ZNConfig):
+    """``force-pd``: the force loop alone (:mod:`agents.force_loop`), model-based: its model is
+    identified from env runs (:mod:`agents.identify`; the mechanics run uses the ZN-PID). The
+    defaults were chosen on the default (dev) task: the stiffest pair whose valve command keeps
+    its RMS above 50 Hz below 0.05 (ω_n, ω_f), and on the repeatable dev tasks the derivative
+    filter and the dead-band inverse's width that cut that chatter most without losing tracking
+    (the sweep is in docs/precision.md)."""
+
+    force_wn: float = setting(
+        80.0, "outer position-loop bandwidth ω_n", unit="rad/s", low=0.0, low_open=True
+    )
+    force_zeta: float = setting(
+        0.8, "outer position-loop damping ζ", low=0.0, low_open=True, high=5.0
+    )
+    force_wf: float = setting(
+        250.0, "inner force-loop bandwidth ω_f", unit="rad/s", low=0.0, low_open=True
+    )
+    force_tau_v: float = setting(
+        6.0e-3, "outer loop's derivative filter", unit="s", low=0.0, high=0.1
+    )
+    force_tau_f: float = setting(
+        1.0e-3, "filter on the measured pressure force", unit="s", low=0.0, high=0.1
+    )
+    force_friction_eps: float = setting(
+        5.0e-3,
+        "velocity scale of the friction feedforward's tanh",
+        unit="m/s",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+    )
+
+    force_dead_band_width: float = setting(
+        0.03,
+        "command scale below which the dead-band inverse fades out",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+    )
+
+    def loop_kwargs(self) -> dict[str, float]:
+        """Keyword arguments of :func:`agents.force_loop.force_loop`."""
+        return {
+            "dead_band_width": self.force_dead_band_width,
+            "wn": self.force_wn,
+            "zeta": self.force_zeta,
+            "wf": self.force_wf,
+            "tau_v": self.force_tau_v,
+            "tau_f": self.force_tau_f,
+            "friction_eps": self.force_friction_eps,
+        }
+
+
+@dataclass(frozen=True)
+class QILCForceConfig(ForceLoopConfig):
+    """``q-ilc-force``: Q-filtered ILC of the force loop's reference force, F^l = Q[F^l + γ e(t +
+    δ)], grid over γ × cut-off × δ (every point ``tune_trials`` trials; lowest last-trial RMS)."""
+
+    force_gammas: tuple[float, ...] = setting(
+        (2000.0, 4000.0, 8000.0, 16000.0),
+        "learning gains γ of the force ILC grid",
+        unit="N/m",
+        low=0.0,
+    )
+    force_cutoffs: tuple[float, ...] = setting(
+        (10.0, 20.0, 40.0),
+        "Q-filter cut-offs of the force ILC grid",
+        unit="Hz",
+        low=0.0,
+        low_open=True,
+    )
+    force_leads: tuple[int, ...] = setting(
+        (5, 10, 20), "leads δ of the force ILC grid", unit="samples", low=0, high=10_000
+    )
+    ilc_order: int = setting(2, "Butterworth order of the Q-filter", low=1, high=10)
+    tune_trials: int = setting(8, "trials per grid point of the ILC tuning", low=2, high=1000)
+
+
+@dataclass(frozen=True)
+class WILCForceConfig(ForceLoopConfig, WStarConfig):
+    """``wilc-force``: the paper's learning law eq.(5), F^l += α W*(F^f), on the force loop (the
+    outer loop's force demand F^f is what W* filters)."""
 
 
 @dataclass(frozen=True)

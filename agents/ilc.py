@@ -27,6 +27,7 @@ from agents.base import EpisodicAgent, TrialRecord
 from pneumatic_gym.config import TrialConfig
 
 __all__ = [
+    "Actuator",
     "Feedback",
     "FeedbackILCAgent",
     "FixedFeedforward",
@@ -46,6 +47,16 @@ class Feedback(Protocol):
     def __call__(self, e: np.ndarray) -> np.ndarray: ...
 
 
+class Actuator(Protocol):
+    """An inner loop between the ILC and the valve (e.g. :class:`agents.force_loop.ForceActuator`):
+    it turns the demand u^l + u^f (in its own units, e.g. a force [N]) into the valve command
+    float[B], reading the step's measurements from the env's ``info``."""
+
+    def reset(self, batch: int) -> None: ...
+
+    def __call__(self, demand: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray: ...
+
+
 def lead_shift(e: np.ndarray, lead: int, n: int) -> np.ndarray:
     """e(t + lead) for t = 0…n-1 from e float[B, n+1] (held at its last value past the end)."""
     idx = np.minimum(np.arange(n) + lead, e.shape[1] - 1)
@@ -60,17 +71,26 @@ class FeedbackILCAgent(EpisodicAgent):
         first_trial: an optional different feedback law for trial 1 (e.g. a ZN-PID, paper
             Remark 4); its output is u_1^f and feeds the first update like any u^f.
         u_max: the learned profile is clipped to [-u_max, u_max].
+        actuator: an optional inner loop (:class:`Actuator`) that turns u^l + u^f into the
+            valve command; then u^l, u^f and ``u_max`` are in the actuator's units (a force
+            [N] for the force loop) and the ILC learns the inner loop's reference.
     """
 
     name = "feedback ILC"
 
     def __init__(
-        self, feedback: Feedback, *, first_trial: Feedback | None = None, u_max: float = 1.0
+        self,
+        feedback: Feedback,
+        *,
+        first_trial: Feedback | None = None,
+        u_max: float = 1.0,
+        actuator: Actuator | None = None,
     ) -> None:
         if not u_max > 0:
             raise ValueError(f"u_max must be > 0, got {u_max!r}")
         self.feedback = feedback
         self.first_trial = first_trial
+        self.actuator = actuator
         self.u_max = float(u_max)
         self.u_l: np.ndarray | None = None
         self.trials_done = 0
@@ -92,6 +112,8 @@ class FeedbackILCAgent(EpisodicAgent):
         self._ctrl.reset(batch)
         if hasattr(self._ctrl, "dt"):
             self._ctrl.dt = dt  # type: ignore[attr-defined]
+        if self.actuator is not None:
+            self.actuator.reset(batch)
         self._uf = np.zeros((batch, n_steps))
         self._ul_used = self.u_l.copy()
         self._k = 0
@@ -101,7 +123,10 @@ class FeedbackILCAgent(EpisodicAgent):
         uf = self._ctrl(np.asarray(info["y_ref"]) - np.asarray(info["y_meas"]))
         self._uf[:, k] = uf
         self._k = k + 1
-        return (self._ul_used[:, k] + uf)[:, None]
+        demand = self._ul_used[:, k] + uf
+        if self.actuator is not None:
+            return np.asarray(self.actuator(demand, info))[:, None]
+        return demand[:, None]
 
     def efforts(self) -> dict[str, np.ndarray]:
         return {"u_l": self._ul_used, "u_f": self._uf}
@@ -129,8 +154,8 @@ class FixedFeedforward(FeedbackILCAgent):
 
     name = "fixed feedforward"
 
-    def __init__(self, feedback: Feedback, u_l: np.ndarray) -> None:
-        super().__init__(feedback)
+    def __init__(self, feedback: Feedback, u_l: np.ndarray, **kwargs: Any) -> None:
+        super().__init__(feedback, **kwargs)
         self.u_l = np.asarray(u_l, dtype=float)
 
     def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
@@ -152,8 +177,9 @@ class PILCAgent(FeedbackILCAgent):
         gamma: float | np.ndarray,
         lead: int = 1,
         first_trial: Feedback | None = None,
+        **kwargs: Any,
     ) -> None:
-        super().__init__(feedback, first_trial=first_trial)
+        super().__init__(feedback, first_trial=first_trial, **kwargs)
         self.gamma = _gain(gamma, "gamma")
         if lead < 0:
             raise ValueError(f"lead must be ≥ 0 samples, got {lead!r}")
@@ -181,8 +207,9 @@ class QILCAgent(FeedbackILCAgent):
         order: int = 2,
         lead: int = 1,
         first_trial: Feedback | None = None,
+        **kwargs: Any,
     ) -> None:
-        super().__init__(feedback, first_trial=first_trial)
+        super().__init__(feedback, first_trial=first_trial, **kwargs)
         self.gamma = _gain(gamma, "gamma")
         self.cutoff = _gain(cutoff, "cutoff")
         if np.any(self.cutoff <= 0) or np.any(self.cutoff >= 0.5 / dt):
@@ -221,11 +248,13 @@ def ilc_agent(
     dt: float = 1.0e-3,
     order: int = 2,
     first_trial: Feedback | None = None,
+    **kwargs: Any,
 ) -> FeedbackILCAgent:
     """A P-ILC (``kind="p"``) or Q-ILC (``kind="q"``, with ``cutoff`` [Hz], ``dt`` [s] and
-    ``order``): the one builder of :func:`tune_ilc`'s grid points and of the tuned agent."""
+    ``order``): the one builder of :func:`tune_ilc`'s grid points and of the tuned agent.
+    ``kwargs`` go to :class:`FeedbackILCAgent` (``actuator``, ``u_max``)."""
     if kind == "p":
-        return PILCAgent(feedback, gamma=gamma, lead=lead, first_trial=first_trial)
+        return PILCAgent(feedback, gamma=gamma, lead=lead, first_trial=first_trial, **kwargs)
     if kind == "q":
         return QILCAgent(
             feedback,
@@ -235,6 +264,7 @@ def ilc_agent(
             dt=dt,
             order=order,
             first_trial=first_trial,
+            **kwargs,
         )
     raise ValueError(f"kind must be 'p' or 'q', got {kind!r}")
 
@@ -251,13 +281,16 @@ def tune_ilc(
     trials: int = 8,
     first_trial: Feedback | None = None,
     seed: int = 0,
+    actuator_factory: Callable[[int], Actuator] | None = None,
+    u_max: float = 1.0,
 ) -> dict[str, Any]:
     """Grid-tune a P-ILC (``kind="p"``: γ × lead) or Q-ILC (``kind="q"``: γ × cut-off × lead)
     with a stated budget: every grid point runs ``trials`` trials of ``task`` (default: the
     default task), all points at once in one vector env; the point with the lowest RMS at the
     last trial wins.
 
-    ``feedback_factory(B)`` builds the feedback law for B plants (the same loop as the WILC's).
+    ``feedback_factory(B)`` builds the feedback law for B plants (the same loop as the WILC's);
+    ``actuator_factory(B)`` an inner loop (then γ is in the actuator's units per metre).
     Returns the best hyperparameters, its learning curve [m], the whole table and env steps.
     """
     from agents.base import run_trials
@@ -288,6 +321,8 @@ def tune_ilc(
             dt=venv_dt,
             order=order,
             first_trial=first_trial,
+            u_max=u_max,
+            actuator=None if actuator_factory is None else actuator_factory(len(sel)),
         )
         venv = PneumaticServoVectorEnv(len(sel), config=task)
         hist = run_trials(venv, agent, trials, seed=seed, keep="none")

@@ -27,6 +27,7 @@ import numpy as np
 
 from agents.base import EpisodicAgent
 from agents.configs import (
+    ForceLoopConfig,
     GridPIDConfig,
     ILCConfig,
     MethodConfig,
@@ -35,7 +36,9 @@ from agents.configs import (
     PILCConfig,
     PPOConfig,
     QILCConfig,
+    QILCForceConfig,
     WILCConfig,
+    WILCForceConfig,
     WILCGAConfig,
     ZNConfig,
     ZNPIDConfig,
@@ -313,6 +316,107 @@ def _oracle(task: TrialConfig, cfg: OracleConfig, *, seed: int, progress: bool, 
     return Built(agent, zn.env_steps + res.env_steps, info, {"zn": zn, "oracle": res})
 
 
+# ---- the force loop (model-based: its model is identified from env runs) ----------------------
+_MODEL_CACHE: dict[tuple[Any, ...], Any] = {}
+
+
+def force_model_for(task: TrialConfig, config: ForceLoopConfig, seed: int) -> tuple[Any, int]:
+    """(the identified plant of ``task``, env steps incl. the ZN scan whose PID drives the
+    mechanics experiment), memoized like :func:`zn_for`."""
+    from agents.identify import identify
+    from agents.pid import PID
+
+    zn = zn_for(task, config, seed)
+    key = (task.fingerprint(), config.zn_key(), int(seed))
+    if key not in _MODEL_CACHE:
+        _MODEL_CACHE[key] = identify(
+            task, lambda b: PID(zn.kp, zn.ki, zn.kd, dt=task.dt), seed=seed
+        )
+    model = _MODEL_CACHE[key]
+    return model, zn.env_steps + model.env_steps
+
+
+def _force_parts(task: TrialConfig, cfg: ForceLoopConfig, seed: int) -> tuple[Any, ...]:
+    from agents.force_loop import force_loop
+
+    model, steps = force_model_for(task, cfg, seed)
+    outer, inner = force_loop(task, model, **cfg.loop_kwargs())
+    c, g = task.params.cylinder, task.params.gas
+    f_max = c.A_a * (g.P_s - g.P_atm)
+    info = {"model": model.to_dict(), "loop": cfg.loop_kwargs(), "model_based": True}
+    return model, steps, outer, inner, f_max, info
+
+
+def _force_pd(task: TrialConfig, cfg: ForceLoopConfig, *, seed: int, **_: Any) -> Built:
+    from agents.ilc import FixedFeedforward
+
+    model, steps, outer, inner, f_max, info = _force_parts(task, cfg, seed)
+    agent = FixedFeedforward(outer(1), np.zeros((1, task.n_steps)), actuator=inner(1), u_max=f_max)
+    agent.name = "force loop"
+    return Built(agent, steps, info, {"model": model})
+
+
+def _q_ilc_force(task: TrialConfig, cfg: QILCForceConfig, *, seed: int, **_: Any) -> Built:
+    from agents.ilc import ilc_agent, tune_ilc
+
+    model, steps, outer, inner, f_max, info = _force_parts(task, cfg, seed)
+    r = tune_ilc(
+        "q",
+        outer,
+        task,
+        gammas=cfg.force_gammas,
+        cutoffs=cfg.force_cutoffs,
+        leads=cfg.force_leads,
+        order=cfg.ilc_order,
+        trials=cfg.tune_trials,
+        seed=seed,
+        actuator_factory=inner,
+        u_max=f_max,
+    )
+    b = r["best"]
+    agent = ilc_agent(
+        "q",
+        outer(1),
+        gamma=b["gamma"],
+        lead=int(b["lead"]),
+        cutoff=b["cutoff"],
+        dt=task.dt,
+        order=cfg.ilc_order,
+        actuator=inner(1),
+        u_max=f_max,
+    )
+    info |= {"hyperparameters": b, "grid_points": len(r["table"])}
+    return Built(agent, steps + r["env_steps"], info, {"model": model, "grid": r})
+
+
+def _wilc_force(task: TrialConfig, cfg: WILCForceConfig, *, seed: int, **_: Any) -> Built:
+    from agents.wilc import WaveletILCAgent
+
+    model, steps, outer, inner, f_max, info = _force_parts(task, cfg, seed)
+    agent = WaveletILCAgent(
+        outer(1),
+        alpha=cfg.alpha,
+        wavelet=cfg.wavelet,
+        level=cfg.level,
+        mode=cfg.mode,
+        actuator=inner(1),
+        u_max=f_max,
+    )
+    agent.name = "WILC + force loop"
+    info |= {"alpha": cfg.alpha, "wavelet": cfg.wavelet, "level": cfg.level, "mode": cfg.mode}
+    return Built(agent, steps, info, {"model": model})
+
+
+def _check_force_ilc(task: TrialConfig, cfg: QILCForceConfig) -> None:
+    if max(cfg.force_leads) >= task.n_steps:
+        raise ValueError(f"force_leads must be below the trial's {task.n_steps} samples")
+    if max(cfg.force_cutoffs) >= 0.5 / task.dt:
+        raise ValueError(
+            f"force_cutoffs must be below the Nyquist frequency {0.5 / task.dt:g} Hz of dt = "
+            f"{task.dt:g} s"
+        )
+
+
 def warn_if_not_contracting(task: TrialConfig, cfg: WILCConfig, zn: ZNResult) -> str | None:
     """Warn (and return the message) when ``cfg.level`` is shallower than the safe level of
     :func:`agents.analysis.analyze` for ``cfg.alpha`` on the task's plant linearized with the
@@ -457,6 +561,29 @@ _RECIPES: dict[str, Recipe] = {
             WILCGAConfig,
             True,
             _wilc_ga,
+            _check_wavelet,
+        ),
+        Recipe(
+            "force-pd",
+            "force loop alone: position PD over a pressure-force loop, identified model",
+            ForceLoopConfig,
+            False,
+            _force_pd,
+        ),
+        Recipe(
+            "q-ilc-force",
+            "Q-filtered ILC of the force loop's reference, grid-tuned (model-based loop)",
+            QILCForceConfig,
+            True,
+            _q_ilc_force,
+            _check_force_ilc,
+        ),
+        Recipe(
+            "wilc-force",
+            "the paper's WILC law eq.(5) on the force loop (model-based loop)",
+            WILCForceConfig,
+            True,
+            _wilc_force,
             _check_wavelet,
         ),
         Recipe("ppo", "stable-baselines3 PPO (rl extra)", PPOConfig, False, _ppo, _check_ppo),

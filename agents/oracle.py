@@ -33,6 +33,7 @@ plants or disturbances have no single oracle (it is per draw) and are refused.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -40,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import linalg
 
-from agents.ilc import Feedback, FixedFeedforward
+from agents.ilc import Actuator, Feedback, FixedFeedforward
 from pneumatic_gym.config import TrialConfig
 
 __all__ = [
@@ -74,18 +75,34 @@ def hat_basis(n: int, spacing: int) -> np.ndarray:
     return basis
 
 
+def _fixed(
+    loop: Callable[[int], Feedback],
+    u_ff: np.ndarray,
+    actuator: Callable[[int], Actuator] | None,
+) -> FixedFeedforward:
+    p = u_ff.shape[0]
+    if actuator is None:
+        return FixedFeedforward(loop(p), u_ff)
+    return FixedFeedforward(loop(p), u_ff, actuator=actuator(p), u_max=np.inf)
+
+
 def rollout(
-    task: TrialConfig, loop: Callable[[int], Feedback], u_ff: np.ndarray, seed: int = 0
+    task: TrialConfig,
+    loop: Callable[[int], Feedback],
+    u_ff: np.ndarray,
+    seed: int = 0,
+    actuator: Callable[[int], Actuator] | None = None,
 ) -> tuple[np.ndarray, int]:
     """One closed-loop trial of each feedforward row of ``u_ff`` float[P, N] on ``task`` with the
-    feedback law ``loop(P)``; returns (true positions float64[P, N+1] [m], env steps)."""
+    feedback law ``loop(P)`` (and the inner loop ``actuator(P)``, then ``u_ff`` is in its
+    units); returns (true positions float64[P, N+1] [m], env steps)."""
     from agents.base import run_trials, trial_seeds
     from pneumatic_gym import PneumaticServoVectorEnv
 
     p = u_ff.shape[0]
     venv = PneumaticServoVectorEnv(p, config=task)
     seeds = trial_seeds(seed, 1, p, 0x0AC1E)
-    hist = run_trials(venv, FixedFeedforward(loop(p), u_ff), 1, seed=seeds, keep="all")
+    hist = run_trials(venv, _fixed(loop, u_ff, actuator), 1, seed=seeds, keep="all")
     venv.close()
     return hist.records[0].y_true, hist.env_steps
 
@@ -131,18 +148,20 @@ def oracle_feedforward(
     start: np.ndarray | None = None,
     jacobian: str = "true",
     progress: Callable[[str], None] | None = None,
+    actuator: Callable[[int], Actuator] | None = None,
 ) -> OracleResult:
     """The oracle feedforward of ``task`` for the feedback law ``loop`` (see the module
     docstring): ``spacing`` samples between knots, ``delta`` the finite-difference step of a
-    coefficient (command units), ``start`` an initial feedforward float[N] (default 0)."""
+    coefficient (command units, or the actuator's: newtons for the force loop), ``start`` an
+    initial feedforward float[N] (default 0), ``actuator`` the loop's inner loop (if any)."""
     check_task(task)
     if jacobian not in ("smooth", "true"):
         raise ValueError(f"jacobian must be 'smooth' or 'true', got {jacobian!r}")
-    quiet = task.replace(sensor={"noise_std": 0.0, "resolution": task.sensor.resolution})
+    quiet = task.replace(
+        sensor=dataclasses.replace(task.sensor, noise_std=0.0, pressure_noise_std=0.0)
+    )
     # the Jacobian's plant: the same plant with the smooth (tanh) friction model, which has a
     # derivative where the piston sticks; every residual and step is measured on the true one
-    import dataclasses
-
     p = quiet.params
     smooth = quiet.replace(
         params=dataclasses.replace(p, friction=dataclasses.replace(p.friction, model="smooth"))
@@ -163,13 +182,15 @@ def oracle_feedforward(
     current = None
     for it in range(max_iter):
         u0 = basis @ c
-        y0, s = rollout(quiet, loop, u0[None])
+        y0, s = rollout(quiet, loop, u0[None], actuator=actuator)
         steps += s
         r = y_ref - y0[0, 1:]
         current = float(np.sqrt(np.mean(r**2)))
         if not history:
             history.append((0, current, lam))
-        y, s = rollout(jac_task, loop, np.vstack([u0[None], u0[None] + delta * basis.T]))
+        y, s = rollout(
+            jac_task, loop, np.vstack([u0[None], u0[None] + delta * basis.T]), actuator=actuator
+        )
         steps += s
         jac = (y[1:, 1:] - y[0, 1:]).T / delta  # N x M
         jtj = jac.T @ jac
@@ -187,7 +208,9 @@ def oracle_feedforward(
             gn = linalg.solve(jtj + 1e-6 * np.diag(d), jtr, assume_a="pos")
             cands += [gn, 0.5 * gn, 0.25 * gn]
             lams = np.concatenate([lams, [lam, lam, lam]])
-            yc, s = rollout(quiet, loop, np.stack([basis @ (c + dc) for dc in cands]))
+            yc, s = rollout(
+                quiet, loop, np.stack([basis @ (c + dc) for dc in cands]), actuator=actuator
+            )
             steps += s
             rc = rms_of(yc)
             best = int(np.argmin(rc))
@@ -215,11 +238,16 @@ def oracle_feedforward(
 
 
 def replay(
-    task: TrialConfig, loop: Callable[[int], Feedback], u_ff: np.ndarray, trials: int, seed: int
+    task: TrialConfig,
+    loop: Callable[[int], Feedback],
+    u_ff: np.ndarray,
+    trials: int,
+    seed: int,
+    actuator: Callable[[int], Actuator] | None = None,
 ) -> list[float]:
     """RMS [m] of ``trials`` trials of the feedforward ``u_ff`` float[N] with the task's noise
     (the benchmark's evaluation seeds)."""
     from agents.bench import evaluate
 
-    _, row = evaluate(task, FixedFeedforward(loop(1), u_ff[None]), trials, seed)
+    _, row = evaluate(task, _fixed(loop, u_ff[None], actuator), trials, seed)
     return list(row["rms_per_trial_m"])

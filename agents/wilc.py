@@ -35,7 +35,14 @@ from agents.ilc import Feedback, FeedbackILCAgent
 from agents.pid import PID, ZNResult, ziegler_nichols
 from agents.wavelet import lowpass
 
-__all__ = ["FuzzyFeedback", "WILCAgent", "WILCSpec", "fuzzy_for_plant", "fuzzy_loop"]
+__all__ = [
+    "FuzzyFeedback",
+    "WILCAgent",
+    "WILCSpec",
+    "WaveletILCAgent",
+    "fuzzy_for_plant",
+    "fuzzy_loop",
+]
 
 #: W*'s boundary handling in the learning loop: the wavelet module's default, also measured in
 #: closed loop (the reflecting extensions on the stationary transform were best; 'smooth' makes
@@ -87,34 +94,34 @@ def fuzzy_loop(zn: ZNResult, chromosome: np.ndarray, dt: float) -> Callable[[int
     return loop
 
 
-class WILCAgent(FeedbackILCAgent):
-    """WILC + fuzzy PD (eq.(4)-(6)), batch-first: ``fuzzy`` may hold one chromosome or B (a GA
-    population) and ``alpha`` may be a scalar or float[B] (an α sweep in one run).
+class WaveletILCAgent(FeedbackILCAgent):
+    """The WILC learning law eq.(5) on any feedback loop: u^l_{k+1} = u^l_k + α W*(u^f_k).
 
     Args:
-        fuzzy: the feedback :class:`FuzzyPD`.
-        alpha: learning gain α of eq.(5), 0 < α < 2 (Lemma 2).
-        first_trial: feedback of trial 1 (e.g. a ZN :class:`PID`); None = the fuzzy PD.
+        feedback: the feedback law (its output u^f is what W* filters).
+        alpha: learning gain α of eq.(5), 0 < α < 2 (Lemma 2); a scalar or float[B].
+        first_trial: feedback of trial 1; None = ``feedback``.
         wavelet, level, mode: W* (paper: 8 levels; ``mode`` see :data:`WILC_MODE`).
+        kwargs: ``actuator``, ``u_max`` of :class:`~agents.ilc.FeedbackILCAgent`.
     """
 
-    name = "WILC+fuzzy PD"
+    name = "WILC"
 
     def __init__(
         self,
-        fuzzy: FuzzyPD,
+        feedback: Feedback,
         *,
         alpha: float | np.ndarray = 1.0,
         first_trial: Feedback | None = None,
         wavelet: str = "db4",
         level: int = 8,
         mode: str = WILC_MODE,
+        **kwargs: Any,
     ) -> None:
-        super().__init__(FuzzyFeedback(fuzzy), first_trial=first_trial)
+        super().__init__(feedback, first_trial=first_trial, **kwargs)
         a = np.asarray(alpha, dtype=float)
         if not np.all(np.isfinite(a)) or np.any(a <= 0) or np.any(a >= 2):
             raise ValueError(f"alpha must be in (0, 2) (Lemma 2), got {alpha!r}")
-        self.fuzzy = fuzzy
         self.alpha = a
         self.wavelet, self.level, self.mode = wavelet, int(level), mode
 
@@ -127,6 +134,24 @@ class WILCAgent(FeedbackILCAgent):
         a = self.alpha.reshape(-1, 1) if self.alpha.ndim else self.alpha
         w = lowpass(u_f, wavelet=self.wavelet, level=self.level, mode=self.mode)
         return u_l + a * w  # eq.(5)
+
+
+class WILCAgent(WaveletILCAgent):
+    """WILC + fuzzy PD (eq.(4)-(6)), batch-first: ``fuzzy`` may hold one chromosome or B (a GA
+    population) and ``alpha`` may be a scalar or float[B] (an α sweep in one run).
+
+    Args:
+        fuzzy: the feedback :class:`FuzzyPD`.
+        alpha: learning gain α of eq.(5), 0 < α < 2 (Lemma 2).
+        first_trial: feedback of trial 1 (e.g. a ZN :class:`PID`); None = the fuzzy PD.
+        wavelet, level, mode: W* (paper: 8 levels; ``mode`` see :data:`WILC_MODE`).
+    """
+
+    name = "WILC+fuzzy PD"
+
+    def __init__(self, fuzzy: FuzzyPD, **kwargs: Any) -> None:
+        super().__init__(FuzzyFeedback(fuzzy), **kwargs)
+        self.fuzzy = fuzzy
 
     @classmethod
     def from_env(

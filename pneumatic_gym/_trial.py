@@ -68,6 +68,7 @@ class TrialSetup:
         c[d.C_VALPHA] = math.exp(-cfg.dt / VELOCITY_FILTER_TAU)
         c[d.C_RES] = cfg.sensor.resolution
         c[d.C_NSTEPS] = cfg.n_steps
+        c[d.C_PRES] = cfg.sensor.pressure_resolution
         return c
 
     def draw(
@@ -82,8 +83,9 @@ class TrialSetup:
         """Draw a new trial into ``s`` (float64[N_ENV_STATE]), ``ep`` (float64[ROWS, N+1]) and
         ``c`` (float64[N_CONFIG]); returns the plant parameters of this trial.
 
-        Draw order (fixed): randomized parameters (sorted by name), initial error, sensor noise,
-        load pulses, load drift; each only when enabled.
+        Draw order (fixed): randomized parameters (sorted by name), initial error, position
+        noise, load pulses, load drift, pressure noise (cap side, then rod side); each only when
+        enabled. The pressure noise comes last, so a trial's other draws do not depend on it.
         """
         cfg = self.config
         params = base
@@ -119,6 +121,12 @@ class TrialSetup:
             ep[d.E_LOAD] += (
                 dist.drift_force * a * np.sin(2.0 * np.pi * dist.drift_frequency * t + phi)
             )
+        sp = cfg.sensor.pressure_noise_std
+        if sp > 0.0:
+            ep[d.E_PNA] = sp * rng.standard_normal(n + 1)
+            ep[d.E_PNB] = sp * rng.standard_normal(n + 1)
+        else:
+            ep[d.E_PNA] = ep[d.E_PNB] = 0.0
         pa, pb = params.rest_pressures(float(ep[d.E_LOAD, 0]))
         s[:] = 0.0
         # at rest: held by stiction (the smooth friction variant never sticks)

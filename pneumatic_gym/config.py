@@ -93,7 +93,7 @@ BLOCKS: dict[str, type] = {
 }
 PRESETS: dict[str, dict[str, Any]] = {
     "params": {"default": PlantParams},
-    "sensor": {"default": SensorParams, "noise_free": lambda: SensorParams(noise_std=0.0)},
+    "sensor": {"default": SensorParams, "noise_free": SensorParams.noise_free},
     "disturbance": {"none": DisturbanceParams, "typical": DisturbanceParams.typical},
 }
 
@@ -151,7 +151,7 @@ class TrialConfig:
 
     Attributes:
         params: the nominal plant (:class:`~pneumatic_gym.params.PlantParams`).
-        sensor: position-sensor noise and quantization.
+        sensor: position- and pressure-sensor noise and quantization.
         disturbance: non-repeatable load pulses and drift (off by default).
             These three also take plain data (:func:`block_from_data`): a dict of fields
             (``sensor={"noise_std": 0.0}``, ``params={"cylinder": {"mass": 3.0}}``) or a preset

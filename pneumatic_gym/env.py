@@ -73,8 +73,8 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
     {observation_table}
 
     The velocity estimate is the differenced measured position through a first-order low-pass of
-    5 ms. Pressures are read noise-free (pressure transducers are far less noisy than the
-    position measurement at this scale).
+    5 ms. The pressures are measured too: 1 kPa RMS noise per chamber by default
+    (:class:`~pneumatic_gym.params.SensorParams`, a typical piezo-resistive transmitter).
 
     ## Rewards
 
@@ -101,7 +101,8 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
     ## Info
 
     Every step: ``k`` (sample index after the step), ``t`` [s], ``y_ref``, ``y_true``, ``y_meas``
-    [m], ``p_a``, ``p_b`` [Pa], ``u`` (the clipped command applied), and ``rms_true``,
+    [m], ``p_a``, ``p_b`` (true) and ``p_a_meas``, ``p_b_meas`` (measured, what the observation
+    holds) [Pa], ``u`` (the clipped command applied), and ``rms_true``,
     ``rms_meas`` [m], the RMS of y_d − y over samples 1…k so far (at the end of the trial: over
     1…N, paper eq.(22)), so an episode cut short by a wrapper still reports its error.
 
@@ -242,7 +243,9 @@ class PneumaticServoEnv(TrialProperties, gym.Env[np.ndarray, np.ndarray]):
             "y_meas": float(ep[4, k]),
             "p_a": float(s[2]),
             "p_b": float(s[3]),
-            "u": float(ep[5, k - 1]) if k > 0 else 0.0,
+            "p_a_meas": float(d.measured_pressure(s[2], ep[d.E_PNA, k], self._c)),
+            "p_b_meas": float(d.measured_pressure(s[3], ep[d.E_PNB, k], self._c)),
+            "u": float(ep[d.E_U, k - 1]) if k > 0 else 0.0,
         }
 
     # ---- extras for agents and users --------------------------------------------------------

@@ -285,14 +285,32 @@ class PlantParams:
 
 @dataclass(frozen=True)
 class SensorParams:
-    """Position sensor: additive white Gaussian noise, then optional quantization."""
+    """The sensors: position and the two chamber pressures, each with additive white Gaussian
+    noise (drawn afresh every sample), then optional quantization.
 
-    noise_std: float = 10.0e-6  # [m] 10 µm RMS: linear encoder / potentiometer + ADC (5-20 µm)
-    resolution: float = 0.0  # [m] quantization step; 0 = none
+    Position: 10 µm RMS, a linear encoder or a potentiometer read by an ADC (5-20 µm).
+    Pressures: 1 kPa RMS, 0.1 % of the 0-10 bar span of a typical piezo-resistive industrial
+    transmitter (such transmitters state a total error of 0.25-1 % of span, mostly static offset
+    and non-linearity, which are not modelled; what is left sample to sample is the noise and the
+    ADC: a 12-bit converter over 10 bar steps 244 Pa). The observation and the ``*_meas`` info
+    entries carry the measured values; the plant state and ``p_a``/``p_b`` in info the true ones.
+    """
+
+    noise_std: float = 10.0e-6  # [m] position noise (RMS)
+    resolution: float = 0.0  # [m] position quantization step; 0 = none
+    pressure_noise_std: float = 1.0e3  # [Pa] pressure noise (RMS), each chamber
+    pressure_resolution: float = 0.0  # [Pa] pressure quantization step; 0 = none
 
     def __post_init__(self) -> None:
         _check(self, "noise_std", 0.0, 0.01)
         _check(self, "resolution", 0.0, 0.01)
+        _check(self, "pressure_noise_std", 0.0, 1.0e5)
+        _check(self, "pressure_resolution", 0.0, 1.0e5)
+
+    @classmethod
+    def noise_free(cls) -> SensorParams:
+        """Every sensor exact (no noise, no quantization)."""
+        return cls(noise_std=0.0, pressure_noise_std=0.0)
 
 
 @dataclass(frozen=True)

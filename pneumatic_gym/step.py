@@ -17,7 +17,14 @@ import numpy as np
 from pneumatic_gym.observation import OBS_DIM, OBS_HIGH, OBS_LOW
 from pneumatic_gym.plant import N_PARAMS, N_STATE, P_L, P_PATM, P_PS, S_PA, S_PB, S_V, S_X, advance
 
-__all__ = ["INFO_KEYS", "env_reset_one", "env_step", "env_step_batch", "env_step_one"]
+__all__ = [
+    "INFO_KEYS",
+    "env_reset_one",
+    "env_step",
+    "env_step_batch",
+    "env_step_one",
+    "measured_pressure",
+]
 
 
 def _refresh_cache_stamp() -> None:
@@ -45,16 +52,17 @@ _LOW = OBS_LOW.astype(np.float64)
 _HIGH = OBS_HIGH.astype(np.float64)
 
 # Config vector = packed plant params followed by the env's settings.
-C_DT, C_NSUB, C_ESCALE, C_DESCALE, C_VSCALE, C_VALPHA, C_RES, C_NSTEPS = range(
-    N_PARAMS, N_PARAMS + 8
+C_DT, C_NSUB, C_ESCALE, C_DESCALE, C_VSCALE, C_VALPHA, C_RES, C_NSTEPS, C_PRES = range(
+    N_PARAMS, N_PARAMS + 9
 )
-N_CONFIG = N_PARAMS + 8
+N_CONFIG = N_PARAMS + 9
 # Env state = plant state followed by the observer's memory.
 S_EPREV, S_YPREV, S_VEST, S_UPREV = range(N_STATE, N_STATE + 4)
 N_ENV_STATE = N_STATE + 4
-# Episode rows, each of length n_steps + 1 (sample k at t = k·dt).
-E_YREF, E_NOISE, E_LOAD, E_YTRUE, E_YMEAS, E_U = range(6)
-N_EPISODE_ROWS = 6
+# Episode rows, each of length n_steps + 1 (sample k at t = k·dt); E_PNA / E_PNB: the pressure
+# sensors' noise [Pa] of the cap- and rod-side chamber.
+E_YREF, E_NOISE, E_LOAD, E_YTRUE, E_YMEAS, E_U, E_PNA, E_PNB = range(8)
+N_EPISODE_ROWS = 8
 
 
 @_jit
@@ -78,19 +86,31 @@ def _observe(
     obs[3] = _clip((ep[E_YREF, k1] - half) / half, _LOW[3], _HIGH[3])
     obs[4] = _clip((ep[E_YMEAS, k] - half) / half, _LOW[4], _HIGH[4])
     obs[5] = _clip(s[S_VEST] / c[C_VSCALE], _LOW[5], _HIGH[5])
-    obs[6] = _clip((s[S_PA] - patm) / span, _LOW[6], _HIGH[6])
-    obs[7] = _clip((s[S_PB] - patm) / span, _LOW[7], _HIGH[7])
+    obs[6] = _clip((measured_pressure(s[S_PA], ep[E_PNA, k], c) - patm) / span, _LOW[6], _HIGH[6])
+    obs[7] = _clip((measured_pressure(s[S_PB], ep[E_PNB, k], c) - patm) / span, _LOW[7], _HIGH[7])
     obs[8] = k / n
     obs[9] = s[S_UPREV]
 
 
 @_jit
+def _sense(value: float, noise: float, resolution: float) -> float:
+    """A sensor's reading: the value plus its noise, quantized to ``resolution`` (0: not)."""
+    out = value + noise
+    if resolution > 0.0:
+        out = resolution * math.floor(out / resolution + 0.5)
+    return out
+
+
+@_jit
 def _measure(y: float, noise: float, c: np.ndarray) -> float:
-    ym = y + noise
-    res = c[C_RES]
-    if res > 0.0:
-        ym = res * math.floor(ym / res + 0.5)
-    return ym
+    """The position sensor's reading [m]."""
+    return _sense(y, noise, c[C_RES])
+
+
+@_jit
+def measured_pressure(p: float, noise: float, c: np.ndarray) -> float:
+    """A pressure sensor's reading [Pa] of the chamber pressure ``p``: noise, then quantization."""
+    return _sense(p, noise, c[C_PRES])
 
 
 @_jit
@@ -151,7 +171,7 @@ def env_step(
 
 
 #: columns of the per-step info array of the batched step
-INFO_KEYS = ("k", "t", "y_ref", "y_true", "y_meas", "p_a", "p_b", "u")
+INFO_KEYS = ("k", "t", "y_ref", "y_true", "y_meas", "p_a", "p_b", "p_a_meas", "p_b_meas", "u")
 
 
 @_jit
@@ -192,7 +212,9 @@ def _batch_epilogue(
         info[4, i] = ep[i, E_YMEAS, ki]
         info[5, i] = s[i, S_PA]
         info[6, i] = s[i, S_PB]
-        info[7, i] = ep[i, E_U, ki - 1] if ki > 0 else 0.0
+        info[7, i] = measured_pressure(s[i, S_PA], ep[i, E_PNA, ki], c[i])
+        info[8, i] = measured_pressure(s[i, S_PB], ep[i, E_PNB, ki], c[i])
+        info[9, i] = ep[i, E_U, ki - 1] if ki > 0 else 0.0
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -259,7 +281,7 @@ def env_step_batch(
     obs = np.empty((b, OBS_DIM), np.float32)
     rew = np.zeros(b)
     trunc = np.zeros(b, np.bool_)
-    info = np.empty((8, b))  # len(INFO_KEYS)
+    info = np.empty((10, b))  # len(INFO_KEYS)
     if bad >= 0:
         return bad, obs, rew, trunc, info
     if parallel:

@@ -234,7 +234,7 @@ def _families() -> dict[str, list[tuple[str, str, dict[str, Any], dict[str, Any]
             ),
         ],
         "noise": [
-            ("noise-free", "no sensor noise", {"sensor": SensorParams(noise_std=0.0)}, None),
+            ("noise-free", "no sensor noise", {"sensor": SensorParams.noise_free()}, None),
             (
                 "noise-50um",
                 "a 50 µm RMS position sensor (5× the default)",

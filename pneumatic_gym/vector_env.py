@@ -244,6 +244,14 @@ class PneumaticServoVectorEnv(TrialProperties, VectorEnv):
                 self._ep[rows, d.E_YMEAS, k],
                 self._s[:, pl.S_PA],
                 self._s[:, pl.S_PB],
+                [
+                    d.measured_pressure(self._s[i, pl.S_PA], self._ep[i, d.E_PNA, k[i]], self._c[i])
+                    for i in rows
+                ],
+                [
+                    d.measured_pressure(self._s[i, pl.S_PB], self._ep[i, d.E_PNB, k[i]], self._c[i])
+                    for i in rows
+                ],
                 np.where(k > 0, self._ep[rows, d.E_U, np.maximum(k - 1, 0)], 0.0),
             ]
         )

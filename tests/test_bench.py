@@ -194,6 +194,9 @@ def test_every_method_is_one_recipe() -> None:
         "noilc",
         "wilc-paper",
         "wilc-ga",
+        "force-pd",
+        "q-ilc-force",
+        "wilc-force",
         "ppo",
         "oracle",
     )

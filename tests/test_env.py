@@ -151,7 +151,7 @@ def test_randomized_parameters_are_drawn_per_trial_within_range() -> None:
 
 def test_noise_and_disturbance_switches() -> None:
     quiet = PneumaticServoEnv(**SHORT, sensor=SensorParams(noise_std=0.0))
-    quiet.reset(seed=0)
+    quiet.reset(seed=0)  # the position exact, the pressures still measured
     for _ in range(100):
         _, _, _, _, info = quiet.step(np.zeros(1, np.float32))
         assert info["y_meas"] == info["y_true"]
@@ -166,6 +166,44 @@ def test_noise_and_disturbance_switches() -> None:
     loaded.reset(seed=0)
     assert np.count_nonzero(loaded._ep[2]) > 0  # load pulses are present in the trial
     assert np.count_nonzero(quiet._ep[2]) == 0
+
+
+def test_pressure_sensors_are_noisy_and_the_observation_reads_them() -> None:
+    from pneumatic_gym.observation import INDEX
+
+    env = PneumaticServoEnv(duration=1.0)
+    env.reset(seed=3)
+    span = env.nominal_params.gas.P_s - env.nominal_params.gas.P_atm
+    patm = env.nominal_params.gas.P_atm
+    d_a, d_b = [], []
+    for k in range(1000):
+        obs, _, _, _, info = env.step(np.array([0.3 * np.sin(0.01 * k)], np.float32))
+        d_a.append(info["p_a_meas"] - info["p_a"])
+        d_b.append(info["p_b_meas"] - info["p_b"])
+        assert obs[INDEX["p_a"]] == pytest.approx((info["p_a_meas"] - patm) / span, abs=1e-6)
+        assert obs[INDEX["p_b"]] == pytest.approx((info["p_b_meas"] - patm) / span, abs=1e-6)
+    assert np.std(d_a) == pytest.approx(1.0e3, rel=0.1)
+    assert np.std(d_b) == pytest.approx(1.0e3, rel=0.1)
+    assert abs(np.corrcoef(d_a, d_b)[0, 1]) < 0.1  # two independent sensors
+    exact = PneumaticServoEnv(**SHORT, sensor="noise_free")
+    exact.reset(seed=3)
+    _, _, _, _, info = exact.step(np.zeros(1, np.float32))
+    assert info["p_a_meas"] == info["p_a"] and info["y_meas"] == info["y_true"]
+    coarse = PneumaticServoEnv(**SHORT, sensor={"pressure_resolution": 500.0})
+    coarse.reset(seed=3)
+    _, _, _, _, info = coarse.step(np.zeros(1, np.float32))
+    assert info["p_a_meas"] / 500.0 == pytest.approx(round(info["p_a_meas"] / 500.0))
+
+
+def test_pressure_noise_leaves_the_other_draws_of_a_trial_unchanged() -> None:
+    """It is drawn last: the position noise and the loads of a seed are those of exact pressures."""
+    kw = {"duration": 1.0, "disturbance": "typical"}
+    a = PneumaticServoEnv(**kw)
+    b = PneumaticServoEnv(**kw, sensor={"pressure_noise_std": 0.0})
+    a.reset(seed=5)
+    b.reset(seed=5)
+    np.testing.assert_array_equal(a._ep[:3], b._ep[:3])  # reference, position noise, load
+    assert np.std(a._ep[6]) > 0 and not np.any(b._ep[6])
 
 
 def test_load_pulse_disturbs_the_tracking() -> None:

@@ -1,8 +1,13 @@
 """A small slice of the committed suite run, re-run: the same numbers (bitwise under the pinned
-package versions the run recorded, else within 1 %)."""
+package versions the run recorded, else within 1 %).
+
+The suite was run with exact pressure readings; the task now has noisy ones. The methods here
+read the position only, and the pressure noise is drawn after everything else of a trial, so
+their numbers must not change: the slice runs on the task as it is now."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -10,7 +15,7 @@ import numpy as np
 import pytest
 
 from agents import methods
-from agents.bench import BenchUnit, bench_unit, versions
+from agents.bench import BenchUnit, bench_unit, upgrade, versions
 from pneumatic_gym import tasks as suite
 
 RUN = Path(__file__).resolve().parents[1] / "benchmarks" / "figures" / "suite" / "results.json"
@@ -18,14 +23,17 @@ RUN = Path(__file__).resolve().parents[1] / "benchmarks" / "figures" / "suite" /
 
 @pytest.mark.parametrize("method", ["zn-pid", "wilc-paper"])
 def test_suite_slice_reproduces_the_committed_numbers(method: str) -> None:
-    committed = json.loads(RUN.read_text())
+    committed = upgrade(json.loads(RUN.read_text()))
     task = suite.get("amp-3mm")
+    assert task.config.sensor.pressure_noise_std > 0
     row = next(
         r
         for r in committed["runs"]
         if r["task"] == task.name and r["method"] == method and r["seed"] == 0
     )
-    assert committed["meta"]["tasks"][task.name]["fingerprint"] == task.config.fingerprint()
+    exact = dataclasses.replace(task.config.sensor, pressure_noise_std=0.0)
+    stored = committed["meta"]["tasks"][task.name]["fingerprint"]
+    assert stored == task.config.replace(sensor=exact).fingerprint()
     cfg = methods.get(method).config_cls(**committed["meta"]["configs"][method])
     unit = BenchUnit(method, 0, task.config, cfg, 3, task_name=task.name)
     now, _ = bench_unit(unit)

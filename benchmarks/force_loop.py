@@ -1,0 +1,113 @@
+"""The force loop's design measurements, on the repeatable dev tasks only (held-out discipline):
+the identified model against the plant, and the loop alone (one trial, no learning) for a few
+settings of its derivative filter and dead-band inverse: true-position RMS and the command's RMS
+above 50 Hz, where a loop that chatters shows.
+
+    python -m benchmarks.force_loop --out benchmarks/figures/force_loop/force_loop.json
+
+prints both tables (markdown) and writes them to the JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+from scipy.signal import butter, sosfiltfilt
+
+from agents import methods
+from agents.base import run_trials
+from agents.configs import ForceLoopConfig
+from agents.force_loop import force_loop
+from agents.ilc import FixedFeedforward
+from pneumatic_gym import PneumaticServoVectorEnv
+from pneumatic_gym import tasks as suite
+
+#: (derivative filter τ_v [s], force filter τ_f [s], dead-band inverse width w) of the sweep;
+#: the first is the loop with a 3 ms derivative filter and a sharp dead-band inverse
+SETTINGS = (
+    (3.0e-3, 1.0e-3, 0.01),
+    (3.0e-3, 1.0e-3, 0.03),
+    (6.0e-3, 1.0e-3, 0.03),
+    (10.0e-3, 1.0e-3, 0.03),
+    (3.0e-3, 3.0e-3, 0.03),
+)
+
+
+def dev_tasks() -> list[str]:
+    """The repeatable dev tasks (the mismatch one is tuned on the base plant)."""
+    return [n for n in suite.names("dev") if suite.get(n).repeatable]
+
+
+def high_rms(u: np.ndarray, dt: float) -> float:
+    """RMS of the command above 50 Hz (4th-order zero-phase Butterworth high-pass)."""
+    sos = butter(4, 50.0, "high", fs=1.0 / dt, output="sos")
+    return float(np.sqrt(np.mean(sosfiltfilt(sos, u) ** 2)))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
+    ap.add_argument("--seed", type=int, default=0, help="identification and trial seed (0)")
+    args = ap.parse_args(argv)
+    base = ForceLoopConfig()
+    names = dev_tasks()
+    ident = {}
+    print("| task | m [kg] | b [N s/m] | F_c [N] | F_0 [N] | dead band | g [kN/s] | fit [N] |")
+    print("|---|---|---|---|---|---|---|---:|")
+    for name in names:
+        task = suite.get(name).tune_on
+        model, _ = methods.force_model_for(task, base, args.seed)
+        p = task.params
+        true = {
+            "mass": p.cylinder.mass,
+            "viscous": p.friction.viscous,
+            "coulomb": p.friction.coulomb,
+            "offset": p.gas.P_atm * (p.cylinder.A_a - p.cylinder.A_b),
+            "dead_band": p.valve.overlap / p.valve.k_v,
+        }
+        ident[name] = {"identified": model.to_dict(), "plant": true}
+        print(
+            f"| {name} | {model.mass:.2f} ({true['mass']:g}) | {model.viscous:.0f} "
+            f"({true['viscous']:g}) | {model.coulomb:.1f} ({true['coulomb']:g}) | "
+            f"{model.offset:.2f} ({true['offset']:.2f}) | {model.dead_band:.3f} "
+            f"({true['dead_band']:.3f}) | {model.flow_gain / 1e3:.1f} | {model.fit_rms:.2f} |"
+        )
+    print()
+    rows = []
+    print("| τ_v [ms] | τ_f [ms] | w | " + " | ".join(names) + " |")
+    print("|---|---|---|" + "---:|" * len(names))
+    for tau_v, tau_f, w in SETTINGS:
+        cells, row = [], {"tau_v": tau_v, "tau_f": tau_f, "dead_band_width": w, "tasks": {}}
+        for name in names:
+            t = suite.get(name)
+            model, _ = methods.force_model_for(t.tune_on, base, args.seed)
+            kw = base.loop_kwargs() | {"tau_v": tau_v, "tau_f": tau_f, "dead_band_width": w}
+            outer, inner = force_loop(t.tune_on, model, **kw)
+            agent = FixedFeedforward(
+                outer(1), np.zeros((1, t.config.n_steps)), actuator=inner(1), u_max=np.inf
+            )
+            venv = PneumaticServoVectorEnv(1, config=t.config)
+            hist = run_trials(venv, agent, 1, seed=args.seed)
+            rms = float(hist.rms_true[0, 0])
+            hi = high_rms(hist.records[0].u[0], t.config.dt)
+            row["tasks"][name] = {"rms_m": rms, "u_above_50hz": hi}
+            cells.append(f"{1e3 * rms:.2f} / {hi:.3f}")
+        rows.append(row)
+        print(f"| {1e3 * tau_v:g} | {1e3 * tau_f:g} | {w:g} | " + " | ".join(cells) + " |")
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = args.out.with_suffix(".tmp")
+        out = {"command": "python -m benchmarks.force_loop --out " + str(args.out)}
+        out |= {"seed": args.seed, "identification": ident, "sweep": rows}
+        tmp.write_text(json.dumps(out, indent=1))
+        os.replace(tmp, args.out)
+        print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

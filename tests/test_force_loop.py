@@ -1,0 +1,105 @@
+"""The identified model, the force loop and ILC through an actuator (the inner loop)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from agents import methods
+from agents.base import run_trials
+from agents.configs import ForceLoopConfig, QILCForceConfig
+from agents.identify import identify, pressure_force
+from agents.ilc import FixedFeedforward, QILCAgent
+from agents.pid import PID
+from pneumatic_gym import PneumaticServoVectorEnv
+from pneumatic_gym import tasks as suite
+
+SHORT = suite.get("default").config.replace(duration=2.0)  # the default task, one period
+
+
+def _zn_loop(task):
+    zn = methods.zn_for(task, ForceLoopConfig(), 0)
+    return lambda b: PID(zn.kp, zn.ki, zn.kd, dt=task.dt)
+
+
+@pytest.mark.parametrize("name", ["default", "friction-high"])
+def test_identification_recovers_the_plant_from_env_runs(name: str) -> None:
+    """Mass, friction, offset and dead band come out of the experiments close to the plant's
+    (which the identification never reads: the friction-high task must come out different)."""
+    task = suite.get(name).config
+    model = identify(task, _zn_loop(task))
+    p = task.params
+    assert model.mass == pytest.approx(p.cylinder.mass, rel=0.15)
+    assert model.coulomb == pytest.approx(p.friction.coulomb, rel=0.1)
+    assert model.viscous == pytest.approx(p.friction.viscous, rel=0.2)
+    offset = p.gas.P_atm * (p.cylinder.A_a - p.cylinder.A_b)
+    assert model.offset == pytest.approx(offset, abs=1.0)
+    assert model.dead_band == pytest.approx(p.valve.overlap / p.valve.k_v, abs=0.015)
+    assert model.flow_gain > 0 and model.env_steps > 0
+
+
+def test_pressure_force_uses_the_datasheet_areas() -> None:
+    task = SHORT
+    c = task.params.cylinder
+    assert pressure_force(task, 2e5, 1e5) == pytest.approx(c.A_a * 2e5 - c.A_b * 1e5)
+
+
+def test_the_actuator_makes_the_command_and_the_profile_lives_in_newtons() -> None:
+    """With an actuator, the agent's command is the actuator's output (within [-1, 1]) and the
+    learned profile is in the actuator's units, clipped to its u_max."""
+    built = methods.get("force-pd").build(SHORT)
+    agent = built.agent
+    assert built.info["model_based"] and built.tuning_steps > 0
+    assert agent.u_max > 100.0  # newtons: the cylinder's force range
+    venv = PneumaticServoVectorEnv(1, config=SHORT)
+    hist = run_trials(venv, agent, 1, seed=0, keep="all")
+    rec = hist.records[0]
+    assert np.all(np.abs(rec.u) <= 1.0)
+    # the feedback effort is a force, of the size of the friction and inertia forces
+    assert 1.0 < np.sqrt(np.mean(rec.efforts["u_f"] ** 2)) < 200.0
+    _, _, outer, inner, f_max, _ = methods._force_parts(SHORT, ForceLoopConfig(), 0)
+    q = QILCAgent(outer(1), gamma=1e9, cutoff=20.0, lead=5, actuator=inner(1), u_max=f_max)
+    run_trials(PneumaticServoVectorEnv(1, config=SHORT), q, 1, seed=0, keep="none")
+    assert np.max(np.abs(q.u_l)) <= f_max + 1e-9
+
+
+def test_the_force_loop_tracks_better_than_the_zn_pid_with_a_valve_friendly_command() -> None:
+    zn = methods.get("zn-pid").build(SHORT)
+    fl = methods.get("force-pd").build(SHORT)
+    out = {}
+    for name, b in (("zn", zn), ("force", fl)):
+        hist = run_trials(PneumaticServoVectorEnv(1, config=SHORT), b.agent, 1, seed=3)
+        out[name] = hist
+    assert out["force"].rms_true[0, 0] < 0.5 * out["zn"].rms_true[0, 0]
+    from scipy.signal import butter, sosfiltfilt
+
+    u = out["force"].records[0].u[0]
+    high = sosfiltfilt(butter(4, 50.0, "high", fs=1.0 / SHORT.dt, output="sos"), u)
+    assert np.sqrt(np.mean(high**2)) < 0.05
+
+
+def test_q_ilc_on_the_force_loop_learns() -> None:
+    cfg = QILCForceConfig(force_gammas=(4000.0,), force_cutoffs=(20.0,), force_leads=(10,))
+    built = methods.get("q-ilc-force").build(SHORT, cfg)
+    hist = run_trials(PneumaticServoVectorEnv(1, config=SHORT), built.agent, 6, seed=5)
+    assert hist.rms_true[-1, 0] < 0.6 * hist.rms_true[0, 0]
+
+
+def test_fixed_feedforward_with_an_actuator_repeats_itself() -> None:
+    """No learning: two trials with the same seed give the same command."""
+    _, _, outer, inner, f_max, _ = methods._force_parts(SHORT, ForceLoopConfig(), 0)
+    agent = FixedFeedforward(
+        outer(1), np.zeros((1, SHORT.n_steps)), actuator=inner(1), u_max=f_max
+    )
+    seeds = np.array([[7], [7]])
+    hist = run_trials(PneumaticServoVectorEnv(1, config=SHORT), agent, 2, seed=seeds)
+    np.testing.assert_array_equal(hist.records[0].u, hist.records[1].u)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [({"force_wn": 0.0}, "force_wn"), ({"force_gammas": (-1.0,)}, "force_gammas")],
+)
+def test_bad_force_settings_name_the_field(kwargs: dict, field: str) -> None:
+    with pytest.raises(ValueError, match=field):
+        QILCForceConfig(**kwargs)
