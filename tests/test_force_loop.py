@@ -88,9 +88,7 @@ def test_q_ilc_on_the_force_loop_learns() -> None:
 def test_fixed_feedforward_with_an_actuator_repeats_itself() -> None:
     """No learning: two trials with the same seed give the same command."""
     _, _, outer, inner, f_max, _ = methods._force_parts(SHORT, ForceLoopConfig(), 0)
-    agent = FixedFeedforward(
-        outer(1), np.zeros((1, SHORT.n_steps)), actuator=inner(1), u_max=f_max
-    )
+    agent = FixedFeedforward(outer(1), np.zeros((1, SHORT.n_steps)), actuator=inner(1), u_max=f_max)
     seeds = np.array([[7], [7]])
     hist = run_trials(PneumaticServoVectorEnv(1, config=SHORT), agent, 2, seed=seeds)
     np.testing.assert_array_equal(hist.records[0].u, hist.records[1].u)
