@@ -28,7 +28,7 @@ FIGURES = ROOT / "benchmarks" / "figures"
 SOURCES = {
     "convergence": FIGURES / "convergence" / "convergence.json",
     "speed": FIGURES / "speed" / "speed.json",
-    "bench": FIGURES / "bench" / "results.json",
+    "bench": FIGURES / "full" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
     "robustness": FIGURES / "robustness" / "robustness.json",
     "oracle": FIGURES / "oracle" / "oracle_default_ga.json",

@@ -58,7 +58,7 @@ def test_readme_tables_are_the_committed_results() -> None:
 
 def test_readme_ppo_statement_matches_the_full_run() -> None:
     """The sentence on PPO's best evaluations: each seed's best RMS and when it was reached."""
-    res = json.loads((ROOT / "benchmarks/figures/bench/results.json").read_text())
+    res = json.loads((ROOT / "benchmarks/figures/full/results.json").read_text())
     best = {}
     for row in res["runs"]:
         if row["method"] == "ppo":
@@ -69,6 +69,17 @@ def test_readme_ppo_statement_matches_the_full_run() -> None:
     assert claim("PPO did not reach 1 mm RMS in 4 M steps")
     for seed, (rms, steps) in best.items():
         assert claim(f"{1e3 * rms:.2f} mm (seed {seed}, {steps / 1e6:.1f} M steps)")
+
+
+def test_readme_ppo_chatter_statement_matches_the_full_run() -> None:
+    from agents.bench import summarize_run, upgrade
+
+    res = upgrade(json.loads((ROOT / "benchmarks/figures/full/results.json").read_text()))
+    rows = summarize_run(res)["default"]
+    high = {m: r["diagnostics"]["u_rms_above_high"] for m, r in rows.items()}
+    others = max(v for m, v in high.items() if m != "ppo")
+    assert claim(f"its RMS above 50 Hz is {high['ppo']:.3f} of the valve's range")
+    assert claim(f"every other row stays at or below {others:.3f}")
 
 
 def test_readme_suite_claims_match_the_suite_run() -> None:
