@@ -76,7 +76,9 @@ def test_readme_ppo_chatter_statement_matches_the_full_run() -> None:
 
     res = upgrade(json.loads((ROOT / "benchmarks/figures/full/results.json").read_text()))
     rows = summarize_run(res)["default"]
-    high = {m: r["diagnostics"]["u_rms_above_high"] for m, r in rows.items()}
+    high = {
+        m: r["diagnostics"]["u_rms_above_high"] for m, r in rows.items() if r.get("diagnostics")
+    }
     others = max(v for m, v in high.items() if m != "ppo")
     assert claim(f"its RMS above 50 Hz is {high['ppo']:.3f} of the valve's range")
     assert claim(f"every other row stays at or below {others:.3f}")
