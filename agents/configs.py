@@ -28,6 +28,7 @@ __all__ = [
     "PPOConfig",
     "QILCConfig",
     "QILCForceConfig",
+    "TFWILCConfig",
     "WILCConfig",
     "WILCForceConfig",
     "WILCGAConfig",
@@ -312,6 +313,18 @@ class QILCForceConfig(ForceLoopConfig):
 class WILCForceConfig(ForceLoopConfig, WStarConfig):
     """``wilc-force``: the paper's learning law eq.(5), F^l += α W*(F^f), on the force loop (the
     outer loop's force demand F^f is what W* filters)."""
+
+
+@dataclass(frozen=True)
+class TFWILCConfig(ForceLoopConfig, WStarConfig):
+    """``wilc-tf``: the time-frequency-selective WILC (:class:`agents.wilc.TFWILCAgent`) on the
+    force loop: the paper's A_L plus the detail bands J…L where they are consistent over the two
+    latest trials. J = 7 was chosen on the default (dev) task: J = 5 diverges, J = 6 and 7
+    converge over 30 trials, 7 lowest; the lifted-operator check is in docs/precision.md."""
+
+    tf_detail_from: int = setting(
+        7, "finest detail band J of the time-frequency W* (J ≤ level)", low=1, high=30
+    )
 
 
 @dataclass(frozen=True)

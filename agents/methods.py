@@ -37,9 +37,11 @@ from agents.configs import (
     PPOConfig,
     QILCConfig,
     QILCForceConfig,
+    TFWILCConfig,
     WILCConfig,
     WILCForceConfig,
     WILCGAConfig,
+    WStarConfig,
     ZNConfig,
     ZNPIDConfig,
 )
@@ -146,7 +148,7 @@ def _zn_info(zn: ZNResult) -> dict[str, float]:
     return {"kp": zn.kp, "ki": zn.ki, "kd": zn.kd, "K_u": zn.K_u, "T_u": zn.T_u}
 
 
-def _check_wavelet(task: TrialConfig, cfg: WILCConfig) -> None:
+def _check_wavelet(task: TrialConfig, cfg: WStarConfig) -> None:
     from agents.wavelet import lowpass
 
     try:
@@ -407,6 +409,33 @@ def _wilc_force(task: TrialConfig, cfg: WILCForceConfig, *, seed: int, **_: Any)
     return Built(agent, steps, info, {"model": model})
 
 
+def _wilc_tf(task: TrialConfig, cfg: TFWILCConfig, *, seed: int, **_: Any) -> Built:
+    from agents.wilc import TFWILCAgent
+
+    model, steps, outer, inner, f_max, info = _force_parts(task, cfg, seed)
+    agent = TFWILCAgent(
+        outer(1),
+        detail_from=cfg.tf_detail_from,
+        alpha=cfg.alpha,
+        wavelet=cfg.wavelet,
+        level=cfg.level,
+        mode=cfg.mode,
+        actuator=inner(1),
+        u_max=f_max,
+    )
+    agent.name = "TF-WILC + force loop"
+    info |= {"alpha": cfg.alpha, "level": cfg.level, "detail_from": cfg.tf_detail_from}
+    return Built(agent, steps, info, {"model": model})
+
+
+def _check_tf(task: TrialConfig, cfg: TFWILCConfig) -> None:
+    _check_wavelet(task, cfg)
+    if cfg.tf_detail_from > cfg.level:
+        raise ValueError(
+            f"tf_detail_from = {cfg.tf_detail_from} must not exceed level = {cfg.level}"
+        )
+
+
 def _check_force_ilc(task: TrialConfig, cfg: QILCForceConfig) -> None:
     if max(cfg.force_leads) >= task.n_steps:
         raise ValueError(f"force_leads must be below the trial's {task.n_steps} samples")
@@ -585,6 +614,14 @@ _RECIPES: dict[str, Recipe] = {
             True,
             _wilc_force,
             _check_wavelet,
+        ),
+        Recipe(
+            "wilc-tf",
+            "time-frequency-selective WILC on the force loop (model-based loop)",
+            TFWILCConfig,
+            True,
+            _wilc_tf,
+            _check_tf,
         ),
         Recipe("ppo", "stable-baselines3 PPO (rl extra)", PPOConfig, False, _ppo, _check_ppo),
         Recipe(

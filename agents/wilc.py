@@ -37,6 +37,7 @@ from agents.wavelet import lowpass
 
 __all__ = [
     "FuzzyFeedback",
+    "TFWILCAgent",
     "WILCAgent",
     "WILCSpec",
     "WaveletILCAgent",
@@ -134,6 +135,52 @@ class WaveletILCAgent(FeedbackILCAgent):
         a = self.alpha.reshape(-1, 1) if self.alpha.ndim else self.alpha
         w = lowpass(u_f, wavelet=self.wavelet, level=self.level, mode=self.mode)
         return u_l + a * w  # eq.(5)
+
+
+class TFWILCAgent(WaveletILCAgent):
+    """Time-frequency-selective WILC: eq.(5) with a W* that opens its band where the error is
+    repeatable.
+
+        u^l_{k+1} = u^l_k + α [A_L(u^f_k) + Σ_{j=J..L} C(D_j(u^f_k), D_j(u^f_{k−1}))]
+
+    A_L is the paper's W* (level L = ``level``), D_j = A_{j−1} − A_j the detail bands of the same
+    stationary MRA (A_0 = u^f), J = ``detail_from`` ≤ L the finest band learned, and C keeps a
+    detail coefficient only where it is **consistent over the two latest trials**: where both
+    have the same sign, the smaller magnitude, else 0. A repeatable error (at a reversal, in the
+    start-up) repeats its detail coefficients and is learned; noise and trial-to-trial flips
+    change sign and are not, so the band stays closed where the error is not repeatable. Trial 1
+    learns A_L only (there is no previous trial to compare with).
+
+    The masks make the law time-varying, so the frequency-domain argument of Lemma 1 does not
+    apply as is. What remains: a masked-out coefficient is not learned at all, and with every
+    mask open the law is the linear WILC with W* = A_{J−1}, whose contraction on the lifted
+    closed loop :func:`agents.lifted.learning_operator` checks (the safe J is chosen there).
+    """
+
+    name = "TF-WILC"
+
+    def __init__(self, feedback: Feedback, *, detail_from: int, **kwargs: Any) -> None:
+        super().__init__(feedback, **kwargs)
+        if not 1 <= int(detail_from) <= self.level:
+            raise ValueError(
+                f"detail_from must be in [1, level = {self.level}], got {detail_from!r}"
+            )
+        self.detail_from = int(detail_from)
+        self._prev: list[np.ndarray] | None = None
+
+    def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
+        a = self.alpha.reshape(-1, 1) if self.alpha.ndim else self.alpha
+        kw = {"wavelet": self.wavelet, "mode": self.mode}
+        approx = [u_f if self.detail_from == 1 else lowpass(u_f, level=self.detail_from - 1, **kw)]
+        approx += [lowpass(u_f, level=j, **kw) for j in range(self.detail_from, self.level + 1)]
+        details = [approx[i] - approx[i + 1] for i in range(len(approx) - 1)]
+        step = approx[-1].copy()  # A_L: the paper's W*
+        if self._prev is not None:
+            for d, d_prev in zip(details, self._prev, strict=True):
+                same = d * d_prev > 0.0
+                step += np.where(same, np.sign(d) * np.minimum(np.abs(d), np.abs(d_prev)), 0.0)
+        self._prev = details
+        return u_l + a * step
 
 
 class WILCAgent(WaveletILCAgent):

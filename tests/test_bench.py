@@ -197,6 +197,7 @@ def test_every_method_is_one_recipe() -> None:
         "force-pd",
         "q-ilc-force",
         "wilc-force",
+        "wilc-tf",
         "ppo",
         "oracle",
     )

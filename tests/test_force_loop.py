@@ -101,3 +101,55 @@ def test_fixed_feedforward_with_an_actuator_repeats_itself() -> None:
 def test_bad_force_settings_name_the_field(kwargs: dict, field: str) -> None:
     with pytest.raises(ValueError, match=field):
         QILCForceConfig(**kwargs)
+
+
+class _NoFeedback:
+    def reset(self, batch: int) -> None:
+        pass
+
+    def __call__(self, e: np.ndarray) -> np.ndarray:
+        return np.zeros_like(e)
+
+
+def test_tf_wilc_learns_the_repeated_detail_and_not_the_noise() -> None:
+    """A 5 Hz burst repeated in two trials' feedback effort (detail band 7 at 1 kHz) is learned;
+    white noise that differs between the trials mostly is not."""
+    from agents.wavelet import lowpass
+    from agents.wilc import TFWILCAgent
+
+    n = 4000
+    t = np.arange(n) * 1e-3
+    burst = np.where((t > 1.0) & (t < 1.6), np.sin(2 * np.pi * 5.0 * t), 0.0)[None]
+    rng = np.random.default_rng(0)
+    noise = [0.3 * rng.standard_normal((1, n)) for _ in range(2)]
+    agent = TFWILCAgent(_NoFeedback(), detail_from=7, level=8, alpha=1.0)
+    u1 = agent.update(np.zeros((1, n)), burst + noise[0], np.zeros((1, n + 1)))
+    u2 = agent.update(u1, burst + noise[1], np.zeros((1, n + 1)))
+    step = u2 - u1
+    plain = lowpass(burst + noise[1], level=6)  # the same band, every coefficient learned
+    learned = float(np.sum(step * burst) / np.sum(burst * burst))
+    assert learned > 0.6  # most of the repeated burst
+    resid = step - learned * burst
+    resid_plain = plain - float(np.sum(plain * burst) / np.sum(burst * burst)) * burst
+    # about half the noise coefficients agree in sign by chance: the noise passed is cut, not
+    # removed (measured 0.72 of the open band's)
+    assert np.std(resid) < 0.85 * np.std(resid_plain)
+    with pytest.raises(ValueError, match="detail_from"):
+        TFWILCAgent(_NoFeedback(), detail_from=9, level=8)
+
+
+def test_learning_operator_of_an_ideal_loop() -> None:
+    """u^f = −u^l (a loop that follows exactly): E = I − α B⁺ W B, so ρ = |1 − α| with W = I,
+    and a low-pass W leaves the unlearned directions at 1 and grows nothing."""
+    from agents.lifted import learning_operator
+    from agents.oracle import hat_basis
+    from agents.wavelet import lowpass
+
+    basis = hat_basis(512, 8)
+    for alpha in (1.0, 1.5):
+        op = learning_operator(-basis, basis, lambda x: x, alpha)
+        assert op.spectral_radius == pytest.approx(abs(1 - alpha), abs=1e-9)
+    op = learning_operator(-basis, basis, lambda x: lowpass(x, level=4), 1.0)
+    assert op.spectral_radius == pytest.approx(1.0, abs=1e-6)
+    grown = learning_operator(-basis, basis, lambda x: x, 2.5)  # beyond Lemma 2's α < 2
+    assert grown.spectral_radius > 1.0
