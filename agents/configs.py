@@ -320,10 +320,20 @@ class TFWILCConfig(ForceLoopConfig, WStarConfig):
     """``wilc-tf``: the time-frequency-selective WILC (:class:`agents.wilc.TFWILCAgent`) on the
     force loop: the paper's A_L plus the detail bands J…L where they are consistent over the two
     latest trials. J = 7 was chosen on the default (dev) task: J = 5 diverges, J = 6 and 7
-    converge over 30 trials, 7 lowest; the lifted-operator check is in docs/precision.md."""
+    converge over 30 trials, 7 lowest; the lifted-operator check is in docs/precision.md. The
+    gain decay from trial 3 was chosen there too: with a constant α the RMS crept from 0.11 mm
+    up to 0.14 mm by trial 100 (the slow growth the check's ρ = 1.017 predicts), with the decay
+    from trial 3 or 5 it stayed at 0.11 mm."""
 
     tf_detail_from: int = setting(
         7, "finest detail band J of the time-frequency W* (J ≤ level)", low=1, high=30
+    )
+    tf_alpha_decay: int = setting(
+        3,
+        "trial k0 from which the gain falls as α k0 / k (0: constant α)",
+        unit="trials",
+        low=0,
+        high=100_000,
     )
 
 

@@ -416,6 +416,7 @@ def _wilc_tf(task: TrialConfig, cfg: TFWILCConfig, *, seed: int, **_: Any) -> Bu
     agent = TFWILCAgent(
         outer(1),
         detail_from=cfg.tf_detail_from,
+        alpha_decay=cfg.tf_alpha_decay,
         alpha=cfg.alpha,
         wavelet=cfg.wavelet,
         level=cfg.level,
@@ -424,7 +425,12 @@ def _wilc_tf(task: TrialConfig, cfg: TFWILCConfig, *, seed: int, **_: Any) -> Bu
         u_max=f_max,
     )
     agent.name = "TF-WILC + force loop"
-    info |= {"alpha": cfg.alpha, "level": cfg.level, "detail_from": cfg.tf_detail_from}
+    info |= {
+        "alpha": cfg.alpha,
+        "level": cfg.level,
+        "detail_from": cfg.tf_detail_from,
+        "alpha_decay": cfg.tf_alpha_decay,
+    }
     return Built(agent, steps, info, {"model": model})
 
 

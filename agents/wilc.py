@@ -155,21 +155,33 @@ class TFWILCAgent(WaveletILCAgent):
     apply as is. What remains: a masked-out coefficient is not learned at all, and with every
     mask open the law is the linear WILC with W* = A_{J−1}, whose contraction on the lifted
     closed loop :func:`agents.lifted.learning_operator` checks (the safe J is chosen there).
+
+    ``alpha_decay`` k_0 > 0 makes the gain α_k = α min(1, k_0 / k) at trial k, a
+    stochastic-approximation gain (Robbins-Monro): once the repeatable error is learned, the
+    profile averages the non-repeatable error over the trials instead of following it; the price
+    is that a plant that drifts slowly is followed ever more slowly. 0 keeps α constant.
     """
 
     name = "TF-WILC"
 
-    def __init__(self, feedback: Feedback, *, detail_from: int, **kwargs: Any) -> None:
+    def __init__(
+        self, feedback: Feedback, *, detail_from: int, alpha_decay: int = 0, **kwargs: Any
+    ) -> None:
         super().__init__(feedback, **kwargs)
         if not 1 <= int(detail_from) <= self.level:
             raise ValueError(
                 f"detail_from must be in [1, level = {self.level}], got {detail_from!r}"
             )
+        if int(alpha_decay) < 0:
+            raise ValueError(f"alpha_decay must be ≥ 0 trials, got {alpha_decay!r}")
         self.detail_from = int(detail_from)
+        self.alpha_decay = int(alpha_decay)
         self._prev: list[np.ndarray] | None = None
 
     def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
         a = self.alpha.reshape(-1, 1) if self.alpha.ndim else self.alpha
+        if self.alpha_decay > 0:  # trial k = trials_done + 1 was just run
+            a = a * min(1.0, self.alpha_decay / (self.trials_done + 1))
         kw = {"wavelet": self.wavelet, "mode": self.mode}
         approx = [u_f if self.detail_from == 1 else lowpass(u_f, level=self.detail_from - 1, **kw)]
         approx += [lowpass(u_f, level=j, **kw) for j in range(self.detail_from, self.level + 1)]

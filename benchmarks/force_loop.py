@@ -1,11 +1,13 @@
-"""The force loop's design measurements, on the repeatable dev tasks only (held-out discipline):
-the identified model against the plant, and the loop alone (one trial, no learning) for a few
-settings of its derivative filter and dead-band inverse: true-position RMS and the command's RMS
-above 50 Hz, where a loop that chatters shows.
+"""The force loop's design measurements, on the dev tasks only (held-out discipline): the
+identified model against the plant; the loop alone (one trial, no learning) for a few settings
+of its derivative filter and dead-band inverse (true-position RMS and the command's RMS above
+50 Hz, where a loop that chatters shows); and what limits it on the default task: a fixed Q-ILC
+(γ = 8000 N/m, 20 Hz, lead 10) on 4 replicas for 15 trials with more damping, with exact
+pressure readings, and with exact pressures and stiffer loops.
 
     python -m benchmarks.force_loop --out benchmarks/figures/force_loop/force_loop.json
 
-prints both tables (markdown) and writes them to the JSON.
+prints the three tables (markdown) and writes them to the JSON.
 """
 
 from __future__ import annotations
@@ -35,6 +37,56 @@ SETTINGS = (
     (10.0e-3, 1.0e-3, 0.03),
     (3.0e-3, 3.0e-3, 0.03),
 )
+
+
+#: (label, sensor changes, ω_n [rad/s], ω_f [rad/s], ζ) of the limits table
+LIMITS = (
+    ("the default loop", {}, 80.0, 250.0, 0.8),
+    ("more damping", {}, 80.0, 250.0, 1.5),
+    ("exact pressures", {"pressure_noise_std": 0.0}, 80.0, 250.0, 0.8),
+    ("exact pressures, stiffer", {"pressure_noise_std": 0.0}, 100.0, 500.0, 0.8),
+    ("exact pressures, stiffest", {"pressure_noise_std": 0.0}, 120.0, 800.0, 1.0),
+)
+
+
+def limits(seed: int) -> list[dict]:
+    """The limits table's rows: RMS at trial 10, mean of trials 11-15, command above 50 Hz."""
+    import dataclasses
+
+    from agents.ilc import QILCAgent
+
+    base = suite.get("default").config
+    out = []
+    print("| variant | ω_n | ω_f | ζ | RMS trial 10 [mm] | trials 11–15 [mm] | u > 50 Hz |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for label, sensor, wn, wf, zeta in LIMITS:
+        task = base.replace(sensor=dataclasses.replace(base.sensor, **sensor))
+        model, _ = methods.force_model_for(task, ForceLoopConfig(), seed)
+        kw = ForceLoopConfig().loop_kwargs() | {"wn": wn, "wf": wf, "zeta": zeta}
+        outer, inner = force_loop(task, model, **kw)
+        agent = QILCAgent(
+            outer(4), gamma=8000.0, cutoff=20.0, lead=10, actuator=inner(4), u_max=np.inf
+        )
+        hist = run_trials(PneumaticServoVectorEnv(4, config=task), agent, 15, seed=seed + 2)
+        r = hist.rms_true.mean(axis=1)
+        hi = float(np.mean([high_rms(u, task.dt) for u in hist.records[-1].u]))
+        out.append(
+            {
+                "variant": label,
+                "wn": wn,
+                "wf": wf,
+                "zeta": zeta,
+                "sensor": sensor,
+                "rms_trial10_m": float(r[9]),
+                "rms_last5_m": float(r[-5:].mean()),
+                "u_above_50hz": hi,
+            }
+        )
+        print(
+            f"| {label} | {wn:g} | {wf:g} | {zeta:g} | {1e3 * r[9]:.3f} | "
+            f"{1e3 * r[-5:].mean():.3f} | {hi:.3f} |"
+        )
+    return out
 
 
 def dev_tasks() -> list[str]:
@@ -98,11 +150,13 @@ def main(argv: list[str] | None = None) -> int:
             cells.append(f"{1e3 * rms:.2f} / {hi:.3f}")
         rows.append(row)
         print(f"| {1e3 * tau_v:g} | {1e3 * tau_f:g} | {w:g} | " + " | ".join(cells) + " |")
+    print()
+    lim = limits(args.seed)
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         tmp = args.out.with_suffix(".tmp")
         out = {"command": "python -m benchmarks.force_loop --out " + str(args.out)}
-        out |= {"seed": args.seed, "identification": ident, "sweep": rows}
+        out |= {"seed": args.seed, "identification": ident, "sweep": rows, "limits": lim}
         tmp.write_text(json.dumps(out, indent=1))
         os.replace(tmp, args.out)
         print(f"wrote {args.out}")

@@ -153,3 +153,18 @@ def test_learning_operator_of_an_ideal_loop() -> None:
     assert op.spectral_radius == pytest.approx(1.0, abs=1e-6)
     grown = learning_operator(-basis, basis, lambda x: x, 2.5)  # beyond Lemma 2's α < 2
     assert grown.spectral_radius > 1.0
+
+
+def test_tf_wilc_gain_decay_halves_the_step_at_twice_k0() -> None:
+    from agents.wilc import TFWILCAgent
+
+    n = 4000
+    x = np.sin(2 * np.pi * 0.5 * np.arange(n) * 1e-3)[None]  # in A_8's band: learned as is
+    steps = {}
+    for decay in (0, 2):
+        agent = TFWILCAgent(_NoFeedback(), detail_from=8, level=8, alpha=1.0, alpha_decay=decay)
+        agent.trials_done = 3  # the update after trial 4
+        steps[decay] = agent.update(np.zeros((1, n)), x, np.zeros((1, n + 1)))
+    np.testing.assert_allclose(steps[2], 0.5 * steps[0], rtol=1e-12)
+    with pytest.raises(ValueError, match="alpha_decay"):
+        TFWILCAgent(_NoFeedback(), detail_from=8, level=8, alpha_decay=-1)

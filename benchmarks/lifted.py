@@ -1,0 +1,122 @@
+"""Which wavelet bands a WILC may learn on the force loop, measured on the default (dev) task:
+the learning operator E = I + α B⁺ W J_f B (:mod:`agents.lifted`) around the profile WILC has
+after 30 trials, for W* = A_j at each level j (spectral radius and norm), beside the
+time-frequency WILC with its finest band J = j + 1 run for 30 trials (RMS at trials 10 and 30,
+and whether it diverged by the suite's rule: the median RMS of trials 26-30 above twice that of
+trials 6-10).
+
+    python -m benchmarks.lifted --out benchmarks/figures/lifted/lifted.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from agents import methods
+from agents.base import run_trials
+from agents.bench import evaluate
+from agents.configs import TFWILCConfig
+from agents.lifted import feedback_jacobian, learning_operator
+from agents.wavelet import lowpass
+from agents.wilc import TFWILCAgent
+from pneumatic_gym import PneumaticServoVectorEnv
+from pneumatic_gym import tasks as suite
+
+LEVELS = (4, 5, 6, 7, 8)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--delta", type=float, default=0.5, help="finite-difference step [N]")
+    args = ap.parse_args(argv)
+    task = suite.get("default")
+    cfg = TFWILCConfig()
+    built = methods.get("wilc-force").build(task.tune_on, seed=args.seed)
+    _, row = evaluate(task.config, built.agent, 30, args.seed)
+    u_l = np.asarray(built.agent.efforts()["u_l"], dtype=float)[0]
+    _, _, outer, inner, f_max, _ = methods._force_parts(task.tune_on, cfg, args.seed)
+    t0 = time.perf_counter()
+    jac, basis, steps = feedback_jacobian(task.config, outer, u_l, actuator=inner, delta=args.delta)
+    wall = time.perf_counter() - t0
+    rows = []
+    print(f"around wilc-force's trial-30 profile (trial 30: {1e3 * row['final_rms_m']:.3f} mm);")
+    print(f"Jacobian: {basis.shape[1]} hats, {steps:,} env steps, {wall:.0f} s")
+    print()
+    print("| W* | ρ(E) | ‖E‖₂ | TF-WILC J | RMS trial 10 [mm] | trial 30 [mm] | diverged |")
+    print("|---|---:|---:|---:|---:|---:|---|")
+    for lev in LEVELS:
+        op = learning_operator(
+            jac, basis, lambda x, lv=lev: lowpass(x, level=lv, mode=cfg.mode), cfg.alpha
+        )
+        agent = (
+            TFWILCAgent(
+                outer(1),
+                detail_from=lev + 1,
+                alpha=cfg.alpha,
+                level=cfg.level,
+                mode=cfg.mode,
+                actuator=inner(1),
+                u_max=f_max,
+            )
+            if lev + 1 <= cfg.level
+            else None
+        )
+        r10 = r30 = float("nan")
+        diverged = None
+        if agent is not None:
+            hist = run_trials(
+                PneumaticServoVectorEnv(1, config=task.config),
+                agent,
+                30,
+                seed=args.seed + 7,
+                keep="none",
+            )
+            r = hist.rms_true[:, 0]
+            r10, r30 = float(r[9]), float(r[29])
+            diverged = bool(np.median(r[25:30]) > 2.0 * np.median(r[5:10]))
+        rows.append(
+            {
+                "level": lev,
+                "spectral_radius": op.spectral_radius,
+                "norm": op.norm,
+                "tf_detail_from": lev + 1 if agent is not None else None,
+                "rms_trial10_m": r10,
+                "rms_trial30_m": r30,
+                "diverged": diverged,
+            }
+        )
+        j = "–" if agent is None else str(lev + 1)
+        cells = (
+            "– | – | –"
+            if agent is None
+            else (f"{1e3 * r10:.3f} | {1e3 * r30:.3f} | {'yes' if diverged else 'no'}")
+        )
+        print(f"| A_{lev} | {op.spectral_radius:.4f} | {op.norm:.2f} | {j} | {cells} |")
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = args.out.with_suffix(".tmp")
+        out = {
+            "command": f"python -m benchmarks.lifted --out {args.out}",
+            "seed": args.seed,
+            "delta_n": args.delta,
+            "start_rms_m": row["final_rms_m"],
+            "jacobian_env_steps": steps,
+            "jacobian_wall_s": wall,
+            "rows": rows,
+        }
+        tmp.write_text(json.dumps(out, indent=1))
+        os.replace(tmp, args.out)
+        print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
