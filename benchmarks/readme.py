@@ -33,6 +33,10 @@ SOURCES = {
     "robustness": FIGURES / "robustness" / "robustness.json",
     "oracle": FIGURES / "oracle" / "oracle_default_ga.json",
     "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
+    "precision": FIGURES / "precision" / "results.json",
+    "force_suite": FIGURES / "tf_dev" / "results.json",
+    "force_loop": FIGURES / "force_loop" / "force_loop.json",
+    "lifted": FIGURES / "lifted" / "lifted.json",
 }
 #: the methods whose diagnosis of the default task the README shows, in table order
 DIAGNOSED = ("zn-pid", "grid-pid", "p-ilc", "q-ilc", "noilc", "wilc-paper", "wilc-ga")
@@ -43,6 +47,20 @@ ORACLE_LOOP = {
     "noilc": "paper",
     "wilc-paper": "paper",
     "wilc-ga": "ga",
+    "q-ilc-force": "force",
+    "wilc-force": "force",
+    "wilc-tf": "force",
+}
+#: the feedback loop of every method of the precision run
+LOOP = {
+    "zn-pid": "ZN-PID",
+    "q-ilc": "fuzzy PD, paper rules",
+    "wilc-paper": "fuzzy PD, paper rules",
+    "wilc-ga": "fuzzy PD, GA rules",
+    "force-pd": "force loop",
+    "q-ilc-force": "force loop",
+    "wilc-force": "force loop",
+    "wilc-tf": "force loop",
 }
 
 
@@ -104,7 +122,8 @@ def _oracle() -> str:
     folder = SOURCES["oracle"].parent
     loops = {
         loop: json.loads((folder / f"oracle_default_{loop}.json").read_text())
-        for loop in ("paper", "ga")
+        for loop in ("paper", "ga", "force")
+        if (folder / f"oracle_default_{loop}.json").exists()
     }
     lines = [
         "| loop | started from | noise-free RMS [mm] | with the noise replayed [mm] | iterations "
@@ -119,20 +138,150 @@ def _oracle() -> str:
             f"| {o['search_env_steps']:,} | {o['wall_s']:.0f} |"
         )
     s = suite_summary(_load("suite"))["tasks"]["default"]
+    prec = _curves("precision") if SOURCES["precision"].exists() else {}
     lines += [
         "",
         "Each learner on the default task against the oracle of its own loop (trial-30 RMS, mean "
-        "over the suite run's 3 seeds, over the oracle's RMS with the noise replayed):",
+        "over 3 seeds, over the oracle's RMS with the noise replayed; the fuzzy-PD learners from "
+        "the suite run, the force-loop learners from the precision run):",
         "",
         "| method | loop | RMS at trial 30 [mm] | × the oracle |",
         "|---|---|---:|---:|",
     ]
     for m, loop in ORACLE_LOOP.items():
-        if m not in s:
+        if m in s:
+            rms = s[m]["rms_m"]["30"]
+        elif m in prec:
+            rms = float(prec[m].mean(axis=0)[29])
+        else:
             continue
-        rms = s[m]["rms_m"]["30"]
+        if loop not in loops:
+            continue
         ratio = rms / loops[loop]["replayed_mean_rms_m"]
         lines.append(f"| {m} | {loop} | {1e3 * rms:.3f} | {ratio:.1f} |")
+    return "\n".join(lines)
+
+
+def _curves(name: str) -> dict[str, Any]:
+    """{method: RMS per trial float[seeds, trials] [m]} of a committed single-task run."""
+    import numpy as np
+
+    res = _load(name)
+    out: dict[str, list] = {}
+    for row in res["runs"]:
+        out.setdefault(row["method"], []).append(row["rms_per_trial_m"])
+    return {m: np.array(v) for m, v in out.items()}
+
+
+def _diverged(curve: Any, late: int) -> bool:
+    """The suite's divergence rule at trials late-4…late against trials 6–10."""
+    import numpy as np
+
+    return bool(np.median(curve[late - 5 : late]) > 2.0 * np.median(curve[5:10]))
+
+
+def _precision() -> str:
+    from agents.bench import summarize_run, upgrade
+
+    curves = _curves("precision")
+    rows = summarize_run(upgrade(_load("precision")))["default"]
+    lines = [
+        "| method | loop | trial 1 | trial 10 (min–max) | trial 30 | trial 100 | repeatable / "
+        "non-rep. | u > 50 Hz | diverged by 100 |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for m, c in curves.items():
+        mean = c.mean(axis=0)
+        d = rows[m].get("diagnostics") or {}
+        split = (
+            f"{1e3 * d['repeatable_rms_m']:.3f} / {1e3 * d['nonrepeatable_rms_m']:.3f}"
+            if d
+            else "–"
+        )
+        high = f"{d['u_rms_above_high']:.3f}" if d else "–"
+        div = sum(_diverged(x, 100) for x in c)
+        lines.append(
+            f"| {m} | {LOOP.get(m, '?')} | {1e3 * mean[0]:.3f} | {1e3 * mean[9]:.3f} "
+            f"({1e3 * c[:, 9].min():.3f}–{1e3 * c[:, 9].max():.3f}) | {1e3 * mean[29]:.3f} | "
+            f"{1e3 * mean[99]:.3f} | {split} | {high} | {div} / {len(c)} |"
+        )
+    return "\n".join(lines)
+
+
+def _force_suite() -> str:
+    import numpy as np
+
+    from agents.bench import upgrade
+
+    runs = [upgrade(_load("suite")), upgrade(_load_path(FIGURES / "force_dev" / "results.json"))]
+    runs.append(upgrade(_load("force_suite")))
+
+    def t30(task: str, m: str) -> float:
+        v = [
+            r["rms_per_trial_m"][29]
+            for res in runs
+            for r in res["runs"]
+            if r["task"] == task and r["method"] == m
+        ]
+        return float(np.mean(v)) if v else float("nan")
+
+    tasks = [t for t in runs[2]["meta"]["tasks"]]
+    paper = ("q-ilc", "noilc", "wilc-paper", "wilc-ga")
+    lines = [
+        "| task | ZN-PID | best fuzzy-PD learner | force-pd | q-ilc-force | wilc-force | wilc-tf "
+        "| best force learner / ZN-PID |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for t in tasks:
+        zn = t30(t, "zn-pid")
+        best_p = min(paper, key=lambda m: t30(t, m))
+        f = {m: t30(t, m) for m in ("force-pd", "q-ilc-force", "wilc-force", "wilc-tf")}
+        best = min(f[m] for m in ("q-ilc-force", "wilc-force", "wilc-tf"))
+        rep = "" if runs[2]["meta"]["tasks"][t]["repeatable"] else " (non-rep.)"
+        lines.append(
+            f"| {t}{rep} | {1e3 * zn:.2f} | {1e3 * t30(t, best_p):.2f} ({best_p}) | "
+            + " | ".join(f"{1e3 * v:.2f}" for v in f.values())
+            + f" | {best / zn:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def _load_path(path: Path) -> Any:
+    return json.loads(path.read_text())
+
+
+def _force_loop() -> str:
+    res = _load("force_loop")
+    lines = [
+        "| variant (default task, Q-ILC γ 8000 N/m, 20 Hz) | ω_n [rad/s] | ω_f [rad/s] | ζ | "
+        "RMS trial 10 [mm] | trials 11–15 [mm] | u > 50 Hz |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in res["limits"]:
+        lines.append(
+            f"| {r['variant']} | {r['wn']:g} | {r['wf']:g} | {r['zeta']:g} | "
+            f"{1e3 * r['rms_trial10_m']:.3f} | {1e3 * r['rms_last5_m']:.3f} | "
+            f"{r['u_above_50hz']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def _lifted() -> str:
+    res = _load("lifted")
+    lines = [
+        "| W* | ρ(E) | ‖E‖₂ | TF-WILC J (constant α) | RMS trial 10 [mm] | trial 30 [mm] "
+        "| diverged |",
+        "|---|---:|---:|---:|---:|---:|---|",
+    ]
+    for r in res["rows"]:
+        if r["tf_detail_from"] is None:
+            cells = "– | – | – | –"
+        else:
+            cells = (
+                f"{r['tf_detail_from']} | {1e3 * r['rms_trial10_m']:.3f} | "
+                f"{1e3 * r['rms_trial30_m']:.3f} | {'yes' if r['diverged'] else 'no'}"
+            )
+        lines.append(f"| A_{r['level']} | {r['spectral_radius']:.4f} | {r['norm']:.2f} | {cells} |")
     return "\n".join(lines)
 
 
@@ -165,6 +314,10 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "robustness": _robustness,
     "oracle": _oracle,
     "diagnostics": _diagnostics,
+    "precision": _precision,
+    "force_suite": _force_suite,
+    "force_loop": _force_loop,
+    "lifted": _lifted,
 }
 
 

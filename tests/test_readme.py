@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
 #: the README with every run of whitespace made one space (claims may wrap anywhere)
@@ -207,3 +209,85 @@ def test_readme_quick_run_figures_match_its_committed_results() -> None:
     ratio = ppo["final_rms_m"] / rows["grid-pid"]["final_rms_m"]
     assert 9.5 <= ratio < 10.5  # "ten times the grid PID's"
     assert claim(f"ten times the grid PID's {1e3 * rows['grid-pid']['final_rms_m']:.2f} mm")
+
+
+def _curves(name: str) -> dict:
+    res = json.loads((ROOT / f"benchmarks/figures/{name}/results.json").read_text())
+    out: dict = {}
+    for row in res["runs"]:
+        out.setdefault((row["task"], row["method"]), []).append(row["rms_per_trial_m"])
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def test_readme_precision_claims_match_the_precision_run() -> None:
+    from agents.bench import summarize_run, upgrade
+
+    c = _curves("precision")
+    tf = c[("default", "wilc-tf")]
+    mean = tf.mean(axis=0)
+    assert claim(
+        f"{1e3 * mean[9]:.3f} mm at trial 10 ({1e3 * tf[:, 9].min():.3f}–"
+        f"{1e3 * tf[:, 9].max():.3f} mm over the seeds) and {1e3 * mean[99]:.3f} mm at trial 100"
+    )
+    # the best learner at trials 10 and 100 (the oracle is not a learner and is not in the run)
+    learners = [m for (t, m) in c if m not in ("zn-pid", "force-pd")]
+    for trial in (9, 99):
+        best = min(learners, key=lambda m: c[("default", m)].mean(axis=0)[trial])
+        assert best == "wilc-tf"
+    assert mean[9] > 1e-4  # "the target of 0.10 mm at trial 10 is missed"
+    assert not any(np.median(x[95:100]) > 2 * np.median(x[5:10]) for x in tf)
+    ga = c[("default", "wilc-ga")].mean(axis=0)[99]
+    assert claim(f"{ga / mean[99]:.1f}× below the best learner on the paper's loop")
+    assert claim(f"(WILC-GA, {1e3 * ga:.3f} mm at trial 100)")
+    assert claim(f"still {mean[99] / 39.7e-6:.1f}× the paper's 39.7 µm")
+    rows = summarize_run(
+        upgrade(json.loads((ROOT / "benchmarks/figures/precision/results.json").read_text()))
+    )["default"]
+    high = rows["wilc-tf"]["diagnostics"]["u_rms_above_high"]
+    assert high <= 0.05 and claim(f"above 50 Hz {high:.3f} of full range")
+    q = rows["q-ilc-force"]["diagnostics"]
+    assert claim(
+        f"Q-ILC keeps {1e3 * q['repeatable_rms_m']:.3f} mm of repeatable error beside "
+        f"{1e3 * q['nonrepeatable_rms_m']:.3f} mm"
+    )
+    wf = c[("default", "wilc-force")].mean(axis=0)[99]
+    assert claim(
+        f"ends at {1e3 * wf:.3f} mm at trial 100, the time-frequency W* at {1e3 * mean[99]:.3f} mm"
+    )
+    limits = json.loads((ROOT / "benchmarks/figures/force_loop/force_loop.json").read_text())
+    stiffer = next(r for r in limits["limits"] if r["variant"] == "exact pressures, stiffer")
+    assert claim(f"a stiffer loop gets {1e3 * stiffer['rms_trial10_m']:.3f} mm at trial 10")
+
+
+def test_readme_force_suite_claims_match_the_dev_runs() -> None:
+    from pneumatic_gym import tasks as suite
+
+    old = _curves("suite")
+    new = _curves("force_dev") | _curves("tf_dev")
+    worst, worst_task, diverged = 0.0, "", 0
+    for x in new.values():
+        diverged += sum(np.median(r[25:30]) > 2 * np.median(r[5:10]) for r in x)
+    for task in {t for t, _ in new}:
+        if not suite.get(task).repeatable:
+            continue
+        zn = old[(task, "zn-pid")].mean(axis=0)[29]
+        best = min(
+            new[(task, m)].mean(axis=0)[29] for m in ("q-ilc-force", "wilc-force", "wilc-tf")
+        )
+        if best / zn > worst:
+            worst, worst_task = best / zn, task
+    assert claim(f"at most {worst:.3f} of its ZN-PID** ({worst_task})")
+    assert diverged == 0
+
+
+def test_readme_force_oracle_claim() -> None:
+    o = json.loads((ROOT / "benchmarks/figures/oracle/oracle_default_force.json").read_text())
+    assert claim(
+        f"({1e3 * o['noise_free_rms_m']:.4f} mm noise-free, {1e3 * o['replayed_mean_rms_m']:.4f} "
+        "mm with the noise replayed)"
+    )
+    tf = _curves("precision")[("default", "wilc-tf")].mean(axis=0)[29]
+    assert tf < o["replayed_mean_rms_m"]  # "ends below the replayed figure"
+    learners = ("q-ilc-force", "wilc-force", "wilc-tf")
+    c = _curves("precision")
+    assert all(c[("default", m)].mean(axis=0)[29] > 1.5 * o["noise_free_rms_m"] for m in learners)
