@@ -201,6 +201,15 @@ class WStarConfig(MethodConfig):
     )
     mode: str = setting(WILC_MODE, "boundary extension of W*", choices=MODES)
 
+    def wstar_kwargs(self) -> dict[str, Any]:
+        """α and W*'s settings, keyword arguments of :class:`agents.wilc.WaveletILCAgent`."""
+        return {
+            "alpha": self.alpha,
+            "wavelet": self.wavelet,
+            "level": self.level,
+            "mode": self.mode,
+        }
+
 
 @dataclass(frozen=True)
 class WILCConfig(ZNConfig, WStarConfig):

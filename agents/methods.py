@@ -391,46 +391,23 @@ def _q_ilc_force(task: TrialConfig, cfg: QILCForceConfig, *, seed: int, **_: Any
     return Built(agent, steps + r["env_steps"], info, {"model": model, "grid": r})
 
 
-def _wilc_force(task: TrialConfig, cfg: WILCForceConfig, *, seed: int, **_: Any) -> Built:
-    from agents.wilc import WaveletILCAgent
+def _wilc_force(task: TrialConfig, cfg: WILCForceConfig | TFWILCConfig, **kw: Any) -> Built:
+    """``wilc-force`` (eq.(5) with the paper's W*) and ``wilc-tf`` (the time-frequency W*) on
+    the force loop: one builder, the learning law picked by the configuration."""
+    from agents.wilc import TFWILCAgent, WaveletILCAgent
 
-    model, steps, outer, inner, f_max, info = _force_parts(task, cfg, seed)
-    agent = WaveletILCAgent(
-        outer(1),
-        alpha=cfg.alpha,
-        wavelet=cfg.wavelet,
-        level=cfg.level,
-        mode=cfg.mode,
-        actuator=inner(1),
-        u_max=f_max,
-    )
-    agent.name = "WILC + force loop"
-    info |= {"alpha": cfg.alpha, "wavelet": cfg.wavelet, "level": cfg.level, "mode": cfg.mode}
-    return Built(agent, steps, info, {"model": model})
-
-
-def _wilc_tf(task: TrialConfig, cfg: TFWILCConfig, *, seed: int, **_: Any) -> Built:
-    from agents.wilc import TFWILCAgent
-
-    model, steps, outer, inner, f_max, info = _force_parts(task, cfg, seed)
-    agent = TFWILCAgent(
-        outer(1),
-        detail_from=cfg.tf_detail_from,
-        alpha_decay=cfg.tf_alpha_decay,
-        alpha=cfg.alpha,
-        wavelet=cfg.wavelet,
-        level=cfg.level,
-        mode=cfg.mode,
-        actuator=inner(1),
-        u_max=f_max,
-    )
-    agent.name = "TF-WILC + force loop"
-    info |= {
-        "alpha": cfg.alpha,
-        "level": cfg.level,
-        "detail_from": cfg.tf_detail_from,
-        "alpha_decay": cfg.tf_alpha_decay,
-    }
+    model, steps, outer, inner, f_max, info = _force_parts(task, cfg, kw["seed"])
+    law = cfg.wstar_kwargs()
+    common = {"actuator": inner(1), "u_max": f_max, **law}
+    if isinstance(cfg, TFWILCConfig):
+        extra = {"detail_from": cfg.tf_detail_from, "alpha_decay": cfg.tf_alpha_decay}
+        agent: WaveletILCAgent = TFWILCAgent(outer(1), **extra, **common)
+        agent.name = "TF-WILC + force loop"
+        info |= law | extra
+    else:
+        agent = WaveletILCAgent(outer(1), **common)
+        agent.name = "WILC + force loop"
+        info |= law
     return Built(agent, steps, info, {"model": model})
 
 
@@ -626,7 +603,7 @@ _RECIPES: dict[str, Recipe] = {
             "time-frequency-selective WILC on the force loop (model-based loop)",
             TFWILCConfig,
             True,
-            _wilc_tf,
+            _wilc_force,
             _check_tf,
         ),
         Recipe("ppo", "stable-baselines3 PPO (rl extra)", PPOConfig, False, _ppo, _check_ppo),

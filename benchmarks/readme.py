@@ -39,7 +39,19 @@ SOURCES = {
     "lifted": FIGURES / "lifted" / "lifted.json",
 }
 #: the methods whose diagnosis of the default task the README shows, in table order
-DIAGNOSED = ("zn-pid", "grid-pid", "p-ilc", "q-ilc", "noilc", "wilc-paper", "wilc-ga")
+DIAGNOSED = (
+    "zn-pid",
+    "grid-pid",
+    "p-ilc",
+    "q-ilc",
+    "noilc",
+    "wilc-paper",
+    "wilc-ga",
+    "force-pd",
+    "q-ilc-force",
+    "wilc-force",
+    "wilc-tf",
+)
 #: which oracle loop each method's feedforward sits on
 ORACLE_LOOP = {
     "p-ilc": "paper",

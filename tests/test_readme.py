@@ -166,6 +166,20 @@ def test_readme_diagnostics_claims_quote_the_generated_table() -> None:
     assert len(figures) >= 12
     missing = [f for f in figures if f not in table]
     assert not missing, f"quoted but not in the table: {missing}"
+    from benchmarks.readme import DIAGNOSED
+
+    folder = ROOT / "benchmarks/figures/diagnostics"
+    high = {
+        m: json.loads((folder / f"diagnosis_default_{m}.json").read_text())["diagnosis"][
+            "u_rms_above_high"
+        ]
+        for m in DIAGNOSED
+    }
+    top = max(high, key=high.get)
+    fuzzy = [m for m in high if "force" not in m and m != "wilc-tf" and m != "zn-pid"]
+    top_fuzzy = max(fuzzy, key=high.get)
+    assert claim(f"at most {high[top]:.3f} ({top};")
+    assert claim(f"at most {high[top_fuzzy]:.3f} on the fuzzy-PD loops")
 
 
 def test_readme_oracle_claims_quote_the_generated_table() -> None:
@@ -201,14 +215,16 @@ def test_readme_quick_run_figures_match_its_committed_results() -> None:
     ]
     rows = {r["method"]: r for r in res["runs"]}
     ppo = rows["ppo"]
-    first = ppo["info"]["curve"][0][1]
+    evals = [rms for _, rms in ppo["info"]["curve"][:-1]]
     assert claim(
-        f"it ends at {1e3 * ppo['final_rms_m']:.1f} mm RMS, where its first evaluation before "
-        f"any training was {1e3 * first:.1f} mm"
+        "its evaluations during training were "
+        + ", ".join(f"{1e3 * r:.1f}" for r in evals[:-1])
+        + f" and {1e3 * evals[-1]:.1f} mm"
     )
-    ratio = ppo["final_rms_m"] / rows["grid-pid"]["final_rms_m"]
-    assert 9.5 <= ratio < 10.5  # "ten times the grid PID's"
-    assert claim(f"ten times the grid PID's {1e3 * rows['grid-pid']['final_rms_m']:.2f} mm")
+    assert claim(f"it ends at {1e3 * ppo['final_rms_m']:.1f} mm RMS")
+    assert claim(f"against the grid PID's {1e3 * rows['grid-pid']['final_rms_m']:.2f} mm")
+    best = min((r for m, r in rows.items() if m != "ppo"), key=lambda r: r["final_rms_m"])
+    assert claim(f"the best learner's {1e3 * best['final_rms_m']:.3f} mm (`{best['method']}`)")
 
 
 def _curves(name: str) -> dict:
@@ -291,3 +307,21 @@ def test_readme_force_oracle_claim() -> None:
     learners = ("q-ilc-force", "wilc-force", "wilc-tf")
     c = _curves("precision")
     assert all(c[("default", m)].mean(axis=0)[29] > 1.5 * o["noise_free_rms_m"] for m in learners)
+
+
+def test_readme_wilc_tf_diagnosis_claim() -> None:
+    d = json.loads(
+        (ROOT / "benchmarks/figures/diagnostics/diagnosis_default_wilc-tf.json").read_text()
+    )["diagnosis"]
+    above = list(d["bands"].values())[-1]
+    rev = (
+        d["windows"]["reversals"] if "reversals" in d["windows"] else list(d["windows"].values())[1]
+    )
+    assert claim(
+        f"{1e3 * d['repeatable_rms_m']:.3f} mm repeatable, {100 * above:.0f} % of its energy "
+        f"above 10 Hz and {100 * rev:.0f} % at the reversals"
+    )
+    assert claim(f"a replica spread of {1e3 * d['replica_spread_rms_m']:.3f} mm")
+    lifted = json.loads((ROOT / "benchmarks/figures/lifted/lifted.json").read_text())
+    rho = {r["level"]: r["spectral_radius"] for r in lifted["rows"]}
+    assert rho[6] <= 1.02 < rho[5]  # "the bands whose learning operator has ρ ≤ 1.02"
