@@ -243,19 +243,20 @@ class WILCGAConfig(WILCConfig):
 class ForceLoopConfig(ZNConfig):
     """``force-pd``: the force loop alone (:mod:`agents.force_loop`), model-based: its model is
     identified from env runs (:mod:`agents.identify`; the mechanics run uses the ZN-PID). The
-    defaults were chosen on the default (dev) task: the stiffest pair whose valve command keeps
-    its RMS above 50 Hz below 0.05 (ω_n, ω_f), and on the repeatable dev tasks the derivative
-    filter and the dead-band inverse's width that cut that chatter most without losing tracking
-    (the sweep is in docs/precision.md)."""
+    defaults were chosen on dev tasks (docs/precision.md): the derivative filter and the
+    dead-band inverse's width on the repeatable dev tasks (what cut the chatter most without
+    losing tracking), then ω_n, ω_f on the default task: the lowest loop-alone RMS among the
+    pairs whose command stays at most 0.045 RMS above 50 Hz (a margin under 0.05 for what the
+    learned profile adds)."""
 
     force_wn: float = setting(
-        80.0, "outer position-loop bandwidth ω_n", unit="rad/s", low=0.0, low_open=True
+        90.0, "outer position-loop bandwidth ω_n", unit="rad/s", low=0.0, low_open=True
     )
     force_zeta: float = setting(
         0.8, "outer position-loop damping ζ", low=0.0, low_open=True, high=5.0
     )
     force_wf: float = setting(
-        250.0, "inner force-loop bandwidth ω_f", unit="rad/s", low=0.0, low_open=True
+        350.0, "inner force-loop bandwidth ω_f", unit="rad/s", low=0.0, low_open=True
     )
     force_tau_v: float = setting(
         6.0e-3, "outer loop's derivative filter", unit="s", low=0.0, high=0.1

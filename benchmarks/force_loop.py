@@ -1,13 +1,14 @@
 """The force loop's design measurements, on the dev tasks only (held-out discipline): the
 identified model against the plant; the loop alone (one trial, no learning) for a few settings
 of its derivative filter and dead-band inverse (true-position RMS and the command's RMS above
-50 Hz, where a loop that chatters shows); and what limits it on the default task: a fixed Q-ILC
+50 Hz, where a loop that chatters shows); its gains ω_n, ω_f on the default task; and what
+limits it on the default task: a fixed Q-ILC
 (γ = 8000 N/m, 20 Hz, lead 10) on 4 replicas for 15 trials with more damping, with exact
 pressure readings, and with exact pressures and stiffer loops.
 
     python -m benchmarks.force_loop --out benchmarks/figures/force_loop/force_loop.json
 
-prints the three tables (markdown) and writes them to the JSON.
+prints the four tables (markdown) and writes them to the JSON.
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ from agents.ilc import FixedFeedforward
 from pneumatic_gym import PneumaticServoVectorEnv
 from pneumatic_gym import tasks as suite
 
+#: the (ω_n, ω_f) [rad/s] the filters were swept at (the first choice, with τ_v = 3 ms)
+SWEEP_GAINS = (80.0, 250.0)
 #: (derivative filter τ_v [s], force filter τ_f [s], dead-band inverse width w) of the sweep;
 #: the first is the loop with a 3 ms derivative filter and a sharp dead-band inverse
 SETTINGS = (
@@ -39,14 +42,41 @@ SETTINGS = (
 )
 
 
+#: the (ω_n, ω_f) grid [rad/s] of the gains table (the loop alone on the default task)
+GAINS = ((80.0, 90.0, 100.0), (250.0, 300.0, 350.0, 400.0))
+_D = ForceLoopConfig()
 #: (label, sensor changes, ω_n [rad/s], ω_f [rad/s], ζ) of the limits table
 LIMITS = (
-    ("the default loop", {}, 80.0, 250.0, 0.8),
-    ("more damping", {}, 80.0, 250.0, 1.5),
-    ("exact pressures", {"pressure_noise_std": 0.0}, 80.0, 250.0, 0.8),
+    ("the default loop", {}, _D.force_wn, _D.force_wf, _D.force_zeta),
+    ("more damping", {}, _D.force_wn, _D.force_wf, 1.5),
+    ("exact pressures", {"pressure_noise_std": 0.0}, _D.force_wn, _D.force_wf, _D.force_zeta),
     ("exact pressures, stiffer", {"pressure_noise_std": 0.0}, 100.0, 500.0, 0.8),
     ("exact pressures, stiffest", {"pressure_noise_std": 0.0}, 120.0, 800.0, 1.0),
 )
+
+
+def gains(seed: int) -> list[dict]:
+    """The gains table: the loop alone on the default task, 3 replicas, one trial each."""
+    task = suite.get("default")
+    model, _ = methods.force_model_for(task.tune_on, ForceLoopConfig(), seed)
+    out = []
+    print("| ω_n \\ ω_f [rad/s] | " + " | ".join(f"{wf:g}" for wf in GAINS[1]) + " |")
+    print("|---|" + "---:|" * len(GAINS[1]))
+    for wn in GAINS[0]:
+        cells = []
+        for wf in GAINS[1]:
+            kw = ForceLoopConfig().loop_kwargs() | {"wn": wn, "wf": wf}
+            outer, inner = force_loop(task.tune_on, model, **kw)
+            agent = FixedFeedforward(
+                outer(3), np.zeros((3, task.config.n_steps)), actuator=inner(3), u_max=np.inf
+            )
+            hist = run_trials(PneumaticServoVectorEnv(3, config=task.config), agent, 1, seed=seed)
+            rms = float(hist.rms_true[0].mean())
+            hi = float(np.mean([high_rms(u, task.config.dt) for u in hist.records[0].u]))
+            out.append({"wn": wn, "wf": wf, "rms_m": rms, "u_above_50hz": hi})
+            cells.append(f"{1e3 * rms:.3f} / {hi:.3f}")
+        print(f"| {wn:g} | " + " | ".join(cells) + " |")
+    return out
 
 
 def limits(seed: int) -> list[dict]:
@@ -138,6 +168,7 @@ def main(argv: list[str] | None = None) -> int:
             t = suite.get(name)
             model, _ = methods.force_model_for(t.tune_on, base, args.seed)
             kw = base.loop_kwargs() | {"tau_v": tau_v, "tau_f": tau_f, "dead_band_width": w}
+            kw |= {"wn": SWEEP_GAINS[0], "wf": SWEEP_GAINS[1]}
             outer, inner = force_loop(t.tune_on, model, **kw)
             agent = FixedFeedforward(
                 outer(1), np.zeros((1, t.config.n_steps)), actuator=inner(1), u_max=np.inf
@@ -151,12 +182,15 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(f"| {1e3 * tau_v:g} | {1e3 * tau_f:g} | {w:g} | " + " | ".join(cells) + " |")
     print()
+    gain_rows = gains(args.seed)
+    print()
     lim = limits(args.seed)
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         tmp = args.out.with_suffix(".tmp")
         out = {"command": "python -m benchmarks.force_loop --out " + str(args.out)}
-        out |= {"seed": args.seed, "identification": ident, "sweep": rows, "limits": lim}
+        out |= {"seed": args.seed, "identification": ident, "sweep": rows}
+        out |= {"gains": gain_rows, "limits": lim}
         tmp.write_text(json.dumps(out, indent=1))
         os.replace(tmp, args.out)
         print(f"wrote {args.out}")
