@@ -239,40 +239,60 @@ def test_readme_precision_claims_match_the_precision_run() -> None:
     from agents.bench import summarize_run, upgrade
 
     c = _curves("precision")
-    tf = c[("default", "wilc-tf")]
-    mean = tf.mean(axis=0)
+    mean = {m: x.mean(axis=0) for (_, m), x in c.items()}
+    learners = [m for m in mean if m not in ("zn-pid", "force-pd")]
+    best10 = min(learners, key=lambda m: mean[m][9])
+    assert best10 == "q-ilc-force"
+    q = c[("default", "q-ilc-force")]
     assert claim(
-        f"{1e3 * mean[9]:.3f} mm at trial 10 ({1e3 * tf[:, 9].min():.3f}–"
-        f"{1e3 * tf[:, 9].max():.3f} mm over the seeds) and {1e3 * mean[99]:.3f} mm at trial 100"
+        f"{1e3 * mean[best10][9]:.3f} mm at trial 10 ({1e3 * q[:, 9].min():.3f}–"
+        f"{1e3 * q[:, 9].max():.3f} mm over the seeds)** and {1e3 * mean[best10][99]:.3f} mm at "
+        "trial 100"
     )
-    # the best learner at trials 10 and 100 (the oracle is not a learner and is not in the run)
-    learners = [m for (t, m) in c if m not in ("zn-pid", "force-pd")]
-    for trial in (9, 99):
-        best = min(learners, key=lambda m: c[("default", m)].mean(axis=0)[trial])
-        assert best == "wilc-tf"
-    assert mean[9] > 1e-4  # "the target of 0.10 mm at trial 10 is missed"
-    assert not any(np.median(x[95:100]) > 2 * np.median(x[5:10]) for x in tf)
-    ga = c[("default", "wilc-ga")].mean(axis=0)[99]
-    assert claim(f"{ga / mean[99]:.1f}× below the best learner on the paper's loop")
-    assert claim(f"(WILC-GA, {1e3 * ga:.3f} mm at trial 100)")
-    assert claim(f"still {mean[99] / 39.7e-6:.1f}× the paper's 39.7 µm")
+    # "met by the mean of the 3 seeds, not by every seed"
+    assert mean[best10][9] <= 1e-4 < q[:, 9].max()
+    for m in ("q-ilc-force", "wilc-tf"):
+        assert not any(np.median(x[95:100]) > 2 * np.median(x[5:10]) for x in c[("default", m)])
+    ga, best100 = mean["wilc-ga"][99], min(mean[m][99] for m in learners)
+    assert claim(f"from {1e3 * ga:.3f} mm (WILC-GA on the")
+    assert claim(f"to {1e3 * best100:.3f} mm, {ga / best100:.1f}× lower")
+    assert claim(f"still {best100 / 39.7e-6:.1f}× the paper's 39.7 µm")
     rows = summarize_run(
         upgrade(json.loads((ROOT / "benchmarks/figures/precision/results.json").read_text()))
     )["default"]
-    high = rows["wilc-tf"]["diagnostics"]["u_rms_above_high"]
+    high = rows["q-ilc-force"]["diagnostics"]["u_rms_above_high"]
     assert high <= 0.05 and claim(f"above 50 Hz {high:.3f} of full range")
-    q = rows["q-ilc-force"]["diagnostics"]
+    tf = c[("default", "wilc-tf")]
     assert claim(
-        f"Q-ILC keeps {1e3 * q['repeatable_rms_m']:.3f} mm of repeatable error beside "
-        f"{1e3 * q['nonrepeatable_rms_m']:.3f} mm"
+        f"`wilc-tf`, is at {1e3 * mean['wilc-tf'][9]:.3f} mm at trial 10 "
+        f"({1e3 * tf[:, 9].min():.3f}–{1e3 * tf[:, 9].max():.3f} mm) and "
+        f"{1e3 * mean['wilc-tf'][99]:.3f} mm at trial"
     )
-    wf = c[("default", "wilc-force")].mean(axis=0)[99]
+    behind = mean["wilc-tf"][9] / mean["q-ilc-force"][9] - 1
+    assert claim(f"{100 * behind:.0f} % behind `q-ilc-force` at trial 10")
+    assert abs(mean["wilc-tf"][99] - mean["q-ilc-force"][99]) < 0.5e-5  # "level with it"
+    tune = {r["method"]: r["tuning_steps"] for r in _rows("precision")}
+    assert claim(f"the identification, {round(tune['wilc-tf'] / 1e3)} k env steps")
+    more = tune["q-ilc-force"] - tune["wilc-tf"]
+    assert claim(f"`q-ilc-force` spends {more / 1e6:.2f} M more on its grid")
+    qd = rows["q-ilc-force"]["diagnostics"]
     assert claim(
-        f"ends at {1e3 * wf:.3f} mm at trial 100, the time-frequency W* at {1e3 * mean[99]:.3f} mm"
+        f"Q-ILC keeps {1e3 * qd['repeatable_rms_m']:.3f} mm of repeatable error beside "
+        f"{1e3 * qd['nonrepeatable_rms_m']:.3f} mm"
+    )
+    assert claim(
+        f"ends at {1e3 * mean['wilc-force'][99]:.3f} mm at trial 100, the time-frequency W* at "
+        f"{1e3 * mean['wilc-tf'][99]:.3f} mm"
     )
     limits = json.loads((ROOT / "benchmarks/figures/force_loop/force_loop.json").read_text())
     stiffer = next(r for r in limits["limits"] if r["variant"] == "exact pressures, stiffer")
     assert claim(f"a stiffer loop gets {1e3 * stiffer['rms_trial10_m']:.3f} mm at trial 10")
+    damped = next(r for r in limits["limits"] if r["variant"] == "more damping")
+    assert damped["u_above_50hz"] > 0.05  # "ζ = 1.5 chatters"
+
+
+def _rows(name: str) -> list:
+    return json.loads((ROOT / f"benchmarks/figures/{name}/results.json").read_text())["runs"]
 
 
 def test_readme_force_suite_claims_match_the_dev_runs() -> None:
@@ -302,11 +322,12 @@ def test_readme_force_oracle_claim() -> None:
         f"({1e3 * o['noise_free_rms_m']:.4f} mm noise-free, {1e3 * o['replayed_mean_rms_m']:.4f} "
         "mm with the noise replayed)"
     )
-    tf = _curves("precision")[("default", "wilc-tf")].mean(axis=0)[29]
-    assert tf < o["replayed_mean_rms_m"]  # "ends below the replayed figure"
-    learners = ("q-ilc-force", "wilc-force", "wilc-tf")
     c = _curves("precision")
-    assert all(c[("default", m)].mean(axis=0)[29] > 1.5 * o["noise_free_rms_m"] for m in learners)
+    for m in ("q-ilc-force", "wilc-tf"):
+        rms = c[("default", m)].mean(axis=0)[29]
+        assert f"{rms / o['replayed_mean_rms_m']:.1f}" == "1.0"  # "at the replayed figure"
+        assert f"{rms / o['noise_free_rms_m']:.1f}" in ("1.5", "1.6")  # "1.5–1.6×"
+    assert claim("1.5–1.6× the noise-free one")
 
 
 def test_readme_wilc_tf_diagnosis_claim() -> None:
@@ -314,14 +335,20 @@ def test_readme_wilc_tf_diagnosis_claim() -> None:
         (ROOT / "benchmarks/figures/diagnostics/diagnosis_default_wilc-tf.json").read_text()
     )["diagnosis"]
     above = list(d["bands"].values())[-1]
-    rev = (
-        d["windows"]["reversals"] if "reversals" in d["windows"] else list(d["windows"].values())[1]
-    )
+    rev = d["windows"]["reversals"]
     assert claim(
         f"{1e3 * d['repeatable_rms_m']:.3f} mm repeatable, {100 * above:.0f} % of its energy "
         f"above 10 Hz and {100 * rev:.0f} % at the reversals"
     )
     assert claim(f"a replica spread of {1e3 * d['replica_spread_rms_m']:.3f} mm")
+
+
+def test_readme_lifted_claim() -> None:
     lifted = json.loads((ROOT / "benchmarks/figures/lifted/lifted.json").read_text())
-    rho = {r["level"]: r["spectral_radius"] for r in lifted["rows"]}
-    assert rho[6] <= 1.02 < rho[5]  # "the bands whose learning operator has ρ ≤ 1.02"
+    rows = {r["level"]: r for r in lifted["rows"]}
+    assert rows[8]["spectral_radius"] > 1 and claim(
+        f"even for the paper's A_8 ({rows[8]['spectral_radius']:.4f})"
+    )
+    assert all(r["norm"] > 1 for r in rows.values())
+    assert rows[4]["spectral_radius"] > 1 and rows[4]["diverged"]
+    assert not any(r["diverged"] for lv, r in rows.items() if lv > 4 and r["diverged"] is not None)
