@@ -257,6 +257,7 @@ def test_readme_precision_claims_match_the_precision_run() -> None:
     assert claim(f"from {1e3 * ga:.3f} mm (WILC-GA on the")
     assert claim(f"to {1e3 * best100:.3f} mm, {ga / best100:.1f}× lower")
     assert claim(f"still {best100 / 39.7e-6:.1f}× the paper's 39.7 µm")
+    assert claim(f"default task from {1e3 * ga:.2f} mm to {1e3 * best100:.2f} mm")  # the intro
     rows = summarize_run(
         upgrade(json.loads((ROOT / "benchmarks/figures/precision/results.json").read_text()))
     )["default"]
