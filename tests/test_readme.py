@@ -317,6 +317,12 @@ def test_readme_force_suite_claims_match_the_dev_runs() -> None:
     assert diverged == 0
 
 
+def test_readme_ga_oracle_time_claim() -> None:
+    o = json.loads((ROOT / "benchmarks/figures/oracle/oracle_default_ga.json").read_text())
+    assert o["wall_s"] <= 600  # the 10-minute target
+    assert claim(f"in {o['wall_s']:.0f} s on the idle machine")
+
+
 def test_readme_force_oracle_claim() -> None:
     o = json.loads((ROOT / "benchmarks/figures/oracle/oracle_default_force.json").read_text())
     assert claim(
