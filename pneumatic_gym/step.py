@@ -252,6 +252,53 @@ def _physics_serial(
 
 
 @_jit
+def _batch_outputs(b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Fresh (obs, reward, ended, info) arrays of a batched step of ``b`` plants."""
+    obs = np.empty((b, OBS_DIM), np.float32)
+    return obs, np.zeros(b), np.zeros(b, np.bool_), np.empty((10, b))  # len(INFO_KEYS)
+
+
+# Two compiled steps, one per physics loop: a serial caller must never link the threaded loop.
+# Linking a ``parallel=True`` function starts numba's thread pool (OpenMP by default), whose
+# workers, next to torch's own OpenMP runtime, slowed every torch op about 100-fold whenever a
+# second such process shared the two cores (two PPO trainings ran at 1.4-2 k instead of 6.8 k
+# env steps/s each). So threads stay opt-in all the way down.
+@_jit
+def _env_step_serial(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    u: np.ndarray,
+    skip: np.ndarray,
+    obs0: np.ndarray,
+) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    bad = _batch_prologue(u)
+    obs, rew, trunc, info = _batch_outputs(s.shape[0])
+    if bad < 0:
+        _physics_serial(s, ep, c, k, u, skip, obs, rew)
+        _batch_epilogue(s, ep, c, k, skip, obs, obs0, trunc, info)
+    return bad, obs, rew, trunc, info
+
+
+@_jit
+def _env_step_threaded(
+    s: np.ndarray,
+    ep: np.ndarray,
+    c: np.ndarray,
+    k: np.ndarray,
+    u: np.ndarray,
+    skip: np.ndarray,
+    obs0: np.ndarray,
+) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    bad = _batch_prologue(u)
+    obs, rew, trunc, info = _batch_outputs(s.shape[0])
+    if bad < 0:
+        _physics_parallel(s, ep, c, k, u, skip, obs, rew)
+        _batch_epilogue(s, ep, c, k, skip, obs, obs0, trunc, info)
+    return bad, obs, rew, trunc, info
+
+
 def env_step_batch(
     s: np.ndarray,
     ep: np.ndarray,
@@ -276,17 +323,5 @@ def env_step_batch(
         info float64[len(INFO_KEYS), B]); ``bad`` ≥ 0 is the index of a non-finite command, in
         which case nothing was stepped.
     """
-    bad = _batch_prologue(u)
-    b = s.shape[0]
-    obs = np.empty((b, OBS_DIM), np.float32)
-    rew = np.zeros(b)
-    trunc = np.zeros(b, np.bool_)
-    info = np.empty((10, b))  # len(INFO_KEYS)
-    if bad >= 0:
-        return bad, obs, rew, trunc, info
-    if parallel:
-        _physics_parallel(s, ep, c, k, u, skip, obs, rew)
-    else:
-        _physics_serial(s, ep, c, k, u, skip, obs, rew)
-    _batch_epilogue(s, ep, c, k, skip, obs, obs0, trunc, info)
-    return bad, obs, rew, trunc, info
+    step = _env_step_threaded if parallel else _env_step_serial
+    return step(s, ep, c, k, u, skip, obs0)

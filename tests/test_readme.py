@@ -359,3 +359,12 @@ def test_readme_lifted_claim() -> None:
     assert all(r["norm"] > 1 for r in rows.values())
     assert rows[4]["spectral_radius"] > 1 and rows[4]["diverged"]
     assert not any(r["diverged"] for lv, r in rows.items() if lv > 4 and r["diverged"] is not None)
+
+
+def test_readme_ppo_parallel_claim() -> None:
+    r = json.loads((ROOT / "benchmarks/figures/speed/ppo_parallel.json").read_text())
+    a, b = r["pair_steps_per_s"]
+    assert claim(
+        f"now {r['alone_steps_per_s']:,.0f} env steps/s alone and {a:,.0f} / {b:,.0f} with two at "
+        f"once ({r['ratio']:.2f}×)"
+    )

@@ -171,3 +171,22 @@ def test_rejected_action_does_not_consume_an_autoreset() -> None:
     with pytest.raises(ValueError, match="finite"):
         venv.step(np.full((1, 1), np.nan))
     np.testing.assert_array_equal(venv.step(a)[0], ref.step(a)[0])
+
+
+def test_a_serial_vector_env_does_not_start_numba_threads() -> None:
+    """Threads are opt-in all the way down: a serial vector env never links the threaded
+    physics loop, whose numba thread pool (OpenMP), next to torch's, slowed a second process
+    on the same cores about 100-fold. Run in a fresh interpreter: the pool is per process."""
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, numba.np.ufunc.parallel as p\n"
+        "from pneumatic_gym import PneumaticServoVectorEnv\n"
+        "v = PneumaticServoVectorEnv(2); v.reset(seed=0); v.step(np.zeros((2, 1)))\n"
+        "serial = p._is_initialized\n"
+        "w = PneumaticServoVectorEnv(2, num_threads=2); w.reset(seed=0); w.step(np.zeros((2, 1)))\n"
+        "print(serial, p._is_initialized)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "True"]
