@@ -111,7 +111,10 @@ def identify_valve(
         cmd[k0 : k0 + on] = c
         cmd[k0 + on + rest : k0 + 2 * on + rest] = -c
         windows += [(k0, c, 1.0), (k0 + on + rest, c, -1.0)]
-    exp = task.replace(duration=n * dt)
+    # the piston held at the trial's start position (the chamber volumes of the task), whatever
+    # the task's reference: a constant reference of the experiment's length
+    y0 = float(task.reference_array[0])
+    exp = task.replace(reference=np.full(n + 1, y0), reference_kwargs=None, duration=n * dt)
     y, f, steps = _run(exp, batch, seed, lambda k, info: np.full(batch, cmd[k]))
     del y
     # the force responds to the command of sample k from sample k+1 on; skip the spool's lag

@@ -168,3 +168,13 @@ def test_tf_wilc_gain_decay_halves_the_step_at_twice_k0() -> None:
     np.testing.assert_allclose(steps[2], 0.5 * steps[0], rtol=1e-12)
     with pytest.raises(ValueError, match="alpha_decay"):
         TFWILCAgent(_NoFeedback(), detail_from=8, level=8, alpha_decay=-1)
+
+
+def test_identification_runs_on_a_user_array_reference() -> None:
+    """The valve experiment has its own length, whatever the task's reference is."""
+    from pneumatic_gym.config import TrialConfig
+
+    t = np.arange(2001) * 1e-3
+    task = TrialConfig(reference=0.1 - 0.03 * np.cos(np.pi * t), duration=2.0)
+    model = identify(task, _zn_loop(task))
+    assert model.mass == pytest.approx(2.0, rel=0.2)
