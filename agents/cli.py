@@ -403,7 +403,7 @@ def diagnose_cmd(args: argparse.Namespace) -> int:
         pooled=min(args.pooled, args.trials),
     )
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = args.out / f"diagnosis_{args.task}_{args.method}"
+    stem = _Stem(args.out, f"diagnosis_{args.task}_{args.method}")
     tmp = stem.with_suffix(".tmp")
     tmp.write_text(json.dumps(res))
     os.replace(tmp, stem.with_suffix(".json"))
@@ -439,6 +439,17 @@ ORACLE_LOOPS = {
     "ga": ("wilc-ga",),
     "force": ("q-ilc-force", "wilc-force"),
 }
+
+
+class _Stem:
+    """An output file name without its extension; ``with_suffix`` appends, unlike
+    ``Path.with_suffix``, which would cut a task name such as ``freq-0.25hz`` at its dot."""
+
+    def __init__(self, folder: Path, name: str) -> None:
+        self.folder, self.name = folder, name
+
+    def with_suffix(self, suffix: str) -> Path:
+        return self.folder / f"{self.name}{suffix}"
 
 
 def oracle_cmd(args: argparse.Namespace) -> int:
@@ -521,7 +532,7 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         "wall_s": res.wall_s,
     }
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = args.out / f"oracle_{task.name}_{args.loop}"
+    stem = _Stem(args.out, f"oracle_{task.name}_{args.loop}")
     tmp = stem.with_suffix(".tmp")
     tmp.write_text(json.dumps(out, indent=1))
     os.replace(tmp, stem.with_suffix(".json"))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -142,3 +143,29 @@ def test_noilc_recipe_learns_and_counts_its_steps() -> None:
     assert rms[-1] < 0.6 * rms[0]
     with pytest.raises(ValueError, match="noilc_taps"):
         recipe.check(task, recipe.config(noilc_taps=1000))
+
+
+def test_diagnose_command_names_its_files_after_a_dotted_task(tmp_path: Path) -> None:
+    """freq-0.25hz keeps its whole name in the output files (not cut at the dot)."""
+    from agents.cli import main
+
+    rc = main(
+        [
+            "diagnose",
+            "--method",
+            "zn-pid",
+            "--task",
+            "freq-0.25hz",
+            "--trials",
+            "2",
+            "--pooled",
+            "1",
+            "--replicas",
+            "2",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert rc == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["diagnosis_freq-0.25hz_zn-pid.json", "diagnosis_freq-0.25hz_zn-pid.png"]
