@@ -37,6 +37,7 @@ SOURCES = {
     "force_suite": FIGURES / "tf_dev" / "results.json",
     "force_loop": FIGURES / "force_loop" / "force_loop.json",
     "lifted": FIGURES / "lifted" / "lifted.json",
+    "force_oracles": FIGURES / "oracle" / "oracle_mismatch-payload_force.json",
 }
 #: the methods whose diagnosis of the default task the README shows, in table order
 DIAGNOSED = (
@@ -258,6 +259,43 @@ def _force_suite() -> str:
     return "\n".join(lines)
 
 
+def _force_oracles() -> str:
+    """The force loop's oracle on each repeatable dev task that has one, beside the best
+    force-loop learner at trial 30 (mean of 3 seeds) of the dev runs."""
+    import numpy as np
+
+    from agents.bench import upgrade
+
+    runs = [upgrade(_load_path(FIGURES / n / "results.json")) for n in ("force_dev", "tf_dev")]
+    learners = ("q-ilc-force", "wilc-force", "wilc-tf")
+    lines = [
+        "| task | oracle noise-free [mm] | replayed [mm] | best force learner, trial 30 [mm] "
+        "| × replayed | × noise-free |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for t in runs[0]["meta"]["tasks"]:
+        path = FIGURES / "oracle" / f"oracle_{t}_force.json"
+        if not path.exists():
+            continue
+        o = _load_path(path)
+        best_m, best = "", float("inf")
+        for m in learners:
+            v = [
+                r["rms_per_trial_m"][29]
+                for res in runs
+                for r in res["runs"]
+                if r["task"] == t and r["method"] == m
+            ]
+            if v and float(np.mean(v)) < best:
+                best_m, best = m, float(np.mean(v))
+        nf, rep = o["noise_free_rms_m"], o["replayed_mean_rms_m"]
+        lines.append(
+            f"| {t} | {1e3 * nf:.4f} | {1e3 * rep:.4f} | {1e3 * best:.3f} ({best_m}) | "
+            f"{best / rep:.1f} | {best / nf:.1f} |"
+        )
+    return "\n".join(lines)
+
+
 def _load_path(path: Path) -> Any:
     return json.loads(path.read_text())
 
@@ -330,6 +368,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_suite": _force_suite,
     "force_loop": _force_loop,
     "lifted": _lifted,
+    "force_oracles": _force_oracles,
 }
 
 

@@ -368,3 +368,36 @@ def test_readme_ppo_parallel_claim() -> None:
         f"now {r['alone_steps_per_s']:,.0f} env steps/s alone and {a:,.0f} / {b:,.0f} with two at "
         f"once ({r['ratio']:.2f}×)"
     )
+
+
+def test_readme_force_oracle_suite_claims() -> None:
+    import re
+
+    from benchmarks.readme import blocks_in
+
+    table = blocks_in(README)["force_oracles"]
+    rows = [r.split("|")[1:-1] for r in table.strip().splitlines()[2:]]
+    ratio = {r[0].strip(): float(r[5]) for r in rows}
+    replayed = {r[0].strip(): float(r[4]) for r in rows}
+    within = [t for t, x in ratio.items() if x <= 3.0]
+    assert claim(f"noise-free oracle on {len(within)} of the {len(ratio)}")
+    for t in set(ratio) - set(within):
+        assert claim(f"{t} ({ratio[t]:.1f}×)")
+    out = [t for t in ratio if t not in within]
+    nf = [
+        json.loads((ROOT / f"benchmarks/figures/oracle/oracle_{t}_force.json").read_text())
+        for t in out
+    ]
+    lo, hi = min(o["noise_free_rms_m"] for o in nf), max(o["noise_free_rms_m"] for o in nf)
+    assert claim(f"the noise-free oracle gets to {1e6 * lo:.0f}–{1e6 * hi:.0f} µm")
+    rlo = min(o["replayed_mean_rms_m"] for o in nf)
+    rhi = max(o["replayed_mean_rms_m"] for o in nf)
+    assert claim(f"replayed takes it to {1e6 * rlo:.0f}–{1e6 * rhi:.0f} µm")
+    others = [replayed[t] for t in ratio]
+    assert claim(f"the learners are at {min(others):.1f}–{max(others):.1f}×")
+    o = json.loads((ROOT / "benchmarks/figures/oracle/oracle_amp-3mm_force.json").read_text())
+    best = re.search(r"\| amp-3mm \| [^|]+\| [^|]+\| ([0-9.]+) \((\S+)\)", table)
+    assert best is not None and float(best.group(1)) < 1e3 * o["noise_free_rms_m"]
+    assert claim(f"(`{best.group(2)}`, {best.group(1)} mm) ends **below** the noise-free oracle")
+    assert claim(f"({1e3 * o['noise_free_rms_m']:.4f} mm)")
+    assert o["start"] == "q-ilc-force" and len(o["history"]) - 1 == 1
