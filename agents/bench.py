@@ -45,6 +45,7 @@ __all__ = [
     "run_benchmark",
     "summarize",
     "table",
+    "write_json",
 ]
 
 #: extra key of the evaluation trials' seeds: distinct from every tuning run's
@@ -321,7 +322,9 @@ def table(summary: Mapping[str, Any], target: float) -> str:
 
 
 # ---- the run ----------------------------------------------------------------------------------
-def _write_json(path: Path, data: Mapping[str, Any]) -> None:
+def write_json(path: Path, data: Mapping[str, Any]) -> None:
+    """Write ``data`` as JSON atomically (a temporary file, then a rename): an interrupted
+    write never leaves a half file behind."""
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(data, indent=1, default=_jsonable))
     os.replace(tmp, path)
@@ -635,7 +638,7 @@ def run_benchmark(
         f"run folder {out}: {len(units)} of {len(every)} (task, method, seed) units to run",
         flush=True,
     )
-    _write_json(path, results)
+    write_json(path, results)
     executor = make_executor(settings.backend, address=settings.address, workers=settings.workers)
     with _Interrupt() as interrupt:
         try:
@@ -645,7 +648,7 @@ def run_benchmark(
                 if row["seed"] == 0 and row["task"] == keep:
                     _save_record(out, row["method"], rec)
                 results["summary"] = summarize_run(results)
-                _write_json(path, results)
+                write_json(path, results)
                 where = "" if len(tasks) == 1 else f"{row['task']} "
                 print(
                     f"[{where}seed {row['seed']}] {row['method']}: final RMS "
@@ -680,7 +683,7 @@ def run_benchmark(
                 file=sys.stderr,
             )
         results["summary"] = summarize_run(results)
-        _write_json(path, results)
+        write_json(path, results)
         write_report(results, out)
     return results
 

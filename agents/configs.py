@@ -221,13 +221,7 @@ class WILCConfig(ZNConfig, WStarConfig):
 
     def wilc_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of :meth:`agents.wilc.WILCSpec.from_zn`."""
-        return {
-            "alpha": self.alpha,
-            "first_trial": self.first_trial,
-            "wavelet": self.wavelet,
-            "level": self.level,
-            "mode": self.mode,
-        }
+        return self.wstar_kwargs() | {"first_trial": self.first_trial}
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from agents.identify import IdentifiedPlant, pressure_force
+from agents.identify import IdentifiedPlant
 from agents.pid import PID
 from pneumatic_gym.config import TrialConfig
 
@@ -60,6 +60,8 @@ class ForceActuator:
         ad = np.gradient(vd, dt)
         self.task = task
         self.model = model
+        c = task.params.cylinder
+        self._areas = (c.A_a, c.A_b)  # [m²], looked up once: __call__ runs every step
         self.kf = float(wf) / model.flow_gain  # [command / N]
         self.a_f = float(np.exp(-dt / tau_f)) if tau_f > 0 else 0.0
         self.dead_band_width = float(dead_band_width)
@@ -81,7 +83,8 @@ class ForceActuator:
 
     def __call__(self, demand: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         """The valve command float[B] for the force demand F^l + F^f float[B] [N]."""
-        f = pressure_force(self.task, info["p_a_meas"], info["p_b_meas"])
+        a_a, a_b = self._areas
+        f = a_a * np.asarray(info["p_a_meas"]) - a_b * np.asarray(info["p_b_meas"])  # F̂
         if self._first:
             self._f = np.array(f, dtype=float)
             self._first = False

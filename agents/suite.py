@@ -25,12 +25,13 @@ __all__ = ["REPORTED_TRIALS", "diverged", "suite_markdown", "suite_summary"]
 REPORTED_TRIALS = (8, 10, 30)
 
 
-def diverged(curve: Sequence[float]) -> bool | None:
-    """median(trials 26–30) > 2 × median(trials 6–10), or None with fewer than 30 trials."""
+def diverged(curve: Sequence[float], at: int = 30) -> bool | None:
+    """median(trials at−4…at) > 2 × median(trials 6–10) (the suite's rule: ``at`` = 30), or
+    None with fewer than ``at`` trials."""
     c = np.asarray(curve, dtype=float)
-    if c.size < 30:
+    if c.size < at:
         return None
-    return bool(np.median(c[25:30]) > 2.0 * np.median(c[5:10]))
+    return bool(np.median(c[at - 5 : at]) > 2.0 * np.median(c[5:10]))
 
 
 def last_trial(results: Mapping[str, Any]) -> int:

@@ -14,8 +14,6 @@ prints the four tables (markdown) and writes them to the JSON.
 from __future__ import annotations
 
 import argparse
-import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +21,7 @@ from scipy.signal import butter, sosfiltfilt
 
 from agents import methods
 from agents.base import run_trials
+from agents.bench import write_json
 from agents.configs import ForceLoopConfig
 from agents.force_loop import force_loop
 from agents.ilc import FixedFeedforward
@@ -187,12 +186,10 @@ def main(argv: list[str] | None = None) -> int:
     lim = limits(args.seed)
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = args.out.with_suffix(".tmp")
         out = {"command": "python -m benchmarks.force_loop --out " + str(args.out)}
         out |= {"seed": args.seed, "identification": ident, "sweep": rows}
         out |= {"gains": gain_rows, "limits": lim}
-        tmp.write_text(json.dumps(out, indent=1))
-        os.replace(tmp, args.out)
+        write_json(args.out, out)
         print(f"wrote {args.out}")
     return 0
 

@@ -11,8 +11,6 @@ trials 6-10).
 from __future__ import annotations
 
 import argparse
-import json
-import os
 import time
 from pathlib import Path
 
@@ -20,7 +18,7 @@ import numpy as np
 
 from agents import methods
 from agents.base import run_trials
-from agents.bench import evaluate
+from agents.bench import evaluate, write_json
 from agents.configs import TFWILCConfig
 from agents.lifted import feedback_jacobian, learning_operator
 from agents.wavelet import lowpass
@@ -102,7 +100,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"| A_{lev} | {op.spectral_radius:.4f} | {op.norm:.2f} | {j} | {cells} |")
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = args.out.with_suffix(".tmp")
         out = {
             "command": f"python -m benchmarks.lifted --out {args.out}",
             "seed": args.seed,
@@ -112,8 +109,7 @@ def main(argv: list[str] | None = None) -> int:
             "jacobian_wall_s": wall,
             "rows": rows,
         }
-        tmp.write_text(json.dumps(out, indent=1))
-        os.replace(tmp, args.out)
+        write_json(args.out, out)
         print(f"wrote {args.out}")
     return 0
 

@@ -16,6 +16,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from agents.bench import write_json
+
 CHILD = (
     "import json, sys\n"
     "from agents.rl import train_ppo\n"
@@ -50,7 +52,6 @@ def main(argv: list[str] | None = None) -> int:
     print(f"slowest of the pair / alone: {ratio:.2f} (1.0: no contention); CPUs {os.cpu_count()}")
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = args.out.with_suffix(".tmp")
         res = {
             "command": f"python -m benchmarks.ppo_parallel --out {args.out}",
             "steps": args.steps,
@@ -59,8 +60,7 @@ def main(argv: list[str] | None = None) -> int:
             "ratio": ratio,
             "cpus": os.cpu_count(),
         }
-        tmp.write_text(json.dumps(res, indent=1))
-        os.replace(tmp, args.out)
+        write_json(args.out, res)
         print(f"wrote {args.out}")
     return 0
 

@@ -186,15 +186,9 @@ def _curves(name: str) -> dict[str, Any]:
     return {m: np.array(v) for m, v in out.items()}
 
 
-def _diverged(curve: Any, late: int) -> bool:
-    """The suite's divergence rule at trials late-4…late against trials 6–10."""
-    import numpy as np
-
-    return bool(np.median(curve[late - 5 : late]) > 2.0 * np.median(curve[5:10]))
-
-
 def _precision() -> str:
     from agents.bench import summarize_run, upgrade
+    from agents.suite import diverged
 
     curves = _curves("precision")
     rows = summarize_run(upgrade(_load("precision")))["default"]
@@ -212,7 +206,7 @@ def _precision() -> str:
             else "–"
         )
         high = f"{d['u_rms_above_high']:.3f}" if d else "–"
-        div = sum(_diverged(x, 100) for x in c)
+        div = sum(bool(diverged(x, at=100)) for x in c)
         lines.append(
             f"| {m} | {LOOP.get(m, '?')} | {1e3 * mean[0]:.3f} | {1e3 * mean[9]:.3f} "
             f"({1e3 * c[:, 9].min():.3f}–{1e3 * c[:, 9].max():.3f}) | {1e3 * mean[29]:.3f} | "
@@ -221,40 +215,39 @@ def _precision() -> str:
     return "\n".join(lines)
 
 
-def _force_suite() -> str:
-    import numpy as np
-
+def _trial30(names: tuple[str, ...]) -> dict[str, dict[str, float]]:
+    """{task: {method: RMS at trial 30 [m], mean over seeds}} of committed suite runs
+    (``agents.suite.suite_summary``), merged."""
     from agents.bench import upgrade
+    from agents.suite import suite_summary
 
-    runs = [upgrade(_load("suite")), upgrade(_load_path(FIGURES / "force_dev" / "results.json"))]
-    runs.append(upgrade(_load("force_suite")))
+    out: dict[str, dict[str, float]] = {}
+    for name in names:
+        tasks = suite_summary(upgrade(_load_path(FIGURES / name / "results.json")))["tasks"]
+        for t, rows in tasks.items():
+            out.setdefault(t, {}).update({m: v["rms_m"]["30"] for m, v in rows.items()})
+    return out
 
-    def t30(task: str, m: str) -> float:
-        v = [
-            r["rms_per_trial_m"][29]
-            for res in runs
-            for r in res["runs"]
-            if r["task"] == task and r["method"] == m
-        ]
-        return float(np.mean(v)) if v else float("nan")
 
-    tasks = [t for t in runs[2]["meta"]["tasks"]]
+def _force_suite() -> str:
+    t30 = _trial30(("suite", "force_dev", "tf_dev"))
+    meta = _load("force_suite")["meta"]["tasks"]
     paper = ("q-ilc", "noilc", "wilc-paper", "wilc-ga")
+    force = ("force-pd", "q-ilc-force", "wilc-force", "wilc-tf")
     lines = [
         "| task | ZN-PID | best fuzzy-PD learner | force-pd | q-ilc-force | wilc-force | wilc-tf "
         "| best force learner / ZN-PID |",
         "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    for t in tasks:
-        zn = t30(t, "zn-pid")
-        best_p = min(paper, key=lambda m: t30(t, m))
-        f = {m: t30(t, m) for m in ("force-pd", "q-ilc-force", "wilc-force", "wilc-tf")}
-        best = min(f[m] for m in ("q-ilc-force", "wilc-force", "wilc-tf"))
-        rep = "" if runs[2]["meta"]["tasks"][t]["repeatable"] else " (non-rep.)"
+    for t in meta:
+        r = t30[t]
+        best_p = min(paper, key=lambda m: r[m])
+        best = min(r[m] for m in force[1:])
+        rep = "" if meta[t]["repeatable"] else " (non-rep.)"
         lines.append(
-            f"| {t}{rep} | {1e3 * zn:.2f} | {1e3 * t30(t, best_p):.2f} ({best_p}) | "
-            + " | ".join(f"{1e3 * v:.2f}" for v in f.values())
-            + f" | {best / zn:.3f} |"
+            f"| {t}{rep} | {1e3 * r['zn-pid']:.2f} | {1e3 * r[best_p]:.2f} ({best_p}) | "
+            + " | ".join(f"{1e3 * r[m]:.2f}" for m in force)
+            + f" | {best / r['zn-pid']:.3f} |"
         )
     return "\n".join(lines)
 
@@ -262,32 +255,20 @@ def _force_suite() -> str:
 def _force_oracles() -> str:
     """The force loop's oracle on each repeatable dev task that has one, beside the best
     force-loop learner at trial 30 (mean of 3 seeds) of the dev runs."""
-    import numpy as np
-
-    from agents.bench import upgrade
-
-    runs = [upgrade(_load_path(FIGURES / n / "results.json")) for n in ("force_dev", "tf_dev")]
+    t30 = _trial30(("force_dev", "tf_dev"))
     learners = ("q-ilc-force", "wilc-force", "wilc-tf")
     lines = [
         "| task | oracle noise-free [mm] | replayed [mm] | best force learner, trial 30 [mm] "
         "| × replayed | × noise-free |",
         "|---|---:|---:|---:|---:|---:|",
     ]
-    for t in runs[0]["meta"]["tasks"]:
+    for t, rows in t30.items():
         path = FIGURES / "oracle" / f"oracle_{t}_force.json"
         if not path.exists():
             continue
         o = _load_path(path)
-        best_m, best = "", float("inf")
-        for m in learners:
-            v = [
-                r["rms_per_trial_m"][29]
-                for res in runs
-                for r in res["runs"]
-                if r["task"] == t and r["method"] == m
-            ]
-            if v and float(np.mean(v)) < best:
-                best_m, best = m, float(np.mean(v))
+        best_m = min(learners, key=lambda m: rows[m])
+        best = rows[best_m]
         nf, rep = o["noise_free_rms_m"], o["replayed_mean_rms_m"]
         lines.append(
             f"| {t} | {1e3 * nf:.4f} | {1e3 * rep:.4f} | {1e3 * best:.3f} ({best_m}) | "
