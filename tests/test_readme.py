@@ -272,7 +272,10 @@ def test_readme_precision_claims_match_the_precision_run() -> None:
     behind = mean["wilc-tf"][9] / mean["q-ilc-force"][9] - 1
     assert claim(f"{100 * behind:.0f} % behind `q-ilc-force` at trial 10")
     assert abs(mean["wilc-tf"][99] - mean["q-ilc-force"][99]) < 0.5e-5  # "level with it"
+    paper = [mean[m][99] for m in ("q-ilc", "wilc-paper", "wilc-ga")]
+    assert claim(f"leaves the learners at {1e3 * min(paper):.2f}–{1e3 * max(paper):.2f} mm")
     tune = {r["method"]: r["tuning_steps"] for r in _rows("precision")}
+    assert claim(f"{round((tune['force-pd'] - tune['zn-pid']) / 1e3)} k env steps, counted")
     assert claim(f"the identification, {round(tune['wilc-tf'] / 1e3)} k env steps")
     more = tune["q-ilc-force"] - tune["wilc-tf"]
     assert claim(f"`q-ilc-force` spends {more / 1e6:.2f} M more on its grid")
@@ -367,6 +370,12 @@ def test_readme_ppo_parallel_claim() -> None:
     assert claim(
         f"now {r['alone_steps_per_s']:,.0f} env steps/s alone and {a:,.0f} / {b:,.0f} with two at "
         f"once ({r['ratio']:.2f}×)"
+    )
+    old = json.loads((ROOT / "benchmarks/figures/speed/ppo_parallel_before.json").read_text())
+    c, d = old["pair_steps_per_s"]
+    assert claim(
+        f"{old['alone_steps_per_s']:,.0f} env steps/s alone and {c:,.0f} / {d:,.0f} with two at "
+        f"once ({old['ratio']:.2f}×) on the commit before the change"
     )
 
 
