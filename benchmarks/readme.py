@@ -35,6 +35,7 @@ SOURCES = {
     "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
     "precision": FIGURES / "precision" / "results.json",
     "force_suite": FIGURES / "tf_dev" / "results.json",
+    "force_test": FIGURES / "force_test" / "results.json",
     "force_loop": FIGURES / "force_loop" / "force_loop.json",
     "lifted": FIGURES / "lifted" / "lifted.json",
     "force_oracles": FIGURES / "oracle" / "oracle_mismatch-payload_force.json",
@@ -229,9 +230,13 @@ def _trial30(names: tuple[str, ...]) -> dict[str, dict[str, float]]:
     return out
 
 
-def _force_suite() -> str:
-    t30 = _trial30(("suite", "force_dev", "tf_dev"))
-    meta = _load("force_suite")["meta"]["tasks"]
+def _force_suite(
+    runs: tuple[str, ...] = ("suite", "force_dev", "tf_dev"), meta_of: str = "force_suite"
+) -> str:
+    """The force-loop learners at trial 30 beside ZN-PID and the best fuzzy-PD learner, one row
+    per task of ``meta_of``'s run; later runs in ``runs`` override earlier ones."""
+    t30 = _trial30(runs)
+    meta = _load(meta_of)["meta"]["tasks"]
     paper = ("q-ilc", "noilc", "wilc-paper", "wilc-ga")
     force = ("force-pd", "q-ilc-force", "wilc-force", "wilc-tf")
     lines = [
@@ -347,6 +352,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "diagnostics": _diagnostics,
     "precision": _precision,
     "force_suite": _force_suite,
+    "force_test": lambda: _force_suite(("suite", "force_test"), "force_test"),
     "force_loop": _force_loop,
     "lifted": _lifted,
     "force_oracles": _force_oracles,

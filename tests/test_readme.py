@@ -410,3 +410,28 @@ def test_readme_force_oracle_suite_claims() -> None:
     assert claim(f"(`{best.group(2)}`, {best.group(1)} mm) ends **below** the noise-free oracle")
     assert claim(f"({1e3 * o['noise_free_rms_m']:.4f} mm)")
     assert o["start"] == "q-ilc-force" and len(o["history"]) - 1 == 1
+
+
+def test_readme_force_test_split_claims() -> None:
+    from pneumatic_gym import tasks as suite
+
+    new = _curves("force_test")
+    worst, worst_task, diverged = 0.0, "", 0
+    for x in new.values():
+        diverged += sum(np.median(r[25:30]) > 2 * np.median(r[5:10]) for r in x)
+    for task in {t for t, _ in new}:
+        assert suite.get(task).split == "test"
+        if not suite.get(task).repeatable:
+            continue
+        zn = new[(task, "zn-pid")].mean(axis=0)[29]
+        best = min(
+            new[(task, m)].mean(axis=0)[29] for m in ("q-ilc-force", "wilc-force", "wilc-tf")
+        )
+        if best / zn > worst:
+            worst, worst_task = best / zn, task
+    assert worst <= 0.1
+    assert claim(f"at most {worst:.3f} of its ZN-PID** ({worst_task})")
+    assert diverged == 0
+    tf = 1e3 * new[("shape-trapezoid", "wilc-tf")].mean(axis=0)[29]
+    q = 1e3 * new[("shape-trapezoid", "q-ilc-force")].mean(axis=0)[29]
+    assert claim(f"stays at {tf:.2f} mm against `q-ilc-force`'s {q:.2f} mm")
