@@ -57,6 +57,9 @@ class EpisodicAgent(ABC):
 
     #: shown in tables and plots
     name: str = "agent"
+    #: a fixed feedback law: acts on the current trial only, learns nothing between trials and
+    #: holds no trained policy (what a residual policy may sit on)
+    feedback_law: bool = False
 
     def begin_trial(self, batch: int, n_steps: int, dt: float) -> None:  # noqa: B027
         """Called before each trial with the batch size B, steps N and sample time [s]."""

@@ -220,10 +220,11 @@ def fresh_agents_unit(
 def steps_to_target(row: Mapping[str, Any], target: float) -> dict[str, int | None]:
     """Env steps to first reach RMS ≤ target [m], without and with the tuning budget."""
     n = row["n_steps_per_trial"]
-    if row["method"] == "ppo":
+    if "curve" in row["info"]:  # an RL row: its training curve (env steps, RMS)
         hits = [s for s, r in row["info"]["curve"] if r <= target]
         first = hits[0] if hits else None
-        return {"without_tuning": first, "with_tuning": first}
+        extra = row["info"].get("search_steps", 0) + row["info"].get("base_steps", 0)
+        return {"without_tuning": first, "with_tuning": None if first is None else first + extra}
     rms = np.asarray(row["rms_per_trial_m"])
     if not np.any(rms <= target):
         return {"without_tuning": None, "with_tuning": None}
@@ -569,7 +570,15 @@ class _Interrupt:
 
 
 #: relative cost of a unit per trial sample, to start the longest units first
-_COST = {"wilc-ga": 8.0, "q-ilc": 4.0, "p-ilc": 2.5, "zn-pid": 2.0, "grid-pid": 2.0, "ppo": 100.0}
+_COST = {
+    "wilc-ga": 8.0,
+    "q-ilc": 4.0,
+    "p-ilc": 2.5,
+    "zn-pid": 2.0,
+    "grid-pid": 2.0,
+    "ppo": 100.0,
+    "ppo-residual": 110.0,
+}
 
 
 def record_task(tasks: Sequence[str]) -> str:

@@ -19,15 +19,19 @@ from agents.wavelet import MODES
 from agents.wilc import WILC_MODE
 
 __all__ = [
+    "RESIDUAL_BASES",
     "ForceLoopConfig",
+    "FuzzyPDConfig",
     "GridPIDConfig",
     "MethodConfig",
     "NOILCConfig",
     "OracleConfig",
     "PILCConfig",
     "PPOConfig",
+    "PPOResidualConfig",
     "QILCConfig",
     "QILCForceConfig",
+    "RLIOConfig",
     "TFWILCConfig",
     "WILCConfig",
     "WILCForceConfig",
@@ -342,8 +346,68 @@ class TFWILCConfig(ForceLoopConfig, WStarConfig):
 
 
 @dataclass(frozen=True)
-class PPOConfig(MethodConfig):
-    """``ppo``: stable-baselines3 PPO on the env (the ``rl`` extra)."""
+class FuzzyPDConfig(ZNConfig):
+    """``fuzzy-pd``: the paper's fuzzy PD (rules eq.(24), ZN-normalized) alone; learns nothing.
+    The feedback law under every fuzzy-PD learner, and the residual RL's default base."""
+
+
+#: feedback laws a residual policy can sit on (methods that learn nothing)
+RESIDUAL_BASES = ("fuzzy-pd", "zn-pid", "force-pd")
+
+
+@dataclass(frozen=True)
+class RLIOConfig(MethodConfig):
+    """What an RL policy observes and how its action becomes the command (:mod:`agents.rl_io`);
+    shared by every RL method (``--rl-memory`` sets them all)."""
+
+    rl_repeat: int = setting(1, "env steps each policy action is held (action repeat)", low=1)
+    rl_preview: float = setting(
+        0.0,
+        "reference preview horizon beyond the env's one step (0: none)",
+        unit="s",
+        low=0.0,
+    )
+    rl_preview_points: int = setting(10, "samples of the reference preview", low=1, high=1000)
+    rl_memory: float = setting(
+        0.0,
+        "trial memory: the previous trial's measured error over k … k + H (0: off)",
+        unit="s",
+        low=0.0,
+    )
+    rl_memory_points: int = setting(10, "samples of the trial memory beyond k", low=1, high=1000)
+    rl_velocity_tau: float = setting(
+        0.005,
+        "low-pass constant of the observed velocity estimate (the env's own: 5 ms)",
+        unit="s",
+        low=0.0,
+        high=1.0,
+    )
+    rl_residual_scale: float = setting(
+        0.2,
+        "residual policies: valve command range of the policy's action added to the base",
+        low=0.0,
+        low_open=True,
+        high=2.0,
+    )
+
+    def check(self, task: Any) -> None:
+        """Raise ValueError if a horizon does not fit in ``task``'s trial."""
+        dur = task.n_steps * task.dt
+        for name in ("rl_preview", "rl_memory"):
+            if getattr(self, name) >= dur:
+                raise ValueError(
+                    f"{name} = {getattr(self, name):g} s is not shorter than the trial ({dur:g} s)"
+                )
+        if self.rl_repeat >= task.n_steps:
+            raise ValueError(
+                f"rl_repeat = {self.rl_repeat} must be below the trial's {task.n_steps} steps"
+            )
+
+
+@dataclass(frozen=True)
+class PPOConfig(RLIOConfig):
+    """``ppo``: stable-baselines3 PPO on the env (the ``rl`` extra). The discount is given as a
+    horizon in seconds: γ = 1 − (policy step) / horizon, the policy step being dt × rl_repeat."""
 
     ppo_steps: int = setting(300_000, "PPO training env steps per seed", low=1)
     ppo_envs: int = setting(8, "PPO parallel envs", low=1, high=4096)
@@ -351,31 +415,66 @@ class PPOConfig(MethodConfig):
     ppo_rollout: int = setting(512, "PPO rollout steps per env and update", low=1)
     ppo_batch: int = setting(256, "PPO minibatch size", low=1)
     ppo_epochs: int = setting(10, "PPO epochs per update", low=1, high=1000)
-    ppo_gamma: float = setting(0.99, "PPO discount per step", low=0.0, high=1.0)
+    ppo_horizon: float = setting(
+        0.1, "PPO discount horizon", unit="s", low=0.0, low_open=True, high=1000.0
+    )
     ppo_gae_lambda: float = setting(0.95, "PPO GAE λ", low=0.0, high=1.0)
     ppo_clip: float = setting(0.2, "PPO clip range", low=0.0, low_open=True, high=10.0)
     ppo_ent_coef: float = setting(0.0, "PPO entropy coefficient", low=0.0, high=1.0)
     ppo_log_std_init: float = setting(-1.0, "PPO initial log-std of the policy", low=-20, high=2)
+    ppo_sde: bool = setting(
+        False, "PPO state-dependent exploration (gSDE: noise correlated over time)"
+    )
+    ppo_sde_freq: int = setting(
+        -1, "gSDE: policy steps between noise-matrix draws (-1: once per rollout)", low=-1
+    )
     ppo_net_arch: tuple[int, ...] = setting(
         (64, 64), "PPO MLP hidden layer sizes", low=1, high=4096
     )
+    ppo_activation: str = setting("tanh", "PPO MLP activation", choices=("tanh", "relu"))
     ppo_eval_trials: int = setting(
         25, "PPO evaluation interval in trials' worth of training steps", low=1
     )
+    ppo_search_steps: int = setting(
+        0,
+        "env steps of the design-time hyperparameter search behind these defaults, added to "
+        "every seed's tuning budget",
+        low=0,
+    )
 
-    def sb3_kwargs(self) -> dict[str, Any]:
-        """Keyword arguments of ``stable_baselines3.PPO`` (besides policy, env and seed)."""
+    def gamma(self, dt: float) -> float:
+        """The discount per policy step for sample time ``dt`` [s]."""
+        return max(0.0, 1.0 - dt * self.rl_repeat / self.ppo_horizon)
+
+    def sb3_kwargs(self, dt: float = 1.0e-3) -> dict[str, Any]:
+        """Keyword arguments of ``stable_baselines3.PPO`` (besides policy, env and seed) for
+        sample time ``dt`` [s]."""
+        policy: dict[str, Any] = {
+            "net_arch": list(self.ppo_net_arch),
+            "log_std_init": self.ppo_log_std_init,
+            "activation_fn": self.ppo_activation,
+        }
         return {
             "learning_rate": self.ppo_lr,
             "n_steps": self.ppo_rollout,
             "batch_size": self.ppo_batch,
             "n_epochs": self.ppo_epochs,
-            "gamma": self.ppo_gamma,
+            "gamma": self.gamma(dt),
             "gae_lambda": self.ppo_gae_lambda,
             "clip_range": self.ppo_clip,
             "ent_coef": self.ppo_ent_coef,
-            "policy_kwargs": {
-                "net_arch": list(self.ppo_net_arch),
-                "log_std_init": self.ppo_log_std_init,
-            },
+            "use_sde": self.ppo_sde,
+            "sde_sample_freq": self.ppo_sde_freq,
+            "policy_kwargs": policy,
         }
+
+
+@dataclass(frozen=True)
+class PPOResidualConfig(PPOConfig, ForceLoopConfig):
+    """``ppo-residual``: PPO whose action is added to a feedback law's command (residual RL).
+    The base is built by its own method with these settings (its ZN scan, its force loop) and
+    its env steps are counted."""
+
+    residual_base: str = setting(
+        "fuzzy-pd", "feedback law under the residual policy", choices=RESIDUAL_BASES
+    )

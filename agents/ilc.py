@@ -153,6 +153,7 @@ class FixedFeedforward(FeedbackILCAgent):
     """A fixed feedforward u^l float[B, N] plus the feedback loop (nothing is learned)."""
 
     name = "fixed feedforward"
+    feedback_law = True
 
     def __init__(self, feedback: Feedback, u_l: np.ndarray, **kwargs: Any) -> None:
         super().__init__(feedback, **kwargs)

@@ -28,6 +28,7 @@ import numpy as np
 from agents.base import EpisodicAgent
 from agents.configs import (
     ForceLoopConfig,
+    FuzzyPDConfig,
     GridPIDConfig,
     ILCConfig,
     MethodConfig,
@@ -35,6 +36,7 @@ from agents.configs import (
     OracleConfig,
     PILCConfig,
     PPOConfig,
+    PPOResidualConfig,
     QILCConfig,
     QILCForceConfig,
     TFWILCConfig,
@@ -173,7 +175,13 @@ def _check_ppo(task: TrialConfig, cfg: PPOConfig) -> None:
     import importlib.util
 
     if importlib.util.find_spec("stable_baselines3") is None:
-        raise ValueError("method 'ppo' needs the rl extra: pip install torch==2.13.0 -e '.[rl]'")
+        raise ValueError("the PPO methods need the rl extra: pip install torch==2.13.0 -e '.[rl]'")
+    cfg.check(task)
+    if cfg.ppo_batch > cfg.ppo_rollout * cfg.ppo_envs:
+        raise ValueError(
+            f"ppo_batch = {cfg.ppo_batch} exceeds a rollout of ppo_rollout × ppo_envs = "
+            f"{cfg.ppo_rollout * cfg.ppo_envs} steps"
+        )
 
 
 # ---- builders ---------------------------------------------------------------------------------
@@ -498,6 +506,28 @@ def _wilc_ga(
     return Built(agent, zn.env_steps + ga.env_steps, info, {"zn": zn, "ga": ga})
 
 
+def _fuzzy_pd(task: TrialConfig, cfg: FuzzyPDConfig, *, seed: int, **_: Any) -> Built:
+    from agents.ilc import FixedFeedforward
+    from agents.wilc import FuzzyFeedback, fuzzy_for_plant
+
+    zn = zn_for(task, cfg, seed)
+    fz = fuzzy_for_plant(zn, dt=task.dt)
+    agent = FixedFeedforward(FuzzyFeedback(fz), np.zeros((1, task.n_steps)))
+    agent.name = "fuzzy PD"
+    info = {"e_max": fz.e_max, "de_max": fz.de_max} | _zn_info(zn)
+    return Built(agent, zn.env_steps, info, {"zn": zn})
+
+
+def _residual_base(task: TrialConfig, cfg: PPOResidualConfig, seed: int) -> Built:
+    """The residual's feedback law, built by its own recipe with ``cfg``'s settings."""
+    import dataclasses
+
+    recipe = get(cfg.residual_base)
+    names = {f.name for f in dataclasses.fields(recipe.config_cls)}
+    base_cfg = recipe.config_cls(**{n: getattr(cfg, n) for n in names})
+    return recipe.build(task, base_cfg, seed=seed)
+
+
 def _ppo(
     task: TrialConfig,
     cfg: PPOConfig,
@@ -507,17 +537,17 @@ def _ppo(
     log_dir: str | None = None,
     **_: Any,
 ) -> Built:
+    import copy
     from pathlib import Path
 
     from agents.rl import train_ppo
 
+    base = _residual_base(task, cfg, seed) if isinstance(cfg, PPOResidualConfig) else None
     res = train_ppo(
         task,
-        total_steps=cfg.ppo_steps,
-        n_envs=cfg.ppo_envs,
+        cfg,
         seed=seed,
-        eval_every_trials=cfg.ppo_eval_trials,
-        hyperparameters=cfg.sb3_kwargs(),
+        base=None if base is None else (lambda: copy.deepcopy(base.agent)),
         tensorboard_log=None if log_dir is None else str(Path(log_dir) / "tensorboard"),
         progress=progress,
     )
@@ -526,8 +556,14 @@ def _ppo(
         "hyperparameters": res.hyperparameters,
         "train_wall_s": res.wall_time,
         "train_steps_per_s": res.env_steps / res.wall_time,
+        "search_steps": cfg.ppo_search_steps,
     }
-    return Built(res.agent, res.env_steps, info, {"ppo": res})
+    steps = res.env_steps + cfg.ppo_search_steps
+    if base is not None:
+        res.agent.name = f"residual PPO + {base.agent.name}"
+        info |= {"base": cfg.residual_base, "base_info": base.info, "base_steps": base.tuning_steps}
+        steps += base.tuning_steps
+    return Built(res.agent, steps, info, {"ppo": res})
 
 
 _RECIPES: dict[str, Recipe] = {
@@ -535,6 +571,13 @@ _RECIPES: dict[str, Recipe] = {
     for r in (
         Recipe("zn-pid", "Ziegler-Nichols PID (eq.(3))", ZNPIDConfig, False, _zn_pid),
         Recipe("grid-pid", "best PID of a gain grid on the task", GridPIDConfig, False, _grid_pid),
+        Recipe(
+            "fuzzy-pd",
+            "the paper's fuzzy PD alone (eq.(24) rules)",
+            FuzzyPDConfig,
+            False,
+            _fuzzy_pd,
+        ),
         Recipe(
             "p-ilc",
             "P-type ILC on the fuzzy PD, grid-tuned",
@@ -607,6 +650,14 @@ _RECIPES: dict[str, Recipe] = {
             _check_tf,
         ),
         Recipe("ppo", "stable-baselines3 PPO (rl extra)", PPOConfig, False, _ppo, _check_ppo),
+        Recipe(
+            "ppo-residual",
+            "PPO residual on a feedback law (default: the fuzzy PD; rl extra)",
+            PPOResidualConfig,
+            False,
+            _ppo,
+            _check_ppo,
+        ),
         Recipe(
             "oracle",
             "model-access oracle feedforward for the paper-rules fuzzy PD loop (upper bound)",

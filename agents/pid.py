@@ -78,6 +78,7 @@ class PIDAgent(EpisodicAgent):
     """
 
     name = "PID"
+    feedback_law = True
 
     def __init__(
         self,

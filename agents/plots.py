@@ -52,7 +52,7 @@ def bench_plots(
             a1.fill_between(k, curves.min(0), curves.max(0), color=colors[m], alpha=0.15)
         for j, r in enumerate(rs):
             label = m if j == 0 else None
-            if m == "ppo":
+            if "curve" in r["info"]:  # RL: its training curve
                 s, v = zip(*r["info"]["curve"], strict=True)
                 a2.loglog(np.maximum(s, 1), 1e3 * np.array(v), "-", color=colors[m], label=label)
                 continue

@@ -24,7 +24,9 @@ import numpy as np
 
 __all__ = ["SettingError", "add_options", "collect", "describe", "setting", "validate"]
 
-_KINDS = ("float", "int", "str", "floats", "ints")
+_KINDS = ("bool", "float", "int", "str", "floats", "ints")
+_TRUE = ("true", "on", "yes", "1")
+_FALSE = ("false", "off", "no", "0")
 
 
 class SettingError(ValueError):
@@ -44,12 +46,13 @@ def setting(
 ) -> Any:
     """A dataclass field with the metadata :func:`validate` and :func:`add_options` read.
 
-    The kind (``float``, ``int``, ``str``, or a tuple of floats / ints) follows the default.
-    ``low``/``high`` bound numbers (each element of a tuple); ``choices`` lists allowed strings.
+    The kind (``bool``, ``float``, ``int``, ``str``, or a tuple of floats / ints) follows the
+    default. ``low``/``high`` bound numbers (each element of a tuple); ``choices`` lists allowed
+    strings. A bool option takes a value on the command line (``on``/``off``, ``true``/``false``).
     """
     if isinstance(default, bool):
-        raise TypeError("boolean settings are not supported")
-    if isinstance(default, tuple):
+        kind = "bool"
+    elif isinstance(default, tuple):
         kind = "ints" if all(isinstance(v, int) for v in default) else "floats"
     elif isinstance(default, int):
         kind = "int"
@@ -105,7 +108,11 @@ def validate(obj: Any) -> None:
     for f in _settings(obj):
         m, value = f.metadata, getattr(obj, f.name)
         kind = m["kind"]
-        if kind in ("float", "int"):
+        if kind == "bool":
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{owner}.{f.name} must be True or False, got {value!r}")
+            value = bool(value)
+        elif kind in ("float", "int"):
             value = _check_number(owner, f.name, value, m, kind == "int")
         elif kind == "str":
             if not isinstance(value, str):
@@ -140,6 +147,12 @@ def _plain(v: Any) -> Any:
 def _parse(kind: str) -> Any:
     def parse(text: str) -> Any:
         try:
+            if kind == "bool":
+                if text.lower() in _TRUE:
+                    return True
+                if text.lower() in _FALSE:
+                    return False
+                raise ValueError(text)
             if kind == "float":
                 return float(text)
             if kind == "int":
@@ -149,7 +162,11 @@ def _parse(kind: str) -> Any:
             conv = int if kind == "ints" else float
             return tuple(conv(t) for t in text.split(",") if t.strip())
         except ValueError:
-            what = {"float": "a number", "int": "an integer"}.get(kind, f"comma-separated {kind}")
+            what = {
+                "bool": "on or off",
+                "float": "a number",
+                "int": "an integer",
+            }.get(kind, f"comma-separated {kind}")
             raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
 
     parse.__name__ = kind  # argparse names the type in its error messages
@@ -161,6 +178,8 @@ def _flag(name: str) -> str:
 
 
 def _fmt_default(v: Any) -> str:
+    if isinstance(v, bool):
+        return "on" if v else "off"
     if isinstance(v, tuple):
         return ",".join(f"{x:g}" for x in v)
     return f"{v:g}" if isinstance(v, float) else str(v)

@@ -8,7 +8,9 @@ YAML file); ``python -m agents.zoo`` prints the same as YAML for a file of your 
 come from :class:`~agents.configs.PPOConfig`, the one place the project's PPO defaults are
 written, so the zoo trains what ``pneumatic-servo bench --methods ppo`` trains: observation and
 reward normalization (rewards here are large squared errors; without it the value loss is huge),
-8 envs × 512 steps per update, a [64, 64] tanh MLP with log-std −1.
+8 envs × 512 steps per update, and the MLP, exploration and discount of ``PPOConfig``. The
+project's policy-IO options (trial memory, preview, action repeat: :mod:`agents.rl_io`) are
+not expressible as a zoo entry, so only the bare-env configuration is exported.
 """
 
 from __future__ import annotations
@@ -22,9 +24,21 @@ __all__ = ["hyperparams", "zoo_entry"]
 
 
 def zoo_entry(config: PPOConfig | None = None) -> dict[str, Any]:
-    """One rl_zoo3 hyperparameter entry (plain data) from a :class:`PPOConfig`."""
+    """One rl_zoo3 hyperparameter entry from a :class:`PPOConfig` (the activation as the torch
+    class). The zoo trains on the bare env, so the config's policy IO (``rl_*``: preview, trial
+    memory, action repeat, velocity filter) must be the defaults: ValueError otherwise."""
+    import torch.nn as nn
+
+    from agents.configs import RLIOConfig
+
     cfg = PPOConfig() if config is None else config
+    io_default = RLIOConfig().to_dict()
+    changed = [k for k, v in io_default.items() if cfg.to_dict()[k] != v]
+    if changed:
+        raise ValueError(f"rl_zoo3 trains on the bare env; these options need agents.rl: {changed}")
     kw = cfg.sb3_kwargs()
+    kw["policy_kwargs"] = dict(kw["policy_kwargs"])
+    kw["policy_kwargs"]["activation_fn"] = {"tanh": nn.Tanh, "relu": nn.ReLU}[cfg.ppo_activation]
     return {
         "n_envs": cfg.ppo_envs,
         "n_timesteps": cfg.ppo_steps,
@@ -47,7 +61,10 @@ def to_yaml() -> str:
         lines.append(f"{env_id}:")
         for key, value in entry.items():
             if isinstance(value, dict):
-                args = ", ".join(f"{k}={v!r}" for k, v in value.items())
+                args = ", ".join(
+                    f"{k}=nn.{v.__name__}" if isinstance(v, type) else f"{k}={v!r}"
+                    for k, v in value.items()
+                )
                 value = f'"dict({args})"'
             lines.append(f"  {key}: {value}")
     return "\n".join(lines) + "\n"

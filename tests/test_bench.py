@@ -189,6 +189,7 @@ def test_every_method_is_one_recipe() -> None:
     assert methods.names() == (
         "zn-pid",
         "grid-pid",
+        "fuzzy-pd",
         "p-ilc",
         "q-ilc",
         "noilc",
@@ -199,6 +200,7 @@ def test_every_method_is_one_recipe() -> None:
         "wilc-force",
         "wilc-tf",
         "ppo",
+        "ppo-residual",
         "oracle",
     )
     assert methods.default_names() == methods.names()[:-1]  # the oracle only when asked

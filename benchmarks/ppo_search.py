@@ -1,0 +1,278 @@
+"""PPO hyperparameter search with Optuna on a dev task: where ``PPOConfig``'s defaults come from.
+
+    python -m benchmarks.ppo_search --trials 12 --steps 200000 --workers 2 \\
+        --out benchmarks/figures/ppo_search
+
+Optuna's TPE sampler (the RL zoo's choice) proposes settings of :class:`~agents.configs.PPOConfig`
+(learning rate, discount horizon in seconds, GAE λ, initial log-std, gSDE, network, rollout,
+minibatch, epochs, action repeat, reference preview); each is trained from scratch on the
+**default task (a dev task)** for ``--steps`` env steps with its own seed, evaluated on fresh
+deterministic trials every ``--eval-trials`` trials' worth of steps, and pruned by Optuna's median
+rule against earlier trials at the same step. The objective is the last evaluation's RMS [m].
+
+With ``--residual-base`` the search trains the residual policy on that feedback law instead
+(:mod:`agents.rl_io`); the base is built once per worker by its own method.
+
+``--workers`` processes share one Optuna journal file (``study.log``, appended: an interrupted
+search resumes where it stopped). ``search.json`` records every trial, its env steps (a pruned
+trial counts the steps it used) and the total, which the chosen defaults carry as
+``ppo_search_steps`` so every PPO row counts the search in its budget.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from agents.bench import write_json
+
+#: the task the search runs on (dev split)
+SEARCH_TASK = "default"
+
+
+def suggest(trial: Any) -> dict[str, Any]:
+    """One point of the search space as ``PPOConfig`` fields."""
+    width = trial.suggest_categorical("width", [64, 256])
+    return {
+        "ppo_lr": trial.suggest_float("ppo_lr", 1e-5, 1e-3, log=True),
+        "ppo_horizon": trial.suggest_categorical("ppo_horizon", [0.02, 0.05, 0.1, 0.2, 0.5]),
+        "ppo_gae_lambda": trial.suggest_categorical("ppo_gae_lambda", [0.9, 0.95, 0.98]),
+        "ppo_log_std_init": trial.suggest_float("ppo_log_std_init", -3.0, -0.5),
+        "ppo_sde": trial.suggest_categorical("ppo_sde", [False, True]),
+        "ppo_net_arch": (width, width),
+        "ppo_activation": trial.suggest_categorical("ppo_activation", ["tanh", "relu"]),
+        "ppo_rollout": trial.suggest_categorical("ppo_rollout", [256, 512, 1024]),
+        "ppo_batch": trial.suggest_categorical("ppo_batch", [256, 1024]),
+        "ppo_epochs": trial.suggest_categorical("ppo_epochs", [5, 10]),
+        "rl_repeat": trial.suggest_categorical("rl_repeat", [1, 2, 5]),
+        "rl_preview": trial.suggest_categorical("rl_preview", [0.0, 0.05, 0.2]),
+    }
+
+
+def _objective(args: argparse.Namespace) -> Any:
+    import copy
+
+    import optuna
+
+    from agents import methods
+    from agents.configs import PPOConfig
+    from agents.rl import train_ppo
+    from pneumatic_gym import tasks
+
+    task = tasks.get(SEARCH_TASK).config
+    base = None
+    if args.residual_base is not None:  # built once per worker (not counted here: the row
+        # counts its base's tuning steps itself)
+        base = methods.get(args.residual_base).build(task, seed=0).agent
+
+    def objective(trial: optuna.Trial) -> float:
+        fields = suggest(trial)
+        cfg = PPOConfig(ppo_steps=args.steps, ppo_eval_trials=args.eval_trials, **fields)
+        used = [0]
+
+        def report(steps: int, rms: float) -> bool:
+            used[0] = steps
+            trial.report(rms, steps)
+            return not trial.should_prune()
+
+        t0 = time.perf_counter()
+        res = train_ppo(
+            task,
+            cfg,
+            seed=1000 + trial.number,
+            on_eval=report,
+            base=None if base is None else (lambda: copy.deepcopy(base)),
+        )
+        trial.set_user_attr("env_steps", res.env_steps)
+        trial.set_user_attr("wall_s", time.perf_counter() - t0)
+        trial.set_user_attr("curve", res.curve)
+        if trial.should_prune():
+            raise optuna.TrialPruned()
+        return res.curve[-1][1]
+
+    return objective
+
+
+def _worker(args: argparse.Namespace, n: int, index: int) -> None:
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = _study(args, index)
+    study.optimize(_objective(args), n_trials=n)
+
+
+def _study(args: argparse.Namespace, index: int = 0) -> Any:
+    """The shared study; each worker's sampler has its own seed (``--seed`` + worker index)."""
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    storage = JournalStorage(JournalFileBackend(str(args.out / "study.log")))
+    return optuna.create_study(
+        study_name="ppo",
+        storage=storage,
+        direction="minimize",
+        load_if_exists=True,
+        sampler=optuna.samplers.TPESampler(seed=args.seed + index, n_startup_trials=4),
+        pruner=optuna.pruners.MedianPruner(n_startup_trials=4, n_warmup_steps=args.steps // 4),
+    )
+
+
+def fields_of(params: dict[str, Any]) -> dict[str, Any]:
+    """``PPOConfig`` fields from a trial's Optuna parameters."""
+    p = dict(params)
+    width = p.pop("width")
+    return p | {"ppo_net_arch": (width, width)}
+
+
+def _refine_job(job: tuple[dict[str, Any], int, int, str | None, int]) -> dict[str, Any]:
+    import copy
+
+    from agents import methods
+    from agents.configs import PPOConfig
+    from agents.rl import train_ppo
+    from pneumatic_gym import tasks
+
+    params, steps, seed, residual_base, eval_trials = job
+    task = tasks.get(SEARCH_TASK).config
+    base = None if residual_base is None else methods.get(residual_base).build(task).agent
+    cfg = PPOConfig(ppo_steps=steps, ppo_eval_trials=eval_trials, **fields_of(params))
+    res = train_ppo(
+        task, cfg, seed=seed, base=None if base is None else (lambda: copy.deepcopy(base))
+    )
+    return {"params": params, "seed": seed, "env_steps": res.env_steps, "curve": res.curve}
+
+
+def refine(args: argparse.Namespace, search: dict[str, Any]) -> dict[str, Any]:
+    """Successive halving's second rung: the ``--refine`` best distinct settings of the search,
+    each retrained for ``--refine-steps`` on ``--refine-seeds`` fresh seeds; the lowest mean
+    final RMS wins."""
+    done = sorted(
+        (t for t in search["trials"] if t["state"] == "COMPLETE"), key=lambda t: t["value_m"]
+    )
+    picked: list[dict[str, Any]] = []
+    for t in done:
+        if t["params"] not in picked:
+            picked.append(t["params"])
+        if len(picked) == args.refine:
+            break
+    jobs = [
+        (p, args.refine_steps, 2000 + 100 * i + j, args.residual_base, args.eval_trials)
+        for i, p in enumerate(picked)
+        for j in range(args.refine_seeds)
+    ]
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(args.workers) as pool:
+        runs = pool.map(_refine_job, jobs, chunksize=1)
+    table = []
+    for p in picked:
+        rs = [r for r in runs if r["params"] == p]
+        finals = [r["curve"][-1][1] for r in rs]
+        table.append(
+            {
+                "params": p,
+                "final_rms_m": finals,
+                "mean_final_rms_m": float(sum(finals) / len(finals)),
+            }
+        )
+    best = min(table, key=lambda r: r["mean_final_rms_m"])
+    return {
+        "steps_per_run": args.refine_steps,
+        "seeds": args.refine_seeds,
+        "runs": runs,
+        "table": table,
+        "best": best,
+        "env_steps": int(sum(r["env_steps"] for r in runs)),
+    }
+
+
+def summarize(study: Any) -> dict[str, Any]:
+    """Every finished or pruned trial, the env steps of all of them, the best trial."""
+    import optuna
+
+    rows = []
+    for t in study.trials:
+        if t.state not in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED):
+            continue
+        rows.append(
+            {
+                "number": t.number,
+                "state": t.state.name,
+                "value_m": t.value,
+                "params": t.params,
+                "env_steps": t.user_attrs.get("env_steps", 0),
+                "wall_s": t.user_attrs.get("wall_s"),
+                "curve": t.user_attrs.get("curve", []),
+            }
+        )
+    done = [r for r in rows if r["state"] == "COMPLETE"]
+    best = min(done, key=lambda r: r["value_m"]) if done else None
+    return {
+        "task": SEARCH_TASK,
+        "trials": rows,
+        "total_env_steps": int(sum(r["env_steps"] for r in rows)),
+        "best": best,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=int, default=12, help="search trials in all")
+    ap.add_argument("--steps", type=int, default=200_000, help="env steps per trial")
+    ap.add_argument("--eval-trials", type=int, default=10, help="evaluation interval [trials]")
+    ap.add_argument("--workers", type=int, default=2, help="processes")
+    ap.add_argument("--seed", type=int, default=0, help="sampler seed")
+    ap.add_argument(
+        "--residual-base",
+        default=None,
+        help="search the residual policy on this feedback law (fuzzy-pd, zn-pid, force-pd)",
+    )
+    ap.add_argument(
+        "--refine", type=int, default=0, help="retrain the N best distinct settings (0: no)"
+    )
+    ap.add_argument("--refine-steps", type=int, default=1_000_000, help="env steps per rerun")
+    ap.add_argument("--refine-seeds", type=int, default=2, help="fresh seeds per setting")
+    ap.add_argument("--out", type=Path, default=Path("benchmarks/figures/ppo_search"))
+    args = ap.parse_args(argv)
+    if args.trials < 1 or args.steps < 1 or args.workers < 1 or args.eval_trials < 1:
+        ap.error("--trials, --steps, --workers and --eval-trials must be positive")
+    from agents.configs import RESIDUAL_BASES
+
+    if args.residual_base is not None and args.residual_base not in RESIDUAL_BASES:
+        ap.error(f"--residual-base must be one of {', '.join(RESIDUAL_BASES)}")
+    try:
+        import optuna  # noqa: F401
+    except ImportError:
+        ap.error("the search needs optuna (the rl extra): pip install -e '.[rl]'")
+    args.out.mkdir(parents=True, exist_ok=True)
+    study = _study(args)
+    left = max(0, args.trials - len(study.trials))
+    shares = [left // args.workers + (i < left % args.workers) for i in range(args.workers)]
+    ctx = mp.get_context("spawn")
+    procs = [ctx.Process(target=_worker, args=(args, n, i)) for i, n in enumerate(shares) if n]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join()
+    out = summarize(_study(args)) | {"residual_base": args.residual_base}
+    out["search_env_steps"] = out["total_env_steps"]
+    if args.refine:
+        out["refine"] = refine(args, out)
+        out["total_env_steps"] += out["refine"]["env_steps"]
+        out["chosen"] = fields_of(out["refine"]["best"]["params"])
+    elif out["best"] is not None:
+        out["chosen"] = fields_of(out["best"]["params"])
+    out["argv"] = argv if argv is not None else sys.argv[1:]
+    write_json(args.out / "search.json", out)
+    print(f"{len(out['trials'])} trials, {out['total_env_steps']:,} env steps in all")
+    if "chosen" in out:
+        print(f"chosen: {out['chosen']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

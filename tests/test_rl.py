@@ -1,0 +1,195 @@
+"""The RL side: the policy IO (preview, trial memory, repeat, velocity filter, residual), its
+settings' checks, PPO training through it, and saved policies."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import pneumatic_gym  # noqa: F401
+from agents import methods
+from agents.base import EpisodicAgent, run_trials
+from agents.configs import PPOConfig, PPOResidualConfig, RLIOConfig
+from agents.pid import PIDAgent
+from agents.rl_io import PolicyIO, offsets
+from pneumatic_gym.config import TrialConfig
+from tests.conftest import requires_sb3
+
+TASK = TrialConfig(duration=0.5)
+
+
+class _Scripted(EpisodicAgent):
+    """Drives a PolicyIO with a fixed action sequence a(k) (float[N]), returns the commands."""
+
+    def __init__(self, io: PolicyIO, actions: np.ndarray) -> None:
+        self.io, self.actions = io, actions
+        self.features: list[np.ndarray] = []
+        self.policy_steps: list[int] = []
+
+    def begin_trial(self, batch: int, n_steps: int, dt: float) -> None:
+        self.io.begin_trial(batch)
+        self.features = []
+        self.policy_steps = []
+
+    def act(self, obs, info):
+        self.io.record(info)
+        k = int(info["k"][0])
+        if self.io.due():
+            self.features.append(self.io.features(obs))
+            self.policy_steps.append(k)
+            self.io.set_action(np.full(len(obs), self.actions[k]))
+        return self.io.command(obs, info)[:, None]
+
+
+def test_offsets_spread_over_the_horizon() -> None:
+    assert offsets(0.0, 10, 1e-3).size == 0
+    np.testing.assert_array_equal(offsets(0.05, 5, 1e-3), [10, 20, 30, 40, 50])
+    np.testing.assert_array_equal(offsets(0.002, 10, 1e-3), [1, 2])  # no duplicates
+
+
+def test_preview_features_are_the_reference_ahead() -> None:
+    io = PolicyIO(RLIOConfig(rl_preview=0.05, rl_preview_points=5), TASK, None)
+    agent = _Scripted(io, np.zeros(TASK.n_steps))
+    run_trials(gym.make("PneumaticServo-v0", config=TASK), agent, 1, seed=0)
+    ref = TASK.reference_array
+    k = 100
+    want = (ref[k + np.array([10, 20, 30, 40, 50])] - ref[k]) / TASK.error_scale
+    np.testing.assert_allclose(agent.features[k][0, 10:15], want, rtol=1e-5, atol=1e-6)
+    assert io.dim == 15 and io.observation_space().shape == (15,)
+
+
+def test_trial_memory_holds_the_previous_trials_error_and_action() -> None:
+    spec = RLIOConfig(rl_memory=0.02, rl_memory_points=2)
+    io = PolicyIO(spec, TASK, None)
+    acts = 0.3 * np.sin(np.arange(TASK.n_steps) / 40.0)
+    agent = _Scripted(io, acts)
+    env = gym.make("PneumaticServo-v0", config=TASK)
+    first = run_trials(env, agent, 1, seed=0, keep="all").records[0]
+    assert all(np.all(f[0, 10:] == 0) for f in agent.features)  # no memory in trial 1
+    run_trials(env, agent, 1, seed=1)
+    e1 = first.error[0]  # measured error of trial 1, float[N+1]
+    for k in (0, 57, TASK.n_steps - 5):
+        f = agent.features[k][0]
+        idx = np.minimum(k + np.array([0, 10, 20]), TASK.n_steps - 1)
+        np.testing.assert_allclose(f[10:13], e1[idx] / TASK.error_scale, rtol=1e-5, atol=1e-6)
+        assert f[13] == pytest.approx(acts[k], rel=1e-6)
+
+
+def test_action_repeat_holds_the_action_and_asks_every_r_steps() -> None:
+    io = PolicyIO(RLIOConfig(rl_repeat=5), TASK, None)
+    acts = np.linspace(-0.5, 0.5, TASK.n_steps)
+    agent = _Scripted(io, acts)
+    rec = run_trials(gym.make("PneumaticServo-v0", config=TASK), agent, 1, seed=0).records[0]
+    assert agent.policy_steps == list(range(0, TASK.n_steps, 5))
+    held = np.repeat(acts[::5], 5)[: TASK.n_steps]
+    np.testing.assert_allclose(rec.u[0], held, rtol=1e-6)
+
+
+def test_residual_command_is_the_base_plus_the_scaled_action() -> None:
+    spec = RLIOConfig(rl_residual_scale=0.1)
+    io = PolicyIO(spec, TASK, PIDAgent(20.0, 0.0, 0.0))
+    agent = _Scripted(io, np.full(TASK.n_steps, 0.5))
+    rec = run_trials(gym.make("PneumaticServo-v0", config=TASK), agent, 1, seed=0).records[0]
+    pid = 20.0 * rec.error[0, :-1]
+    np.testing.assert_allclose(rec.u[0], np.clip(pid + 0.05, -1, 1), rtol=1e-6, atol=1e-7)
+
+
+def test_velocity_filter_replaces_the_envs_estimate() -> None:
+    env = gym.make("PneumaticServo-v0", config=TASK)
+    tau = 0.05
+    same = _Scripted(PolicyIO(RLIOConfig(), TASK, None), np.full(TASK.n_steps, 0.3))
+    slow = _Scripted(PolicyIO(RLIOConfig(rl_velocity_tau=tau), TASK, None), same.actions)
+    rec = run_trials(env, same, 1, seed=0).records[0]
+    run_trials(env, slow, 1, seed=0)
+    v_env = np.array([f[0, 5] for f in same.features])
+    v_slow = np.array([f[0, 5] for f in slow.features])
+    # the first-order low-pass of the measured position's difference quotient, by hand
+    dy = np.diff(rec.y_meas[0, : TASK.n_steps]) / TASK.dt
+    want = np.zeros(TASK.n_steps)
+    for k in range(1, TASK.n_steps):
+        want[k] = want[k - 1] + TASK.dt / (tau + TASK.dt) * (dy[k - 1] - want[k - 1])
+    np.testing.assert_allclose(v_slow, want, rtol=1e-4, atol=1e-5)
+    assert np.abs(v_env - v_slow).max() > 0.05  # it replaced the env's 5 ms estimate
+
+
+def test_io_settings_refuse_what_cannot_work() -> None:
+    with pytest.raises(ValueError, match="rl_preview"):
+        PolicyIO(RLIOConfig(rl_preview=0.5), TASK, None)
+    with pytest.raises(ValueError, match="rl_memory"):
+        PolicyIO(RLIOConfig(rl_memory=1.0), TASK, None)
+    with pytest.raises(ValueError, match="rl_repeat"):
+        PolicyIO(RLIOConfig(rl_repeat=500), TASK, None)
+    learner = methods.get("q-ilc-force")  # a learner is not a feedback law
+    from agents.ilc import QILCAgent
+    from agents.pid import PID
+
+    ilc = QILCAgent(PID(1.0, 0.0, 0.0), gamma=1.0, cutoff=5.0, dt=TASK.dt)
+    assert learner.learns
+    with pytest.raises(ValueError, match="feedback law"):
+        PolicyIO(RLIOConfig(), TASK, ilc)
+    with pytest.raises(ValueError, match="residual_base"):
+        PPOResidualConfig(residual_base="wilc-ga")
+    with pytest.raises(ValueError, match="ppo_sde"):
+        PPOConfig(ppo_sde=1)  # type: ignore[arg-type]
+
+
+def test_discount_is_a_horizon_in_seconds() -> None:
+    assert PPOConfig(ppo_horizon=0.1).gamma(1e-3) == pytest.approx(0.99)
+    assert PPOConfig(ppo_horizon=0.1, rl_repeat=5).gamma(1e-3) == pytest.approx(0.95)
+
+
+@requires_sb3
+def test_ppo_trains_through_the_io_and_round_trips(tmp_path: Path) -> None:
+    from agents.rl import PPOAgent, train_ppo
+
+    cfg = PPOConfig(
+        rl_repeat=2, rl_preview=0.02, rl_memory=0.02, ppo_sde=True, ppo_activation="relu"
+    )
+    res = train_ppo(TASK, cfg, total_steps=2048, n_envs=2, seed=0)
+    assert res.env_steps >= 2048 and res.curve[-1][0] == res.env_steps
+    assert res.agent.io is not None and res.agent.io.dim == 10 + 10 + (1 + 10 + 1)
+    res.agent.save(tmp_path / "m")
+    loaded = PPOAgent.load(tmp_path / "m")
+    env = gym.make("PneumaticServo-v0", config=TASK)
+    a = run_trials(env, res.agent, 2, seed=3, keep="none").rms_true
+    b = run_trials(env, loaded, 2, seed=3, keep="none").rms_true
+    np.testing.assert_array_equal(a, b)
+
+
+@requires_sb3
+def test_residual_ppo_row_counts_its_base_and_starts_at_the_base() -> None:
+    task = TrialConfig(duration=2.0)
+    rec = methods.get("ppo-residual")
+    cfg = rec.config(ppo_steps=2048, ppo_envs=2, residual_base="zn-pid")
+    built = rec.build(task, cfg, seed=0)
+    base = methods.get("zn-pid").build(task, seed=0)
+    assert built.tuning_steps >= base.tuning_steps + 2048
+    assert built.info["base_steps"] == base.tuning_steps
+    env = gym.make("PneumaticServo-v0", config=task)
+    r_res = run_trials(env, built.agent, 1, seed=5, keep="none").rms_true[0, 0]
+    r_base = run_trials(env, base.agent, 1, seed=5, keep="none").rms_true[0, 0]
+    # an untrained policy's mean action is near 0: the residual row starts near its base
+    assert abs(r_res - r_base) < 0.5 * r_base
+    with pytest.raises(ValueError, match="residual"):
+        from agents.rl import PPOAgent
+
+        d = Path(__file__).parent / "_tmp_residual"
+        try:
+            built.agent.save(d / "m")
+            PPOAgent.load(d / "m")
+        finally:
+            for f in d.glob("*"):
+                f.unlink()
+            d.rmdir()
+
+
+@requires_sb3
+def test_bench_refuses_a_preview_longer_than_the_trial() -> None:
+    from agents.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["bench", "--methods", "ppo", "--rl-preview", "10", "--trials", "1"])
+    assert exc.value.code == 2
