@@ -264,6 +264,15 @@ def summarize(
             "rms_curve_mean_m": np.mean([r["rms_per_trial_m"] for r in rs], 0).tolist(),
             "steps_to_target": [steps_to_target(r, target) for r in rs],
         }
+        if "curve" in rs[0]["info"]:  # an RL row: its budget and (residual) base
+            info = rs[0]["info"]
+            curves = [r["info"]["curve"] for r in rs]
+            out[m]["rl"] = {
+                "train_steps": int(np.mean([c[-1][0] for c in curves])),
+                "search_steps": int(info.get("search_steps", 0)),
+                "base": info.get("base"),
+                "start_rms_m": float(np.mean([c[0][1] for c in curves])),
+            }
     if "ppo" in out and "wilc-ga" in out:
         w, p = out["wilc-ga"], out["ppo"]
         out["headline"] = {
@@ -319,7 +328,30 @@ def table(summary: Mapping[str, Any], target: float) -> str:
             f"| {s['total_steps'][0]:,.0f} | {fmt(reach['without_tuning'])} / "
             f"{fmt(reach['with_tuning'])} | {s['wall_s'][0]:.1f} |"
         )
-    return "\n".join(lines)
+    notes = []
+    for m, s in summary.items():
+        rl = s.get("rl") if m != "headline" else None
+        if rl is None:
+            continue
+        base = rl["base"]
+        where = ""
+        if base is not None:
+            alone = summary.get(base)
+            where = f", residual on {base} (" + (
+                f"{base} alone: {1e3 * alone['final_rms_m'][0]:.3f} mm)"
+                if alone is not None
+                else f"{base} alone not run here)"
+            )
+        search = (
+            f", hyperparameter search {rl['search_steps']:,} steps (counted in the total)"
+            if rl["search_steps"]
+            else ""
+        )
+        notes.append(
+            f"* {m}: trained {rl['train_steps']:,} env steps per seed{search}{where}; "
+            f"{1e3 * rl['start_rms_m']:.3f} mm before training"
+        )
+    return "\n".join(lines + (["", *notes] if notes else []))
 
 
 # ---- the run ----------------------------------------------------------------------------------

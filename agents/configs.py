@@ -407,23 +407,34 @@ class RLIOConfig(MethodConfig):
 @dataclass(frozen=True)
 class PPOConfig(RLIOConfig):
     """``ppo``: stable-baselines3 PPO on the env (the ``rl`` extra). The discount is given as a
-    horizon in seconds: γ = 1 − (policy step) / horizon, the policy step being dt × rl_repeat."""
+    horizon in seconds: γ = 1 − (policy step) / horizon, the policy step being dt × rl_repeat.
+
+    The defaults are the Optuna search's choice on the default (dev) task
+    (``python -m benchmarks.ppo_search --trials 12 --steps 200000 --eval-trials 10 --workers 2
+    --refine 3 --refine-steps 1000000 --refine-seeds 2``, docs/rl.md): 12 settings at 200 k
+    steps, the best 3 retrained on 2 fresh seeds at 1 M steps, the lowest mean final RMS kept;
+    its 8,388,872 env steps are ``ppo_search_steps``. SB3's own defaults (lr 3e-4, γ 0.99,
+    [64, 64] tanh, no gSDE) were this class's defaults before."""
 
     ppo_steps: int = setting(300_000, "PPO training env steps per seed", low=1)
     ppo_envs: int = setting(8, "PPO parallel envs", low=1, high=4096)
-    ppo_lr: float = setting(3e-4, "PPO learning rate", low=0.0, low_open=True, high=1.0)
-    ppo_rollout: int = setting(512, "PPO rollout steps per env and update", low=1)
-    ppo_batch: int = setting(256, "PPO minibatch size", low=1)
-    ppo_epochs: int = setting(10, "PPO epochs per update", low=1, high=1000)
-    ppo_horizon: float = setting(
-        0.1, "PPO discount horizon", unit="s", low=0.0, low_open=True, high=1000.0
+    ppo_lr: float = setting(
+        5.570043870283553e-05, "PPO learning rate", low=0.0, low_open=True, high=1.0
     )
-    ppo_gae_lambda: float = setting(0.95, "PPO GAE λ", low=0.0, high=1.0)
+    ppo_rollout: int = setting(256, "PPO rollout steps per env and update", low=1)
+    ppo_batch: int = setting(1024, "PPO minibatch size", low=1)
+    ppo_epochs: int = setting(5, "PPO epochs per update", low=1, high=1000)
+    ppo_horizon: float = setting(
+        0.2, "PPO discount horizon", unit="s", low=0.0, low_open=True, high=1000.0
+    )
+    ppo_gae_lambda: float = setting(0.98, "PPO GAE λ", low=0.0, high=1.0)
     ppo_clip: float = setting(0.2, "PPO clip range", low=0.0, low_open=True, high=10.0)
     ppo_ent_coef: float = setting(0.0, "PPO entropy coefficient", low=0.0, high=1.0)
-    ppo_log_std_init: float = setting(-1.0, "PPO initial log-std of the policy", low=-20, high=2)
+    ppo_log_std_init: float = setting(
+        -1.8460389489229652, "PPO initial log-std of the policy", low=-20, high=2
+    )
     ppo_sde: bool = setting(
-        False, "PPO state-dependent exploration (gSDE: noise correlated over time)"
+        True, "PPO state-dependent exploration (gSDE: noise correlated over time)"
     )
     ppo_sde_freq: int = setting(
         -1, "gSDE: policy steps between noise-matrix draws (-1: once per rollout)", low=-1
@@ -436,7 +447,7 @@ class PPOConfig(RLIOConfig):
         25, "PPO evaluation interval in trials' worth of training steps", low=1
     )
     ppo_search_steps: int = setting(
-        0,
+        8_388_872,
         "env steps of the design-time hyperparameter search behind these defaults, added to "
         "every seed's tuning budget",
         low=0,
@@ -473,8 +484,43 @@ class PPOConfig(RLIOConfig):
 class PPOResidualConfig(PPOConfig, ForceLoopConfig):
     """``ppo-residual``: PPO whose action is added to a feedback law's command (residual RL).
     The base is built by its own method with these settings (its ZN scan, its force loop) and
-    its env steps are counted."""
+    its env steps are counted.
 
+    The defaults are the Optuna search's choice for the residual on the force loop, on the
+    default (dev) task (``python -m benchmarks.ppo_search --trials 12 --steps 200000
+    --eval-trials 10 --workers 2 --residual-base force-pd --out
+    benchmarks/figures/ppo_search_residual_force``: the best of 12 settings at 200 k steps;
+    1,958,496 env steps, ``ppo_search_steps``). The force loop is the default base because the
+    search ran on it; ``--residual-base fuzzy-pd`` keeps these hyperparameters."""
+
+    ppo_lr: float = setting(
+        0.0005209246618402334, "PPO learning rate", low=0.0, low_open=True, high=1.0
+    )
+    ppo_rollout: int = setting(512, "PPO rollout steps per env and update", low=1)
+    ppo_horizon: float = setting(
+        0.1, "PPO discount horizon", unit="s", low=0.0, low_open=True, high=1000.0
+    )
+    ppo_gae_lambda: float = setting(0.9, "PPO GAE λ", low=0.0, high=1.0)
+    ppo_log_std_init: float = setting(
+        -0.619263215960429, "PPO initial log-std of the policy", low=-20, high=2
+    )
+    ppo_net_arch: tuple[int, ...] = setting(
+        (256, 256), "PPO MLP hidden layer sizes", low=1, high=4096
+    )
+    ppo_activation: str = setting("relu", "PPO MLP activation", choices=("tanh", "relu"))
+    rl_repeat: int = setting(5, "env steps each policy action is held (action repeat)", low=1)
+    rl_preview: float = setting(
+        0.05,
+        "reference preview horizon beyond the env's one step (0: none)",
+        unit="s",
+        low=0.0,
+    )
+    ppo_search_steps: int = setting(
+        1_958_496,
+        "env steps of the design-time hyperparameter search behind these defaults, added to "
+        "every seed's tuning budget",
+        low=0,
+    )
     residual_base: str = setting(
-        "fuzzy-pd", "feedback law under the residual policy", choices=RESIDUAL_BASES
+        "force-pd", "feedback law under the residual policy", choices=RESIDUAL_BASES
     )
