@@ -22,6 +22,7 @@ trial counts the steps it used) and the total, which the chosen defaults carry a
 from __future__ import annotations
 
 import argparse
+import json
 import multiprocessing as mp
 import sys
 import time
@@ -219,6 +220,63 @@ def summarize(study: Any) -> dict[str, Any]:
     }
 
 
+def report(out: dict[str, Any]) -> str:
+    """A search's tables (markdown): every trial of the first rung, then the second rung."""
+    keys = [
+        "ppo_lr",
+        "ppo_horizon",
+        "ppo_gae_lambda",
+        "ppo_log_std_init",
+        "ppo_sde",
+        "width",
+        "ppo_activation",
+        "ppo_rollout",
+        "ppo_batch",
+        "ppo_epochs",
+        "rl_repeat",
+        "rl_preview",
+    ]
+
+    def cell(v: Any) -> str:
+        if isinstance(v, bool):
+            return "on" if v else "off"
+        return f"{v:.3g}" if isinstance(v, float) else str(v)
+
+    lines = [
+        "| trial | state | RMS at the end [mm] | env steps | " + " | ".join(keys) + " |",
+        "|---:|---|---:|---:|" + "---|" * len(keys),
+    ]
+    for t in out["trials"]:
+        v = "–" if t["value_m"] is None else f"{1e3 * t['value_m']:.3f}"
+        if t["state"] == "PRUNED" and t["curve"]:
+            v = f"{1e3 * t['curve'][-1][1]:.3f} (pruned)"
+        lines.append(
+            f"| {t['number']} | {t['state'].lower()} | {v} | {t['env_steps']:,} | "
+            + " | ".join(cell(t["params"].get(k)) for k in keys)
+            + " |"
+        )
+    if "refine" in out:
+        r = out["refine"]
+        lines += [
+            "",
+            f"Second rung: {r['seeds']} fresh seeds × {r['steps_per_run']:,} env steps each.",
+            "",
+            "| setting (lr, horizon, log-std, width, activation) | final RMS per seed [mm] "
+            "| mean |",
+            "|---|---:|---:|",
+        ]
+        for row in r["table"]:
+            p = row["params"]
+            name = (
+                f"{p['ppo_lr']:.3g}, {p['ppo_horizon']:g} s, {p['ppo_log_std_init']:.2f}, "
+                f"{p['width']}, {p['ppo_activation']}"
+            )
+            per = ", ".join(f"{1e3 * x:.2f}" for x in row["final_rms_m"])
+            lines.append(f"| {name} | {per} | {1e3 * row['mean_final_rms_m']:.2f} |")
+    lines += ["", f"Env steps in all: {out['total_env_steps']:,}."]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=12, help="search trials in all")
@@ -237,7 +295,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--refine-steps", type=int, default=1_000_000, help="env steps per rerun")
     ap.add_argument("--refine-seeds", type=int, default=2, help="fresh seeds per setting")
     ap.add_argument("--out", type=Path, default=Path("benchmarks/figures/ppo_search"))
+    ap.add_argument(
+        "--report", action="store_true", help="print the tables of the search in --out and stop"
+    )
     args = ap.parse_args(argv)
+    if args.report:
+        print(report(json.loads((args.out / "search.json").read_text())))
+        return 0
     if args.trials < 1 or args.steps < 1 or args.workers < 1 or args.eval_trials < 1:
         ap.error("--trials, --steps, --workers and --eval-trials must be positive")
     from agents.configs import RESIDUAL_BASES

@@ -20,6 +20,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 FIGURES = ROOT / "benchmarks" / "figures"
@@ -39,7 +41,20 @@ SOURCES = {
     "force_loop": FIGURES / "force_loop" / "force_loop.json",
     "lifted": FIGURES / "lifted" / "lifted.json",
     "force_oracles": FIGURES / "oracle" / "oracle_mismatch-payload_force.json",
+    "rl": FIGURES / "rl_memory" / "results.json",
+    "generalization": FIGURES / "generalization" / "generalization.json",
 }
+#: the RL rows of the README: (label, committed run, method)
+RL_ROWS = (
+    ("PPO, tuned", "rl_ppo", "ppo"),
+    ("residual PPO on the force loop", "rl_residual", "ppo-residual"),
+    ("residual PPO on the force loop + trial memory", "rl_memory", "ppo-residual"),
+    ("residual PPO on the fuzzy PD", "rl_residual_fuzzy", "ppo-residual"),
+)
+#: the feedback law each RL row is judged against (its base; plain PPO: none)
+RL_BASE = {"rl_residual": "force-pd", "rl_memory": "force-pd", "rl_residual_fuzzy": "fuzzy-pd"}
+#: training budgets at which the RL rows' curves are read [env steps]
+RL_BUDGETS = (500_000, 1_000_000, 2_000_000, 4_000_000)
 #: the methods whose diagnosis of the default task the README shows, in table order
 DIAGNOSED = (
     "zn-pid",
@@ -342,6 +357,101 @@ def _diagnostics() -> str:
     return "\n".join(lines)
 
 
+def rl_rows() -> list[dict[str, Any]]:
+    """The RL rows' figures from their committed runs (see :data:`RL_ROWS`): per seed the RMS
+    at trial 30 [m], the training curve, the budget; the row's base and the grid PID."""
+    out = []
+    for label, run, method in RL_ROWS:
+        rows = _load_path(FIGURES / run / "results.json")["runs"]
+
+        def of(m: str, rows: list[dict[str, Any]] = rows) -> list[dict[str, Any]]:
+            return sorted((r for r in rows if r["method"] == m), key=lambda r: r["seed"])
+
+        mine = of(method)
+        base = RL_BASE.get(run)
+        base_rows = of(base) if base else []
+        if base and not base_rows:  # the base ran in the residual run
+            base_rows = [
+                r
+                for r in _load_path(FIGURES / "rl_residual" / "results.json")["runs"]
+                if r["method"] == base
+            ]
+        grid = [
+            r
+            for r in _load_path(FIGURES / "rl_residual" / "results.json")["runs"]
+            if r["method"] == "grid-pid"
+        ]
+        info = mine[0]["info"]
+        out.append(
+            {
+                "label": label,
+                "run": run,
+                "method": method,
+                "seeds": len(mine),
+                "rms30_m": [r["rms_per_trial_m"][29] for r in mine],
+                "curves": [r["info"]["curve"] for r in mine],
+                "extra_steps": info.get("search_steps", 0) + info.get("base_steps", 0),
+                "search_steps": info.get("search_steps", 0),
+                "u_high": float(np.mean([r["diagnostics"]["u_rms_above_high"] for r in mine])),
+                "base": base,
+                "base_rms30_m": float(np.mean([r["rms_per_trial_m"][29] for r in base_rows]))
+                if base_rows
+                else None,
+                "grid_rms30_m": [r["rms_per_trial_m"][29] for r in grid],
+            }
+        )
+    return out
+
+
+def curve_at(curve: list[list[float]], steps: int) -> float | None:
+    """The last evaluation at or before ``steps`` env steps (None past the curve's end)."""
+    if curve[-1][0] < steps * 0.999:
+        return None
+    return float([v for s, v in curve if s <= steps * 1.001][-1])
+
+
+def steps_to(row: dict[str, Any], target: float) -> int | None:
+    """Median over seeds of the env steps (search and base counted) to the first evaluation
+    at ≤ ``target`` [m]; None when the median seed never got there."""
+    hits = []
+    for c in row["curves"]:
+        first = next((s for s, v in c if v <= target), None)
+        hits.append(np.inf if first is None else first + row["extra_steps"])
+    m = float(np.median(hits))
+    return None if not np.isfinite(m) else int(m)
+
+
+def _rl() -> str:
+    lines = [
+        "| RL row | seeds | RMS at trial 30 [mm], mean (min–max) | its base alone | below the grid "
+        "PID in every seed | RMS after 0.5 / 1 / 2 / 4 M training steps [mm] | env steps to 1 / "
+        "0.5 mm (search, base counted) | u > 50 Hz |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rl_rows():
+        v = 1e3 * np.array(r["rms30_m"])
+        base = "–" if r["base_rms30_m"] is None else f"{1e3 * r['base_rms30_m']:.3f} ({r['base']})"
+        below = all(a < min(r["grid_rms30_m"]) for a in r["rms30_m"])
+        at = []
+        for b in RL_BUDGETS:
+            vals = [curve_at(c, b) for c in r["curves"]]
+            at.append("–" if None in vals else f"{1e3 * np.mean(vals):.2f}")
+        reach = [steps_to(r, t) for t in (1e-3, 5e-4)]
+        reach_s = " / ".join("not reached" if x is None else f"{x / 1e6:.2f} M" for x in reach)
+        lines.append(
+            f"| {r['label']} | {r['seeds']} | {v.mean():.3f} ({v.min():.3f}–{v.max():.3f}) | "
+            f"{base} | {'yes' if below else 'no'} | {' / '.join(at)} | {reach_s} | "
+            f"{r['u_high']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def _generalization() -> str:
+    from benchmarks.generalization import markdown
+
+    return markdown(_load("generalization"))
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "convergence": _convergence,
     "speed": _speed,
@@ -356,6 +466,8 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_loop": _force_loop,
     "lifted": _lifted,
     "force_oracles": _force_oracles,
+    "rl": _rl,
+    "generalization": _generalization,
 }
 
 

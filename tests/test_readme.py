@@ -435,3 +435,23 @@ def test_readme_force_test_split_claims() -> None:
     tf = 1e3 * new[("shape-trapezoid", "wilc-tf")].mean(axis=0)[29]
     q = 1e3 * new[("shape-trapezoid", "q-ilc-force")].mean(axis=0)[29]
     assert claim(f"stays at {tf:.2f} mm against `q-ilc-force`'s {q:.2f} mm")
+
+
+def test_docs_rl_search_tables_and_ppo_defaults_match_the_committed_searches() -> None:
+    from agents.configs import PPOConfig, PPOResidualConfig
+    from benchmarks.ppo_search import fields_of, report
+
+    text = (ROOT / "docs/rl.md").read_text()
+    for name, cls in (("ppo_search", PPOConfig), ("ppo_search_residual_force", PPOResidualConfig)):
+        search = json.loads((ROOT / f"benchmarks/figures/{name}/search.json").read_text())
+        block = text.split(f"<!-- generated: {name} -->\n")[1].split(f"\n<!-- end: {name} -->")[0]
+        assert block == report(search)
+        chosen = (
+            fields_of(search["refine"]["best"]["params"])
+            if "refine" in search
+            else fields_of(search["best"]["params"])
+        )
+        cfg = cls()
+        for k, v in chosen.items():
+            assert getattr(cfg, k) == (tuple(v) if isinstance(v, list) else v), (name, k)
+        assert cfg.ppo_search_steps == search["total_env_steps"]
