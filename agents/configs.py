@@ -422,7 +422,9 @@ class PPOConfig(RLIOConfig):
         5.570043870283553e-05, "PPO learning rate", low=0.0, low_open=True, high=1.0
     )
     ppo_rollout: int = setting(256, "PPO rollout steps per env and update", low=1)
-    ppo_batch: int = setting(1024, "PPO minibatch size", low=1)
+    ppo_batch: int = setting(
+        1024, "PPO minibatch size (a rollout smaller than it is one minibatch)", low=1
+    )
     ppo_epochs: int = setting(5, "PPO epochs per update", low=1, high=1000)
     ppo_horizon: float = setting(
         0.2, "PPO discount horizon", unit="s", low=0.0, low_open=True, high=1000.0

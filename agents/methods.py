@@ -177,11 +177,6 @@ def _check_ppo(task: TrialConfig, cfg: PPOConfig) -> None:
     if importlib.util.find_spec("stable_baselines3") is None:
         raise ValueError("the PPO methods need the rl extra: pip install torch==2.13.0 -e '.[rl]'")
     cfg.check(task)
-    if cfg.ppo_batch > cfg.ppo_rollout * cfg.ppo_envs:
-        raise ValueError(
-            f"ppo_batch = {cfg.ppo_batch} exceeds a rollout of ppo_rollout × ppo_envs = "
-            f"{cfg.ppo_rollout * cfg.ppo_envs} steps"
-        )
 
 
 # ---- builders ---------------------------------------------------------------------------------
