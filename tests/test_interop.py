@@ -4,6 +4,7 @@ plain-data configuration, and one episode-end convention everywhere."""
 from __future__ import annotations
 
 import functools
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -252,7 +253,7 @@ def test_rl_zoo3_trains_with_the_shipped_hyperparameters(tmp_path: Path) -> None
     ]
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=300, check=False)
     assert out.returncode == 0, out.stderr[-2000:]
-    assert "total_timesteps | 4096" in out.stdout
+    assert re.search(r"total_timesteps\s*\|\s*4096", out.stdout)
     run = tmp_path / "ppo" / "PneumaticServo-v0_1"
     assert (run / "PneumaticServo-v0.zip").is_file()
     # rl_zoo3 writes an OrderedDict with a Python tag: our own file in tmp_path
