@@ -214,17 +214,18 @@ def test_readme_quick_run_figures_match_its_committed_results() -> None:
         "--no-progress",
     ]
     rows = {r["method"]: r for r in res["runs"]}
-    ppo = rows["ppo"]
-    evals = [rms for _, rms in ppo["info"]["curve"][:-1]]
+    f = {m: 1e3 * r["final_rms_m"] for m, r in rows.items()}
+    assert claim(f"at 300 k steps the tuned PPO is at {f['ppo']:.1f} mm**")
+    assert claim(f"against the grid PID's {f['grid-pid']:.2f} mm")
     assert claim(
-        "its evaluations during training were "
-        + ", ".join(f"{1e3 * r:.1f}" for r in evals[:-1])
-        + f" and {1e3 * evals[-1]:.1f} mm"
+        f"the **residual PPO is at {f['ppo-residual']:.3f} mm against its force loop's "
+        f"{f['force-pd']:.3f} mm**"
     )
-    assert claim(f"it ends at {1e3 * ppo['final_rms_m']:.1f} mm RMS")
-    assert claim(f"against the grid PID's {1e3 * rows['grid-pid']['final_rms_m']:.2f} mm")
-    best = min((r for m, r in rows.items() if m != "ppo"), key=lambda r: r["final_rms_m"])
-    assert claim(f"the best learner's {1e3 * best['final_rms_m']:.3f} mm (`{best['method']}`)")
+    best = min(
+        (r for m, r in rows.items() if not m.startswith("ppo")), key=lambda r: r["final_rms_m"]
+    )
+    assert claim(f"the best learner is {1e3 * best['final_rms_m']:.3f} mm (`{best['method']}`)")
+    assert f["ppo-residual"] < f["force-pd"]
 
 
 def _curves(name: str) -> dict:

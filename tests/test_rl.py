@@ -193,3 +193,24 @@ def test_bench_refuses_a_preview_longer_than_the_trial() -> None:
     with pytest.raises(SystemExit) as exc:
         main(["bench", "--methods", "ppo", "--rl-preview", "10", "--trials", "1"])
     assert exc.value.code == 2
+
+
+@requires_sb3
+def test_any_sb3_algorithm_trains_on_the_policy_env() -> None:
+    from stable_baselines3 import SAC
+
+    from agents.rl import MixtureVecEnv, PolicyVecEnv
+
+    env = PolicyVecEnv(2, TASK, RLIOConfig(rl_memory=0.02, rl_preview=0.02))
+    model = SAC("MlpPolicy", env, learning_starts=50, seed=0).learn(200)
+    assert model.num_timesteps >= 200
+    assert env.observation_space.shape == (PolicyIO(env.io.spec, TASK, None).dim,)
+    mix = MixtureVecEnv([TASK, TrialConfig(duration=0.3)], 1, RLIOConfig())
+    obs = mix.reset()
+    assert obs.shape == (2, 10)
+    ended = 0
+    for _ in range(500):  # the 0.3 s part ends its trials apart from the 0.5 s part
+        obs, _, done, infos = mix.step(np.zeros((2, 1), np.float32))
+        ended += int(done[1])
+        assert not done[0] or infos[0]["terminal_observation"].shape == (10,)
+    assert ended == 1
