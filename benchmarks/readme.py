@@ -435,7 +435,8 @@ def _rl() -> str:
         at = []
         for b in RL_BUDGETS:
             vals = [curve_at(c, b) for c in r["curves"]]
-            at.append("–" if None in vals else f"{1e3 * np.mean(vals):.2f}")
+            mm = None if None in vals else 1e3 * float(np.mean(vals))
+            at.append("–" if mm is None else f"{mm:.3f}" if mm < 1 else f"{mm:.2f}")
         reach = [steps_to(r, t) for t in (1e-3, 5e-4)]
         reach_s = " / ".join("not reached" if x is None else f"{x / 1e6:.2f} M" for x in reach)
         lines.append(

@@ -456,3 +456,163 @@ def test_docs_rl_search_tables_and_ppo_defaults_match_the_committed_searches() -
         for k, v in chosen.items():
             assert getattr(cfg, k) == (tuple(v) if isinstance(v, list) else v), (name, k)
         assert cfg.ppo_search_steps == search["total_env_steps"]
+
+
+def rl_figures() -> dict[str, str]:
+    """The RL section's figures, from the committed runs (formatted as the README prints)."""
+    from benchmarks.readme import rl_rows, steps_to
+
+    rows = {r["label"]: r for r in rl_rows()}
+    res = rows["residual PPO on the force loop"]
+    ppo = rows["PPO, tuned"]
+    mem = rows["residual PPO on the force loop + trial memory"]
+    fz = rows["residual PPO on the fuzzy PD"]
+    runs = {
+        name: json.loads((ROOT / f"benchmarks/figures/{name}/results.json").read_text())["runs"]
+        for name in ("rl_residual", "rl_ppo", "rl_memory", "rl_residual_fuzzy")
+    }
+
+    def u_high(run: str, method: str) -> float:
+        return float(
+            np.mean(
+                [r["diagnostics"]["u_rms_above_high"] for r in runs[run] if r["method"] == method]
+            )
+        )
+
+    def t30(run: str, method: str) -> float:
+        return float(
+            np.mean([r["rms_per_trial_m"][29] for r in runs[run] if r["method"] == method])
+        )
+
+    qf = t30("rl_residual", "q-ilc-force")
+    r = 1e3 * np.array(res["rms30_m"])
+    p = 1e3 * np.array(ppo["rms30_m"])
+    mem_t1 = np.mean([x["rms_per_trial_m"][0] for x in runs["rl_memory"]])
+    return {
+        "RES_M": f"{r.mean():.3f}",
+        "RES_LO": f"{r.min():.3f}",
+        "RES_HI": f"{r.max():.3f}",
+        "BASE_M": f"{1e3 * res['base_rms30_m']:.3f}",
+        "RES_REACH": f"{steps_to(res, 5e-4) / 1e6:.2f}",
+        "QF_M": f"{1e3 * qf:.3f}",
+        "RATIO": f"{r.mean() / (1e3 * qf):.1f}",
+        "RES_U": f"{res['u_high']:.3f}",
+        "BASE_U": f"{u_high('rl_residual', 'force-pd'):.3f}",
+        "PPO_M": f"{p.mean():.3f}",
+        "PPO_LO": f"{p.min():.3f}",
+        "PPO_HI": f"{p.max():.3f}",
+        "PPO_U": f"{ppo['u_high']:.3f}",
+        "MEM_M": f"{1e3 * np.mean(mem['rms30_m']):.3f}",
+        "MEM_T1": f"{1e3 * mem_t1:.3f}",
+        "FZ_BASE": f"{1e3 * fz['base_rms30_m']:.3f}",
+        "FZ_M": f"{1e3 * np.mean(fz['rms30_m']):.3f}",
+    }
+
+
+def gen_figures() -> dict[str, str]:
+    """The generalization claims' figures from the committed run."""
+    d = json.loads((ROOT / "benchmarks/figures/generalization/generalization.json").read_text())
+    tests = list(d["outside"])
+    ppo = {t: np.mean([np.mean(r["test"][t]) for r in d["ppo"]]) for t in tests}
+    pid = {t: np.mean(d["fixed"]["pid-dr"]["test"][t]) for t in tests}
+    fz = {t: np.mean(d["fixed"]["fuzzy-pd-dr"]["test"][t]) for t in tests}
+
+    def geo(x: dict) -> str:
+        return f"{1e3 * np.exp(np.mean([np.log(x[t]) for t in tests])):.2f}"
+
+    seeds = sorted(sum(np.mean(r["test"][t]) <= pid[t] for t in tests) for r in d["ppo"])
+    return {
+        "GEN_PID": str(sum(ppo[t] <= pid[t] for t in tests)),
+        "GEN_FZ": str(sum(ppo[t] < fz[t] for t in tests)),
+        "GEO_PPO": geo(ppo),
+        "GEO_PID": geo(pid),
+        "GEO_FZ": geo(fz),
+        "SEEDS": ", ".join(map(str, seeds[:-1])) + f" and {seeds[-1]}",
+        "_losses": ",".join(sorted(t for t in tests if ppo[t] > pid[t])),
+    }
+
+
+def _claims_block(name: str) -> str:
+    return README[
+        README.index(f"<!-- claims: {name} -->") : README.index(f"<!-- end claims: {name} -->")
+    ]
+
+
+def test_readme_rl_claims_match_the_rl_runs() -> None:
+    from benchmarks.readme import RL_ROWS
+
+    f = rl_figures()
+    block = " ".join(_claims_block("rl").split())
+    for key, text in (
+        (
+            "RES",
+            f"RL row is the residual PPO on the force loop: {f['RES_M']} mm at trial 30 "
+            f"({f['RES_LO']}–{f['RES_HI']}, 5 seeds), below its base's {f['BASE_M']} mm",
+        ),
+        ("REACH", f"reached 0.5 mm at {f['RES_REACH']} M env steps"),
+        ("QF", f"`q-ilc-force`, at {f['QF_M']} mm in the same run"),
+        ("RATIO", f"by {f['RATIO']}×"),
+        (
+            "U",
+            f"chatters: {f['RES_U']} RMS above 50 Hz**, above the 0.05 a real valve takes "
+            f"and its base's {f['BASE_U']}",
+        ),
+        ("PPO", f"ends at {f['PPO_M']} mm ({f['PPO_LO']}–{f['PPO_HI']}, 3 seeds)"),
+        ("PPOU", f"bang-bang ({f['PPO_U']} RMS above 50 Hz)"),
+        ("MEM", f"{f['MEM_M']} mm (3 seeds) against {f['RES_M']} mm without"),
+        ("MEMT1", f"trial-30 level ({f['MEM_T1']} mm, mean of seeds)"),
+        ("FZ", f"goes from {f['FZ_BASE']} mm"),
+        ("FZ2", f"to {f['FZ_M']} mm, not below the grid PID"),
+    ):
+        assert text in block, key
+    rows = {r[0] for r in RL_ROWS}
+    assert len(rows) == 4
+    from benchmarks.readme import rl_rows
+
+    by = {r["label"]: r for r in rl_rows()}
+    res = by["residual PPO on the force loop"]
+    assert res["seeds"] >= 5 and all(x < min(res["grid_rms30_m"]) for x in res["rms30_m"])
+    assert all(x < res["base_rms30_m"] for x in res["rms30_m"])
+    assert not all(x < min(res["grid_rms30_m"]) for x in by["PPO, tuned"]["rms30_m"])
+    assert all(r["seeds"] >= 3 for r in by.values())
+
+
+def test_readme_generalization_claims_match_the_run() -> None:
+    f = gen_figures()
+    block = " ".join(_claims_block("generalization").split())
+    assert f"PID tuned on the same mixture on {f['GEN_PID']} of 9 test tasks" in block
+    assert f"below the tuned fuzzy PD on {f['GEN_FZ']} of 9" in block
+    assert f["_losses"] == "mismatch-friction,payload-1kg"
+    assert (
+        f"geometric means are {f['GEO_PPO']} mm (PPO), {f['GEO_PID']} mm (PID), "
+        f"{f['GEO_FZ']} mm (fuzzy PD)" in block
+    )
+    assert f"at or below the PID on {f['SEEDS']} of 9 tasks" in block
+
+
+def test_readme_generalization_relearner_claims() -> None:
+    d = json.loads((ROOT / "benchmarks/figures/generalization/generalization.json").read_text())
+    tests = list(d["outside"])
+    q = d["relearners"]["q-ilc-force"]
+    t1 = [1e3 * q[t]["trial1_m"] for t in tests]
+    t10 = [1e3 * q[t]["trial10_m"] for t in tests]
+    block = " ".join(_claims_block("generalization").split())
+    assert f"feedforward, {min(t1):.2f}–{max(t1):.2f} mm" in block
+    assert f"`q-ilc-force` is at {min(t10):.2f}–{max(t10):.2f} mm" in block
+    steps = {q[t]["steps_to_trial10"] for t in tests}
+    tf = {d["relearners"]["wilc-tf"][t]["steps_to_trial10"] for t in tests}
+    assert len(steps) == 1 and len(tf) == 1
+    assert f"for {steps.pop() / 1e6:.2f} M env steps on each task" in block
+    assert f"`wilc-tf` {tf.pop() / 1e6:.2f} M" in block
+    for i, t in enumerate(tests):  # the force loop's trial 1 beats every fixed controller
+        fixed = [np.mean(d["fixed"][m]["test"][t]) for m in ("pid-dr", "fuzzy-pd-dr")]
+        ppo = np.mean([np.mean(r["test"][t]) for r in d["ppo"]])
+        assert t1[i] < 1e3 * min([*fixed, ppo]), t
+    rl = " ".join(_claims_block("rl").split())
+    runs = json.loads((ROOT / "benchmarks/figures/rl_residual/results.json").read_text())["runs"]
+    qf = [r["total_steps"] for r in runs if r["method"] == "q-ilc-force"]
+    assert f"({np.mean(qf) / 1e6:.2f} M env steps in all" in rl
+    from benchmarks.readme import rl_rows
+
+    mem = next(r for r in rl_rows() if "memory" in r["label"])
+    assert all(x < min(mem["grid_rms30_m"]) for x in mem["rms30_m"])
