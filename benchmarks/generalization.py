@@ -8,7 +8,9 @@ and plants; :class:`~agents.rl.MixtureVecEnv`, one plant per task). Rows, on eac
 first trial (3 evaluation seeds per trained seed):
 
 * ``ppo-dr``: PPO with ``PPOConfig``'s defaults trained on the mixture for ``--steps`` env steps
-  (``--seeds`` seeds); no memory, so trial 1 is every trial;
+  (``--seeds`` seeds); without memory trial 1 is every trial; with ``--memory H`` it observes
+  the previous trial's error (:mod:`agents.rl_io`) and runs ``--trials`` trials in a row on each
+  test task, so whether it learns across trials on a task it has not seen is measured;
 * ``pid-dr`` / ``fuzzy-pd-dr``: a fixed PID and the paper's fuzzy PD (six genes free, ZN-
   normalized on the default task) tuned on the same mixture with the same env-step budget
   (:func:`agents.distribution.tune_on_tasks`);
@@ -85,23 +87,25 @@ def outside(test: dict[str, Any], train: list[dict[str, Any]]) -> list[str]:
     return out
 
 
-def _on_test_tasks(agent_for: Any, seed: int) -> dict[str, list[float]]:
-    """Trial-1 RMS [m] on every test task, ``EVAL_SEEDS`` evaluation seeds each;
-    ``agent_for(task)`` gives a fresh agent for a task's configuration."""
+def _on_test_tasks(agent_for: Any, seed: int, trials: int = 1) -> dict[str, list[list[float]]]:
+    """RMS [m] of trials 1…``trials`` on every test task, ``EVAL_SEEDS`` evaluation seeds each
+    ({task: [[trial 1, …] per evaluation seed]}); ``agent_for(task)`` gives a fresh agent for a
+    task's configuration, which then runs the trials in a row (a policy with trial memory
+    carries its memory from one to the next)."""
     import gymnasium as gym
 
     from agents.base import run_trials, trial_seeds
     from pneumatic_gym import tasks
 
     out = {}
-    seeds = trial_seeds(seed, 1, EVAL_SEEDS, 0x6E4)
+    seeds = trial_seeds(seed, trials, EVAL_SEEDS, 0x6E4)
     for name in tasks.names("test"):
         task = tasks.get(name).config
         env = gym.make("PneumaticServo-v0", config=task)
         out[name] = [
-            float(
-                run_trials(env, agent_for(task), 1, seed=seeds[:, [i]], keep="none").rms_true[0, 0]
-            )
+            run_trials(env, agent_for(task), trials, seed=seeds[:, [i]], keep="none")
+            .rms_true[:, 0]
+            .tolist()
             for i in range(EVAL_SEEDS)
         ]
     return out
@@ -113,18 +117,22 @@ def _train(job: tuple[int, int, int]) -> dict[str, Any]:
     from agents.rl import train_ppo
     from pneumatic_gym import tasks
 
-    seed, steps, eval_every = job
+    seed, steps, eval_every, memory, trials = job
     dev = [tasks.get(n).config for n in tasks.names("dev")]
-    cfg = PPOConfig(ppo_steps=steps, ppo_eval_trials=eval_every)
+    cfg = PPOConfig(ppo_steps=steps, ppo_eval_trials=eval_every, rl_memory=memory)
     t0 = time.perf_counter()
     res = train_ppo(tasks=dev, config=cfg, n_envs=1, seed=seed)
-    return {
+    out: dict[str, Any] = {
         "seed": seed,
         "env_steps": res.env_steps,
         "wall_s": time.perf_counter() - t0,
         "curve": res.curve,
-        "test": _on_test_tasks(res.agent.retarget, seed),
     }
+    per = _on_test_tasks(res.agent.retarget, seed, trials)
+    out["test"] = {t: [x[0] for x in v] for t, v in per.items()}
+    if trials > 1:
+        out["test_trials"] = per
+    return out
 
 
 def _fixed(budget: int, seed: int) -> dict[str, Any]:
@@ -148,7 +156,8 @@ def _fixed(budget: int, seed: int) -> dict[str, Any]:
             "wall_s": time.perf_counter() - t0,
             "history": tuned.history,
         }
-        row["test"] = _on_test_tasks(lambda _t, tuned=tuned: tuned.agent(), seed)
+        per = _on_test_tasks(lambda _t, tuned=tuned: tuned.agent(), seed)
+        row["test"] = {t: [x[0] for x in v] for t, v in per.items()}
         out[name] = row
     return out
 
@@ -183,10 +192,13 @@ def markdown(res: dict[str, Any]) -> str:
     """The generalization table [mm]: trial-1 RMS per test task (mean over seeds × evaluation
     seeds; PPO with its seed range), the relearners' trials 1 / 10, inside or outside."""
     rl = res["ppo"]
+    k = len(next(iter(rl[0]["test_trials"].values()))[0]) if "test_trials" in rl[0] else 1
+    last = f" | ppo-dr, trial {k}" if k > 1 else ""
     lines = [
-        "| test task | inside dev ranges? | ppo-dr, trial 1 (seed range) | pid-dr | fuzzy-pd-dr "
-        "| q-ilc-force, trial 1 / 10 | wilc-tf, trial 1 / 10 | wilc-ga, trial 1 / 10 |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        f"| test task | inside dev ranges? | ppo-dr, trial 1 (seed range){last} | pid-dr "
+        "| fuzzy-pd-dr | q-ilc-force, trial 1 / 10 | wilc-tf, trial 1 / 10 "
+        "| wilc-ga, trial 1 / 10 |",
+        "|---|---|---:|" + ("---:|" if k > 1 else "") + "---:|---:|---:|---:|---:|",
     ]
     for t, why in res["outside"].items():
         per_seed = [1e3 * float(np.mean(r["test"][t])) for r in rl]
@@ -200,9 +212,13 @@ def markdown(res: dict[str, Any]) -> str:
                 "–" if v is None else f"{1e3 * v['trial1_m']:.2f} / {1e3 * v['trial10_m']:.2f}"
             )
         inside = "inside" if not why else "outside: " + "; ".join(why)
+        extra = ""
+        if k > 1:
+            lastk = [1e3 * float(np.mean([x[-1] for x in r["test_trials"][t]])) for r in rl]
+            extra = f" {np.mean(lastk):.2f} |"
         lines.append(
             f"| {t} | {inside} | {np.mean(per_seed):.2f} ({min(per_seed):.2f}–{max(per_seed):.2f}) "
-            f"| {fixed[0]:.2f} | {fixed[1]:.2f} | " + " | ".join(rel) + " |"
+            f"|{extra} {fixed[0]:.2f} | {fixed[1]:.2f} | " + " | ".join(rel) + " |"
         )
     return "\n".join(lines)
 
@@ -213,10 +229,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=3, help="PPO seeds")
     ap.add_argument("--eval-every", type=int, default=100, help="training-curve interval [trials]")
     ap.add_argument("--workers", type=int, default=2, help="PPO seeds trained at once")
+    ap.add_argument(
+        "--memory", type=float, default=0.0, help="the policy's trial memory horizon [s] (0: off)"
+    )
+    ap.add_argument("--trials", type=int, default=1, help="trials in a row on each test task (PPO)")
     ap.add_argument("--out", type=Path, default=FIGURES / "generalization")
     args = ap.parse_args(argv)
-    if min(args.steps, args.seeds, args.workers, args.eval_every) < 1:
-        ap.error("--steps, --seeds, --eval-every and --workers must be positive")
+    if min(args.steps, args.seeds, args.workers, args.eval_every, args.trials) < 1:
+        ap.error("--steps, --seeds, --eval-every, --trials and --workers must be positive")
+    if args.memory < 0:
+        ap.error("--memory must be ≥ 0 s")
+    if (args.out / "generalization.json").exists():
+        ap.error(f"{args.out} already holds a run; choose another --out")
     from pneumatic_gym import tasks
 
     args.out.mkdir(parents=True, exist_ok=True)
@@ -231,7 +255,9 @@ def main(argv: list[str] | None = None) -> int:
     ctx = mp.get_context("spawn")
     with ctx.Pool(args.workers) as pool:
         pending = pool.map_async(
-            _train, [(s, args.steps, args.eval_every) for s in range(args.seeds)], chunksize=1
+            _train,
+            [(s, args.steps, args.eval_every, args.memory, args.trials) for s in range(args.seeds)],
+            chunksize=1,
         )
         res["fixed"] = _fixed(args.steps, seed=0)
         res["ppo"] = pending.get()
