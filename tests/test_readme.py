@@ -616,3 +616,15 @@ def test_readme_generalization_relearner_claims() -> None:
 
     mem = next(r for r in rl_rows() if "memory" in r["label"])
     assert all(x < min(mem["grid_rms30_m"]) for x in mem["rms30_m"])
+
+
+def test_readme_rl_repeat_diagnostic_claim() -> None:
+    res = json.loads((ROOT / "benchmarks/figures/rl_residual_repeat1/results.json").read_text())
+    assert res["meta"]["settings"]["methods"] == ["ppo-residual"]
+    rs = [r for r in res["runs"] if r["method"] == "ppo-residual"]
+    assert all(r["config"]["rl_repeat"] == 1 for r in rs) and len(rs) == 2
+    u = np.mean([r["diagnostics"]["u_rms_above_high"] for r in rs])
+    m = 1e3 * np.mean([r["rms_per_trial_m"][29] for r in rs])
+    block = " ".join(_claims_block("rl").split())
+    assert f"the command has {u:.3f} above 50 Hz and the RMS is {m:.3f} mm" in block
+    assert u > 0.05  # it still chatters: the hold is not the cause
