@@ -22,7 +22,11 @@ import numpy as np
 from agents.base import EpisodicAgent, run_trials
 from pneumatic_gym.config import TrialConfig
 
-__all__ = ["Law", "TunedLaw", "fuzzy_law", "pid_law", "tune_on_tasks"]
+__all__ = ["RMS_FLOOR", "Law", "TunedLaw", "fuzzy_law", "pid_law", "tune_on_tasks"]
+
+#: RMS floor [m] of the log score: a trial whose true position never leaves a resting reference
+#: has RMS 0, whose log would end the search
+RMS_FLOOR = 1e-9
 
 
 @dataclass(frozen=True)
@@ -131,7 +135,7 @@ def tune_on_tasks(
         logs = np.zeros(batch)
         for i, env in enumerate(envs):
             rms = run_trials(env, law.make(p), 1, seed=seed + 7919 * r + i, keep="none").rms_true
-            logs += np.log(rms[0]) / len(tasks)
+            logs += np.log(np.maximum(rms[0], RMS_FLOOR)) / len(tasks)
         for t, v in zip(trials, logs, strict=True):
             study.tell(t, float(v))
         steps += per_round

@@ -214,3 +214,28 @@ def test_any_sb3_algorithm_trains_on_the_policy_env() -> None:
         ended += int(done[1])
         assert not done[0] or infos[0]["terminal_observation"].shape == (10,)
     assert ended == 1
+
+
+def test_fixed_laws_tuned_on_a_task_mixture_count_steps_and_score_the_geometric_mean() -> None:
+    pytest.importorskip("optuna")
+    from agents.distribution import pid_law, tune_on_tasks
+
+    tasks = [
+        TrialConfig(duration=0.5),
+        TrialConfig(duration=0.3, reference_kwargs={"frequency": 2.0, "amplitude": 0.02}),
+    ]
+    per_round = 4 * (500 + 300)
+    start = [{"kp": 20.0, "ki": 2000.0, "kd": 3.0}]
+    tuned = tune_on_tasks(pid_law(), tasks, 2 * per_round + 10, batch=4, seed=0, start=start)
+    assert tuned.env_steps == 2 * per_round  # whole rounds within the budget
+    assert len(tuned.history) == 2
+    # the score is the geometric mean of one trial per task, re-measurable with the same seeds
+    agent = tuned.agent()
+    assert all(lo <= tuned.params[n] <= hi for n, lo, hi, _ in pid_law().space)
+    rms = []
+    for t in tasks:
+        env = gym.make("PneumaticServo-v0", config=t)
+        rms.append(run_trials(env, agent, 1, seed=123, keep="none").rms_true[0, 0])
+    assert np.exp(np.mean(np.log(rms))) == pytest.approx(tuned.score_m, rel=0.05)
+    with pytest.raises(ValueError, match="budget"):
+        tune_on_tasks(pid_law(), tasks, per_round - 1, batch=4)
