@@ -628,3 +628,17 @@ def test_readme_rl_repeat_diagnostic_claim() -> None:
     block = " ".join(_claims_block("rl").split())
     assert f"the command has {u:.3f} above 50 Hz and the RMS is {m:.3f} mm" in block
     assert u > 0.05  # it still chatters: the hold is not the cause
+
+
+def test_readme_rl_search_figures() -> None:
+    s1 = json.loads((ROOT / "benchmarks/figures/ppo_search/search.json").read_text())
+    s2 = json.loads((ROOT / "benchmarks/figures/ppo_search_residual_force/search.json").read_text())
+    assert claim(f"({s1['total_env_steps'] / 1e6:.2f} M env steps)")
+    assert claim(f"12 settings at 200 k steps ({s2['total_env_steps'] / 1e6:.2f} M)")
+    twins = {t["number"]: t for t in s1["trials"]}
+    assert twins[2]["params"] == twins[3]["params"]  # the same settings, two seeds
+    lo, hi = sorted(1e3 * twins[n]["value_m"] for n in (2, 3))
+    assert claim(f"the same settings ended at {lo:.1f} and {hi:.1f} mm on two seeds")
+    runs = json.loads((ROOT / "benchmarks/figures/rl_residual/results.json").read_text())["runs"]
+    grid = np.mean([r["rms_per_trial_m"][29] for r in runs if r["method"] == "grid-pid"])
+    assert claim(f"grid PID of the `rl_residual` run ({1e3 * grid:.3f} mm)")
