@@ -157,3 +157,16 @@ def test_package_direction() -> None:
                 )
                 for name in names:
                     assert name.split(".")[0] not in banned, f"{path.name} imports {name}"
+
+
+def test_generalization_marks_test_tasks_inside_or_outside_the_dev_ranges() -> None:
+    from benchmarks.generalization import descriptors, outside
+    from pneumatic_gym import tasks
+
+    train = [descriptors(tasks.get(n).config) for n in tasks.names("dev")]
+    why = {n: outside(descriptors(tasks.get(n).config), train) for n in tasks.names("test")}
+    assert why["freq-1hz"] == [] and why["mismatch-friction"] == []  # 1 Hz in 0.25–2; 51 N in 34–60
+    assert why["shape-trapezoid"] == ["reference trapezoid"]
+    assert why["payload-1kg"] == ["mass_kg 1 (dev 2–6)"]
+    assert why["nonrep-pulses"] == ["disturbance pulses"]  # drift is in dev, pulses are not
+    assert all(outside(d, train) == [] for d in train)  # every dev task lies inside
