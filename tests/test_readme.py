@@ -642,3 +642,23 @@ def test_readme_rl_search_figures() -> None:
     runs = json.loads((ROOT / "benchmarks/figures/rl_residual/results.json").read_text())["runs"]
     grid = np.mean([r["rms_per_trial_m"][29] for r in runs if r["method"] == "grid-pid"])
     assert claim(f"grid PID of the `rl_residual` run ({1e3 * grid:.3f} mm)")
+
+
+def test_readme_generalization_memory_claims() -> None:
+    d = json.loads(
+        (ROOT / "benchmarks/figures/generalization_memory/generalization.json").read_text()
+    )
+    assert "--memory" in d["argv"] and "--trials" in d["argv"]
+    tests = list(d["outside"])
+
+    def mean_at(t: str, k: int) -> float:
+        return float(np.mean([np.mean([x[k] for x in r["test_trials"][t]]) for r in d["ppo"]]))
+
+    def geo(k: int) -> str:
+        return f"{1e3 * np.exp(np.mean([np.log(mean_at(t, k)) for t in tests])):.2f}"
+
+    block = " ".join(_claims_block("generalization").split())
+    assert f"its first trial is at {geo(0)} mm" in block
+    assert f"{gen_figures()['GEO_PPO']} mm without memory" in block
+    assert f"to {geo(9)} mm by trial 10" in block
+    assert all(mean_at(t, 9) > mean_at(t, 0) for t in tests)  # "rises on every test task"
