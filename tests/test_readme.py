@@ -662,3 +662,11 @@ def test_readme_generalization_memory_claims() -> None:
     assert f"{gen_figures()['GEO_PPO']} mm without memory" in block
     assert f"to {geo(9)} mm by trial 10" in block
     assert all(mean_at(t, 9) > mean_at(t, 0) for t in tests)  # "rises on every test task"
+
+
+def test_readme_generalization_budget_claim() -> None:
+    d = json.loads((ROOT / "benchmarks/figures/generalization/generalization.json").read_text())
+    pid, fz = (d["fixed"][m]["env_steps"] for m in ("pid-dr", "fuzzy-pd-dr"))
+    rl = {r["env_steps"] for r in d["ppo"]}
+    assert max(pid, fz) <= min(rl)  # up to the same budget
+    assert claim(f"16 candidates: {pid / 1e6:.2f} M and {fz / 1e6:.2f} M of the 3 M")
