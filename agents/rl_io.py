@@ -81,6 +81,7 @@ class PolicyIO:
         self._held = np.zeros(0)
         self._v = self._y = np.zeros(0)
         self._k = np.zeros(0, dtype=np.int64)
+        self._rows = np.zeros(0, dtype=np.int64)
 
     # ---- spaces ---------------------------------------------------------------------------
     def observation_space(self) -> spaces.Box:
@@ -105,6 +106,7 @@ class PolicyIO:
         self._v = np.zeros(batch)
         self._y = np.full(batch, np.nan)
         self._k = np.zeros(batch, dtype=np.int64)
+        self._rows = np.arange(batch)
         if self.base is not None:
             self.base.begin_trial(batch, self.n, self.dt)
 
@@ -112,8 +114,7 @@ class PolicyIO:
         """Take in one step's info (``k``, ``y_ref``, ``y_meas``): error and velocity."""
         k = np.asarray(info["k"], dtype=np.int64)
         y = np.asarray(info["y_meas"], dtype=np.float64)
-        rows = np.arange(self.batch)
-        self._cur_e[rows, k] = np.asarray(info["y_ref"], dtype=np.float64) - y
+        self._cur_e[self._rows, k] = np.asarray(info["y_ref"], dtype=np.float64) - y
         tau = self.spec.rl_velocity_tau
         dy = np.where(np.isnan(self._y), 0.0, y - self._y) / self.dt
         self._v += (self.dt / (tau + self.dt)) * (dy - self._v)
@@ -141,16 +142,14 @@ class PolicyIO:
             )
             col += self.preview.size
         if self.memory.size:
-            rows = np.arange(self.batch)[:, None]
+            rows = self._rows[:, None]
             # k + δ past the last acting step holds that step's error (an evaluation run
             # never sees the info after the trial's last command)
             idx = np.minimum(k[:, None] + self.memory[None], self.n - 1)
             f[:, col : col + self.memory.size] = np.clip(
                 self._prev_e[rows, idx] / self.scale, -FEATURE_BOUND, FEATURE_BOUND
             )
-            f[:, col + self.memory.size] = self._prev_a[
-                np.arange(self.batch), np.minimum(k, self.n - 1)
-            ]
+            f[:, col + self.memory.size] = self._prev_a[self._rows, np.minimum(k, self.n - 1)]
         return f
 
     def set_action(self, action: np.ndarray) -> None:
@@ -160,7 +159,7 @@ class PolicyIO:
     def command(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         """The valve command float64[B] of this step (call once per env step)."""
         k = np.minimum(self._k, self.n - 1)
-        self._cur_a[np.arange(self.batch), k] = self._held
+        self._cur_a[self._rows, k] = self._held
         if self.base is None:
             return self._held.copy()
         u_fb = np.asarray(self.base.act(obs, info), dtype=np.float64).reshape(self.batch)

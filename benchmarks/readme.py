@@ -360,27 +360,23 @@ def _diagnostics() -> str:
 def rl_rows() -> list[dict[str, Any]]:
     """The RL rows' figures from their committed runs (see :data:`RL_ROWS`): per seed the RMS
     at trial 30 [m], the training curve, the budget; the row's base and the grid PID."""
+    reference = _load_path(FIGURES / "rl_residual" / "results.json")["runs"]
+    grid = [r for r in reference if r["method"] == "grid-pid"]
     out = []
     for label, run, method in RL_ROWS:
-        rows = _load_path(FIGURES / run / "results.json")["runs"]
+        rows = (
+            reference
+            if run == "rl_residual"
+            else _load_path(FIGURES / run / "results.json")["runs"]
+        )
 
         def of(m: str, rows: list[dict[str, Any]] = rows) -> list[dict[str, Any]]:
             return sorted((r for r in rows if r["method"] == m), key=lambda r: r["seed"])
 
         mine = of(method)
         base = RL_BASE.get(run)
-        base_rows = of(base) if base else []
-        if base and not base_rows:  # the base ran in the residual run
-            base_rows = [
-                r
-                for r in _load_path(FIGURES / "rl_residual" / "results.json")["runs"]
-                if r["method"] == base
-            ]
-        grid = [
-            r
-            for r in _load_path(FIGURES / "rl_residual" / "results.json")["runs"]
-            if r["method"] == "grid-pid"
-        ]
+        # the base ran in the same run, or else in the residual run
+        base_rows = (of(base) or [r for r in reference if r["method"] == base]) if base else []
         info = mine[0]["info"]
         out.append(
             {

@@ -236,6 +236,26 @@ def _curves(name: str) -> dict:
     return {k: np.array(v) for k, v in out.items()}
 
 
+def _worst_force_ratio(new: dict, zn_of: dict) -> tuple[float, str, int]:
+    """(worst best-force-learner / ZN-PID ratio at trial 30 over the repeatable tasks of
+    ``new``, its task, seeds diverged by the suite's rule) of suite runs' curves."""
+    from agents.suite import diverged
+    from pneumatic_gym import tasks as suite
+
+    worst, worst_task = 0.0, ""
+    n_div = sum(bool(diverged(r)) for x in new.values() for r in x)
+    for task in {t for t, _ in new}:
+        if not suite.get(task).repeatable:
+            continue
+        zn = zn_of[(task, "zn-pid")].mean(axis=0)[29]
+        best = min(
+            new[(task, m)].mean(axis=0)[29] for m in ("q-ilc-force", "wilc-force", "wilc-tf")
+        )
+        if best / zn > worst:
+            worst, worst_task = best / zn, task
+    return worst, worst_task, n_div
+
+
 def test_readme_precision_claims_match_the_precision_run() -> None:
     from agents.bench import summarize_run, upgrade
 
@@ -301,22 +321,8 @@ def _rows(name: str) -> list:
 
 
 def test_readme_force_suite_claims_match_the_dev_runs() -> None:
-    from pneumatic_gym import tasks as suite
-
-    old = _curves("suite")
     new = _curves("force_dev") | _curves("tf_dev")
-    worst, worst_task, diverged = 0.0, "", 0
-    for x in new.values():
-        diverged += sum(np.median(r[25:30]) > 2 * np.median(r[5:10]) for r in x)
-    for task in {t for t, _ in new}:
-        if not suite.get(task).repeatable:
-            continue
-        zn = old[(task, "zn-pid")].mean(axis=0)[29]
-        best = min(
-            new[(task, m)].mean(axis=0)[29] for m in ("q-ilc-force", "wilc-force", "wilc-tf")
-        )
-        if best / zn > worst:
-            worst, worst_task = best / zn, task
+    worst, worst_task, diverged = _worst_force_ratio(new, _curves("suite"))
     assert claim(f"at most {worst:.3f} of its ZN-PID** ({worst_task})")
     assert diverged == 0
 
@@ -417,19 +423,8 @@ def test_readme_force_test_split_claims() -> None:
     from pneumatic_gym import tasks as suite
 
     new = _curves("force_test")
-    worst, worst_task, diverged = 0.0, "", 0
-    for x in new.values():
-        diverged += sum(np.median(r[25:30]) > 2 * np.median(r[5:10]) for r in x)
-    for task in {t for t, _ in new}:
-        assert suite.get(task).split == "test"
-        if not suite.get(task).repeatable:
-            continue
-        zn = new[(task, "zn-pid")].mean(axis=0)[29]
-        best = min(
-            new[(task, m)].mean(axis=0)[29] for m in ("q-ilc-force", "wilc-force", "wilc-tf")
-        )
-        if best / zn > worst:
-            worst, worst_task = best / zn, task
+    assert all(suite.get(t).split == "test" for t, _ in new)
+    worst, worst_task, diverged = _worst_force_ratio(new, new)
     assert worst <= 0.1
     assert claim(f"at most {worst:.3f} of its ZN-PID** ({worst_task})")
     assert diverged == 0
