@@ -13,6 +13,12 @@ not is reported) — a chamber pressure outside [P_atm, P_s] over the last 20 sa
 pressures above P_s or below P_atm while the piston moves are physical (momentum compresses or
 expands a chamber) and are reported, not counted. A few plants are re-run with 4× finer
 sub-steps to bound the integrator's error.
+
+The env's constraints run on too (the default ratings with the tracking-error envelope of
+:data:`SOAK_LIMITS` on, so every limit is checked): a step whose ``info["cost"]`` is not finite,
+or is above 0 while every constraint value is within its limit, or 0 while one is not, counts as
+``cost_wrong``; the constraint values are checked against the live state (the chamber pressures,
+the piston speed). How many steps exceeded each limit is reported, to show the soak reached them.
 """
 
 from __future__ import annotations
@@ -27,7 +33,17 @@ import numpy as np
 
 from pneumatic_gym import PneumaticServoVectorEnv
 from pneumatic_gym import plant as d
-from pneumatic_gym.params import sample_params
+from pneumatic_gym.params import LIMIT_NAMES, LimitParams, sample_params
+
+#: the soak's limits: the default ratings, and a tracking-error envelope of 50 mm
+SOAK_LIMITS = LimitParams(max_tracking_error=0.05)
+#: the info entry each limit checks
+_VALUE_OF = {
+    "max_pressure": "peak_pressure",
+    "max_speed": "piston_speed",
+    "max_impact_energy": "impact_energy",
+    "max_tracking_error": "tracking_error",
+}
 
 
 def commands(rng: np.random.Generator, b: int, t: int) -> np.ndarray:
@@ -50,7 +66,7 @@ def soak(envs: int, steps: int, seed: int) -> dict[str, Any]:
     rng = np.random.default_rng(seed)
     plants = [sample_params(rng) for _ in range(envs)]
     u = commands(rng, envs, steps)
-    venv = PneumaticServoVectorEnv(envs, params=plants, duration=steps * 1e-3)
+    venv = PneumaticServoVectorEnv(envs, params=plants, duration=steps * 1e-3, limits=SOAK_LIMITS)
     venv.reset(seed=seed)
     L = np.array([p.cylinder.stroke for p in plants])
     ps = np.array([p.gas.P_s for p in plants])
@@ -60,7 +76,9 @@ def soak(envs: int, steps: int, seed: int) -> dict[str, Any]:
         "pressure_le_0": np.zeros(envs, bool),
         "outside_stroke": np.zeros(envs, bool),
         "settled_outside_patm_ps": np.zeros(envs, bool),
+        "cost_wrong": np.zeros(envs, bool),
     }
+    exceeded = dict.fromkeys(LIMIT_NAMES, 0)
     p_max, p_min = np.zeros(envs), np.full(envs, np.inf)
     out_late = np.zeros(envs, bool)
     settled = np.zeros(envs, bool)
@@ -69,8 +87,17 @@ def soak(envs: int, steps: int, seed: int) -> dict[str, Any]:
 
     t0 = time.perf_counter()
     for k in bar(total=steps, desc=f"soak, {envs} plants", unit="step", iterable=range(steps)):
-        venv.step(u[k])
+        info = venv.step(u[k])[4]
         s = venv._s  # the live state (read-only use)
+        over = np.zeros(envs, bool)
+        for name in LIMIT_NAMES:
+            over_i = np.asarray(info[_VALUE_OF[name]]) > getattr(SOAK_LIMITS, name)
+            exceeded[name] += int(over_i.sum())
+            over |= over_i
+        cost = np.asarray(info["cost"])
+        bad["cost_wrong"] |= ~np.isfinite(cost) | ((cost > 0.0) != over) | (cost < 0.0)
+        bad["cost_wrong"] |= info["peak_pressure"] != s[:, [d.S_PA, d.S_PB]].max(axis=1)
+        bad["cost_wrong"] |= info["piston_speed"] != np.abs(s[:, d.S_V])
         bad["non_finite"] |= ~np.isfinite(s[:, : d.N_STATE]).all(axis=1)
         pr = s[:, [d.S_PA, d.S_PB]]
         bad["pressure_le_0"] |= (pr <= 0).any(axis=1)
@@ -107,6 +134,7 @@ def soak(envs: int, steps: int, seed: int) -> dict[str, Any]:
         "violations": {k: int(v.sum()) for k, v in bad.items()},
         "total_violations": int(sum(v.sum() for v in bad.values())),
         "not_settled_at_a_stop": int((~settled).sum()),
+        "steps_over_limit": exceeded,
         "max_pressure_over_ps": float(p_max.max()),
         "min_pressure_over_patm": float(p_min.min()),
         "position_rms_10_vs_40_substeps_m": {"max": max(err), "median": float(np.median(err))},

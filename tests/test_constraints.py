@@ -381,3 +381,147 @@ def test_the_sb3_adapter_passes_the_cost_and_ends_on_a_violation() -> None:
     i = int(np.flatnonzero(done)[0])
     assert infos[i]["violation"] == ("max_speed",) and infos[i]["violations"] == 1
     assert infos[i]["cost"] > 0.0 and not infos[i]["TimeLimit.truncated"]
+
+
+# ---- the benchmark's constraint columns ------------------------------------------------------
+
+
+class _Replay:
+    """An agent that plays fixed commands float[N] (the same for every plant and trial)."""
+
+    name = "replay"
+    feedback_law = False
+
+    def __init__(self, commands: np.ndarray) -> None:
+        self.u = np.asarray(commands, dtype=np.float64).ravel()
+
+    def begin_trial(self, batch: int, n_steps: int, dt: float) -> None:
+        self.k = 0
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        u = np.full((obs.shape[0], 1), self.u[self.k])
+        self.k += 1
+        return u
+
+    def end_trial(self, record: object) -> None:
+        self.last = record
+
+    def efforts(self) -> dict:
+        return {}
+
+
+def test_a_trials_constraint_figures_are_those_of_its_steps() -> None:
+    """run_trials' per-trial figures against the env's own per-step info, stepped by hand."""
+    from agents.core.agent import run_trials
+
+    limits = {"max_speed": 0.3, "max_impact_energy": 0.01}
+    commands = bang_bang(np.random.default_rng(5), 400)
+    env = gym.make(ENV, duration=0.4, limits=limits)
+    steps = run(env, commands, seed=9)
+    hist = run_trials(
+        gym.make(ENV, duration=0.4, limits=limits), _Replay(commands), 1, seed=np.array([[9]])
+    )
+    got = hist.records[0].safety
+    assert got is not None
+    want = {
+        "violations": sum(s["cost"] > 0 for s in steps),
+        "impacts": sum(s["impact_energy"] > 0 for s in steps),
+        "cost": sum(s["cost"] for s in steps),
+        "max_impact_energy_j": max(s["impact_energy"] for s in steps),
+        "peak_speed_m_s": max(s["piston_speed"] for s in steps),
+        "peak_pressure_pa": max(s["peak_pressure"] for s in steps),
+    }
+    assert want["impacts"] > 0 and want["violations"] > 0  # the commands reach the limits
+    assert want["violations"] == steps[-1]["violations"]
+    for key, value in want.items():
+        assert got[key][0] == pytest.approx(value, rel=1e-12), key
+
+
+def test_the_truth_withheld_leaves_no_constraint_figures() -> None:
+    """An agent's end_trial never gets the figures (they come from the true state), and a
+    rig's env, which withholds the constraint values, gives none."""
+    from agents.core.agent import rollout, run_trials
+    from agents.core.rig import Rig
+
+    commands = bang_bang(np.random.default_rng(1), 200)
+    agent = _Replay(commands)
+    hist = run_trials(gym.make(ENV, duration=0.2), agent, 1)
+    assert hist.records[0].safety is not None and agent.last.safety is None
+    rig = Rig(TrialConfig(duration=0.2))
+    assert rollout(rig, _Replay(commands), 1, keep="all").records[0].safety is None
+
+
+def test_the_row_columns_are_the_worst_trial_and_the_mean_count() -> None:
+    from agents.bench.aggregate import suite_markdown
+    from agents.bench.report import table
+    from agents.bench.results import constraint_summary
+    from agents.core.agent import TrialRecord
+    from agents.core.evaluate import constraint_metrics
+
+    def record(violations: float, energy: float, speed: float) -> TrialRecord:
+        safety = {
+            "violations": np.array([violations]),
+            "impacts": np.array([2.0]),
+            "cost": np.array([0.5 * violations]),
+            "max_impact_energy_j": np.array([energy]),
+            "peak_speed_m_s": np.array([speed]),
+            "peak_pressure_pa": np.array([6e5]),
+        }
+        z = np.zeros((1, 3))
+        return TrialRecord(1, z[0], z[0], z, z, z[:, :2], {}, z[:, 0], z[:, 0], safety)
+
+    m = constraint_metrics([record(4, 0.02, 0.3), record(0, 0.05, 0.1)])
+    assert m == {
+        "violations_per_trial": 2.0,
+        "impacts_per_trial": 2.0,
+        "cost_per_trial": 1.0,
+        "max_impact_energy_j": 0.05,
+        "peak_speed_m_s": 0.3,
+        "peak_pressure_pa": 6e5,
+    }
+    assert constraint_metrics([record(1, 0, 0), dataclasses_none(record(1, 0, 0))]) is None
+    two = constraint_summary([m, {**m, "violations_per_trial": 4.0, "peak_speed_m_s": 0.9}])
+    assert two["violations_per_trial"] == 3.0 and two["peak_speed_m_s"] == 0.9
+    # the table shows the columns when a row has them, and keeps its old shape when none has
+    row = {
+        "family": "pid",
+        "model_access": False,
+        "seeds": 1,
+        "final_rms_m": [1e-3, 0.0],
+        "iae_m_s": [1e-3, 0.0],
+        "max_abs_e_m": [1e-3, 0.0],
+        "total_steps": [1000.0, 0.0],
+        "wall_s": [1.0, 0.0],
+        "diagnostics": None,
+        "steps_to_target": [{"without_tuning": None, "with_tuning": None}],
+    }
+    shown = table({"a": {**row, "constraints": m}, "b": {**row, "constraints": None}}, 1e-3)
+    assert "| 2.0 / 2.0 | 50.00 | 0.300 | 6.00 |" in shown and "| – | – | – | – |" in shown
+    plain = table({"a": {**row, "constraints": None}}, 1e-3)
+    assert "peak speed" not in plain
+    assert len(plain.splitlines()[1].split("|")) == len(plain.splitlines()[2].split("|"))
+    assert len(shown.splitlines()[1].split("|")) == len(shown.splitlines()[2].split("|"))
+    # the suite's split table: maxima over tasks and seeds
+    runs = [
+        {"task": t, "method": "zn-pid", "rms_per_trial_m": [1e-3] * 3, "constraints": c}
+        for t, c in (("default", m), ("amp-3mm", {**m, "max_impact_energy_j": 0.2}))
+    ]
+    results = {
+        "meta": {
+            "settings": {"methods": ["zn-pid"], "trials": 3},
+            "tasks": {
+                "default": {"split": "dev", "repeatable": True},
+                "amp-3mm": {"split": "dev", "repeatable": True},
+            },
+        },
+        "runs": runs,
+    }
+    text = suite_markdown(results)
+    assert "| zn-pid | 2.0 / 2.0 | 200.00 | 0.300 | 6.00 |" in text
+
+
+def dataclasses_none(rec: object) -> object:
+    """``rec`` without its safety figures."""
+    import dataclasses
+
+    return dataclasses.replace(rec, safety=None)

@@ -64,3 +64,7 @@ def test_soak_small_has_no_violations() -> None:
     assert res["env_steps"] == 64 * 1500
     assert res["total_violations"] == 0, res["violations"]
     assert res["not_settled_at_a_stop"] < 16  # the settled-pressure check really ran
+    # the constraint check really ran: the hostile commands exceed the speed, impact and
+    # tracking limits on many steps, and the cost was right on every step (cost_wrong = 0)
+    over = res["steps_over_limit"]
+    assert min(over["max_speed"], over["max_impact_energy"], over["max_tracking_error"]) > 10

@@ -19,7 +19,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["REPORTED_TRIALS", "diverged", "suite_markdown", "suite_summary"]
+from agents.bench.results import constraint_summary
+
+__all__ = ["REPORTED_TRIALS", "constraint_cells", "diverged", "suite_markdown", "suite_summary"]
 
 #: the trials the suite reports
 REPORTED_TRIALS = (8, 10, 30)
@@ -63,7 +65,9 @@ def suite_summary(results: Mapping[str, Any]) -> dict[str, Any]:
         ``median_ratio_to_zn_pid`` (the median over the repeatable tasks of its mean RMS / that
         of ZN-PID at trial T; None when no such task ran both), ``repeatable_tasks`` (how many
         entered it), ``diverged_tasks`` (tasks with a diverged seed; None below 30 trials) and
-        ``wins`` (the tasks where its mean RMS at T is the lowest).
+        ``wins`` (the tasks where its mean RMS at T is the lowest); per task and per split
+        ``constraints`` (:func:`~agents.bench.results.constraint_summary` of its rows, None
+        where a row has none).
     """
     meta = results["meta"]
     methods = list(meta["settings"]["methods"])
@@ -80,8 +84,10 @@ def suite_summary(results: Mapping[str, Any]) -> dict[str, Any]:
                 continue
             curves = np.array([r["rms_per_trial_m"] for r in rows])
             flags = [diverged(c) for c in curves]
+            cons = [r.get("constraints") for r in rows]
             per_task[name][m] = {
                 "seeds": len(rows),
+                "constraints": None if any(c is None for c in cons) else constraint_summary(cons),
                 "rms_m": {str(t): float(curves[:, t - 1].mean()) for t in trials},
                 "spread_m": {str(t): float(curves[:, t - 1].std()) for t in trials},
                 "diverged_seeds": None if flags[0] is None else int(sum(flags)),
@@ -106,7 +112,11 @@ def suite_summary(results: Mapping[str, Any]) -> dict[str, Any]:
                 and per_task[n][m]["rms_m"][str(t_last)]
                 == min(v["rms_m"][str(t_last)] for v in per_task[n].values())
             ]
+            cons = [per_task[n][m]["constraints"] for n in names if m in per_task[n]]
             out[m] = {
+                "constraints": None
+                if not cons or any(c is None for c in cons)
+                else constraint_summary(cons),
                 "median_ratio_to_zn_pid": float(np.median(ratios)) if ratios else None,
                 "repeatable_tasks": len(ratios),
                 "diverged_tasks": None if any(d is None for d in div) else sum(d > 0 for d in div),
@@ -114,6 +124,26 @@ def suite_summary(results: Mapping[str, Any]) -> dict[str, Any]:
             }
         splits[split] = out
     return {"trial": t_last, "trials": trials, "tasks": per_task, "splits": splits}
+
+
+def constraint_cells(c: Mapping[str, float] | None) -> str:
+    """Four markdown cells of constraint figures
+    (:func:`agents.bench.results.constraint_summary`): violations / impacts per trial, the
+    largest impact energy [mJ], the peak speed [m/s] and pressure [bar abs]; "–" each for None.
+
+    Args:
+        c: the constraint figures, or None (not recorded).
+
+    Returns:
+        The cells joined by `` | `` (no outer bars).
+    """
+    if c is None:
+        return "– | – | – | –"
+    return (
+        f"{c['violations_per_trial']:.1f} / {c['impacts_per_trial']:.1f} "
+        f"| {1e3 * c['max_impact_energy_j']:.2f} | {c['peak_speed_m_s']:.3f} "
+        f"| {1e-5 * c['peak_pressure_pa']:.2f}"
+    )
 
 
 def suite_markdown(results: Mapping[str, Any], split: str | None = None) -> str:
@@ -179,4 +209,18 @@ def suite_markdown(results: Mapping[str, Any], split: str | None = None) -> str:
             div = "–" if a["diverged_tasks"] is None else f"{a['diverged_tasks']} / {len(names)}"
             lines.append(f"| {m} | {ratio} | {div} | {len(a['wins'])} / {len(names)} |")
         lines.append("")
+        if any(agg[m]["constraints"] is not None for m in methods):
+            lines += [
+                f"**{sp} constraints** over the split's tasks and seeds, every evaluation trial: "
+                "steps with a limit exceeded and steps with an end-cap contact per trial (means); "
+                "the hardest end-cap contact, the highest piston speed and chamber pressure "
+                "(maxima); – where a row did not record them",
+                "",
+                "| method | violations / impacts per trial | max impact [mJ] | peak speed [m/s] "
+                "| peak pressure [bar abs] |",
+                "|---|---:|---:|---:|---:|",
+            ]
+            for m in methods:
+                lines.append(f"| {m} | {constraint_cells(agg[m]['constraints'])} |")
+            lines.append("")
     return "\n".join(lines).rstrip() + "\n"

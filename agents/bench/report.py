@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.bench.aggregate import suite_markdown
+from agents.bench.aggregate import constraint_cells, suite_markdown
 from agents.bench.plots import bench_plots, suite_plots
 from agents.bench.results import load_record, summarize_run, upgrade
 from agents.core.diagnosis import HIGH_HZ
@@ -40,12 +40,19 @@ def table(summary: Mapping[str, Any], target: float) -> str:
     Returns:
         The markdown table (its header only when ``summary`` has no rows).
     """
+    shown = any(s.get("constraints") for m, s in summary.items() if m != "headline")
+    cons_head = (
+        "| violations / impacts per trial | max impact [mJ] | peak speed [m/s] "
+        "| peak pressure [bar abs] "
+        if shown
+        else ""
+    )
     lines = [
         "| method | final RMS [mm] (mean ± std over seeds) | repeatable / non-rep. [mm] "
-        "| IAE [mm s] | max abs e [mm] | u RMS / above 50 Hz "
+        f"| IAE [mm s] | max abs e [mm] | u RMS / above 50 Hz {cons_head}"
         f"| env steps total (incl. tuning) | steps to RMS ≤ {target * 1e3:g} mm, median of seeds "
         "(w/o / with tuning) | wall [s] |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "|---|" + "---:|" * (12 if shown else 8),
     ]
     for m, s in summary.items():
         if m == "headline":
@@ -66,11 +73,12 @@ def table(summary: Mapping[str, Any], target: float) -> str:
             else f"{1e3 * d['repeatable_rms_m']:.3f} / {1e3 * d['nonrepeatable_rms_m']:.3f}"
         )
         effort = "–" if d is None else f"{d['u_rms']:.3f} / {d['u_rms_above_high']:.3f}"
+        safety = f"{constraint_cells(s.get('constraints'))} | " if shown else ""
         name = f"{m} (model access)" if s.get("model_access") else m
         lines.append(
             f"| {name} | {1e3 * s['final_rms_m'][0]:.3f}{spread} | {split} "
-            f"| {1e3 * s['iae_m_s'][0]:.3f} | {1e3 * s['max_abs_e_m'][0]:.2f} | {effort} "
-            f"| {s['total_steps'][0]:,.0f} | {fmt(reach['without_tuning'])} / "
+            f"| {1e3 * s['iae_m_s'][0]:.3f} | {1e3 * s['max_abs_e_m'][0]:.2f} | {effort} | {safety}"
+            f"{s['total_steps'][0]:,.0f} | {fmt(reach['without_tuning'])} / "
             f"{fmt(reach['with_tuning'])} | {s['wall_s'][0]:.1f} |"
         )
     notes = []
@@ -180,8 +188,9 @@ def column_notes(
         f"{HIGH_HZ:g} Hz (chatter). On the force loop too it is the valve command, not the force "
         f"demand in N.",
         "* **env steps total (incl. tuning)**: every env step of the row per seed: its tuning "
-        "(ZN scans, model identification, grid or GA search, PPO's hyperparameter search and "
-        f"training, a residual policy's base loop) and its {trials} evaluation trials.",
+        "(ZN scans, model identification, grid or GA search, PPO's training, a residual "
+        f"policy's base loop) and its {trials} evaluation trials; design-time searches are "
+        "beside it (docs/ledger.md).",
         f"* **steps to RMS ≤ {target * 1e3:g} mm**: env steps until a trial first has RMS at or "
         "below the target; without tuning: the evaluation trials up to and including it (an RL "
         "row: its training env steps up to the first evaluation that reached it, plus that "
@@ -189,6 +198,18 @@ def column_notes(
         "base loop). Median over seeds; a seed that never reaches it counts as never.",
         "* **wall**: wall-clock time of the row per seed (tuning and evaluation), mean over seeds.",
     ]
+    if any(s.get("constraints") for m, s in summary.items() if m != "headline"):
+        lines.insert(
+            -3,
+            "* **violations / impacts per trial**, **max impact**, **peak speed**, **peak "
+            "pressure**: how the row treats the hardware, from the env's constraint values of "
+            f"the true state (docs/env.md) over all {trials} evaluation trials: the steps with a "
+            "limit exceeded (cost > 0) and the steps with an end-cap contact, per trial (mean "
+            "over seeds); the hardest end-cap contact's kinetic energy ½·M·v², the highest "
+            "piston speed and the highest chamber pressure (maxima over the seeds). The limits "
+            "are the env's defaults unless the task sets others: 10 bar g, 1 m/s, 0.1 J. – "
+            "where the row's run did not record them.",
+        )
     if any(s.get("model_access") for m, s in summary.items() if m != "headline"):
         lines.append(
             "* **(model access)**: the row reads the true plant (an oracle): a bound, not a "

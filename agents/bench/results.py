@@ -35,9 +35,12 @@ from pneumatic_gym.params import SensorParams
 from pneumatic_gym.tasks import Task
 
 __all__ = [
+    "CONSTRAINT_MAXIMA",
+    "CONSTRAINT_MEANS",
     "RESUME_KEYS",
     "SCHEMA",
     "as_tasks",
+    "constraint_summary",
     "custom_task",
     "headline",
     "load_record",
@@ -128,6 +131,29 @@ def steps_to_target(row: Mapping[str, Any], target: float) -> dict[str, int | No
     return {"without_tuning": k * n, "with_tuning": k * n + row["tuning_steps"]}
 
 
+#: the constraint figures a row's ``constraints`` holds: per-trial means (averaged over
+#: seeds), then maxima (the worst seed)
+CONSTRAINT_MEANS = ("violations_per_trial", "impacts_per_trial", "cost_per_trial")
+CONSTRAINT_MAXIMA = ("max_impact_energy_j", "peak_speed_m_s", "peak_pressure_pa")
+
+
+def constraint_summary(rows: Sequence[Mapping[str, float]]) -> dict[str, float]:
+    """The constraint figures of several rows (seeds, or a split's tasks and seeds): the mean of
+    the per-trial counts and costs, the maximum of the peaks (a rating is broken by the worst
+    case, not the mean).
+
+    Args:
+        rows: each a row's ``constraints`` (:func:`agents.core.evaluate.constraint_metrics`),
+            at least one.
+
+    Returns:
+        :data:`CONSTRAINT_MEANS` as means and :data:`CONSTRAINT_MAXIMA` as maxima over ``rows``.
+    """
+    out = {k: float(np.mean([r[k] for r in rows])) for k in CONSTRAINT_MEANS}
+    out.update({k: float(np.max([r[k] for r in rows])) for k in CONSTRAINT_MAXIMA})
+    return out
+
+
 def summarize(
     rows: Sequence[Mapping[str, Any]], target: float, order: Sequence[str]
 ) -> dict[str, Any]:
@@ -147,6 +173,7 @@ def summarize(
         ``final_rms_m`` [m], ``iae_m_s`` [m s], ``max_abs_e_m`` [m], ``total_steps``,
         ``eval_steps`` and ``wall_s`` [s]; ``diagnostics`` (the seeds' mean of the repeatable /
         non-repeatable RMS [m] and the effort RMS [-]; None when a seed has none),
+        ``constraints`` (:func:`constraint_summary` of the seeds; None when a seed has none),
         ``rms_curve_mean_m`` (mean RMS per trial [m]), ``steps_to_target`` (one entry per
         seed) and, for an RL row, ``rl`` (``train_steps``, ``search_steps``, ``base``,
         ``start_rms_m`` [m]). Then ``"headline"`` when :func:`headline` finds one.
@@ -162,6 +189,7 @@ def summarize(
             return [float(v.mean()), float(v.std())]
 
         diag = [r.get("diagnostics") for r in rs]
+        cons = [r.get("constraints") for r in rs]
         family, access = row_family(rs[0])
         out[m] = {
             "family": family,
@@ -172,6 +200,7 @@ def summarize(
                 key: float(np.mean([d[key] for d in diag]))
                 for key in ("repeatable_rms_m", "nonrepeatable_rms_m", "u_rms", "u_rms_above_high")
             },
+            "constraints": None if any(c is None for c in cons) else constraint_summary(cons),
             "seeds": len(rs),
             "final_rms_m": stat("final_rms_m"),
             "iae_m_s": stat("iae_m_s"),

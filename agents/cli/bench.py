@@ -19,6 +19,7 @@ from agents.cli.common import check_writable, positive_float, positive_int
 from agents.core.settings import MethodConfig, SettingError, add_options, collect
 from pneumatic_gym import tasks as suite
 from pneumatic_gym.config import TrialConfig
+from pneumatic_gym.params import LimitParams
 from pneumatic_gym.references import REFERENCES
 from pneumatic_gym.tasks import Task
 
@@ -93,6 +94,53 @@ def expand_methods(spec: str, loop: str | None) -> list[str]:
 #: the trial-configuration fields the bench exposes as options (the others are structured:
 #: plant, sensor, disturbance, randomization)
 _TASK_FIELDS = ("reference", "duration", "dt", "substeps", "init_error_std", "error_scale")
+
+
+#: the limits ``--limits`` sets, with their units
+_LIMIT_UNITS = {
+    "max_pressure": "Pa abs",
+    "max_speed": "m/s",
+    "max_impact_energy": "J",
+    "max_tracking_error": "m",
+}
+
+
+def parse_limits(spec: str) -> dict[str, Any]:
+    """The ``--limits`` value as :class:`~pneumatic_gym.params.LimitParams` fields.
+
+    Args:
+        spec: comma-separated ``LIMIT=VALUE`` (a number, or ``none``).
+
+    Returns:
+        The fields given, checked by building the :class:`LimitParams` they make.
+
+    Raises:
+        ValueError: an unknown name, a malformed or out-of-range value (naming it).
+    """
+    out: dict[str, Any] = {}
+    for part in (p.strip() for p in spec.split(",")):
+        if not part:
+            continue
+        name, eq, value = part.partition("=")
+        name, value = name.strip(), value.strip().lower()
+        if not eq:
+            raise ValueError(f"{part!r} is not LIMIT=VALUE")
+        if name == "terminate_on_violation":
+            raise ValueError(
+                "terminate_on_violation is not a benchmark setting: every benchmark trial runs "
+                "to its end, so that every row is measured over the same samples"
+            )
+        if name in _LIMIT_UNITS:
+            try:
+                out[name] = None if value == "none" else float(value)
+            except ValueError:
+                raise ValueError(f"{name} must be a number or none, got {value!r}") from None
+        else:
+            raise ValueError(f"unknown limit {name!r} (known: {', '.join(_LIMIT_UNITS)})")
+    if not out:
+        raise ValueError("name at least one LIMIT=VALUE")
+    LimitParams(**out)  # raises naming a bad value
+    return out
 
 
 def bench_parser(rows: Sequence[str] = ()) -> argparse.ArgumentParser:
@@ -208,6 +256,14 @@ def bench_parser(rows: Sequence[str] = ()) -> argparse.ArgumentParser:
             else f"{f.metadata['help']} (default {f.default})",
             **kw,
         )
+    task.add_argument(
+        "--limits",
+        default=None,
+        metavar="LIMIT=VALUE,...",
+        help="the env's constraint limits on every task, the others at their defaults (e.g. "
+        "max_tracking_error=0.005,max_speed=0.5; none switches one off): "
+        + ", ".join(f"{n} [{u}]" for n, u in _LIMIT_UNITS.items()),
+    )
     add_options(
         p.add_argument_group(
             "methods (each option names the methods it applies to; --<method>.<option> for one)"
@@ -318,6 +374,11 @@ def parse_bench(argv: Sequence[str] | None) -> BenchRequest:
     if ns.trials < 2:
         ap.error("--trials must be ≥ 2 (trial 1 of a learner is its first-trial controller)")
     task_kw = {k.split(":", 1)[1]: v for k, v in vars(ns).items() if k.startswith("task:")}
+    if ns.limits is not None:
+        try:
+            task_kw["limits"] = parse_limits(ns.limits)
+        except ValueError as exc:
+            ap.error(f"--limits: {exc}")
     try:
         tasks = select_tasks(ns.task, task_kw)
     except ValueError as exc:

@@ -25,6 +25,7 @@ from agents.core.rig import Rig, TruthAccessError, withhold_truth
 from pneumatic_gym.vector_env import PneumaticServoVectorEnv
 
 __all__ = [
+    "SAFETY_KEYS",
     "Actuator",
     "EpisodicAgent",
     "Feedback",
@@ -34,6 +35,36 @@ __all__ = [
     "run_trials",
     "trial_seeds",
 ]
+
+
+#: the per-trial constraint figures of :attr:`TrialRecord.safety`: counts and sums over the
+#: trial's steps, then maxima
+SAFETY_KEYS = (
+    "violations",
+    "impacts",
+    "cost",
+    "max_impact_energy_j",
+    "peak_speed_m_s",
+    "peak_pressure_pa",
+)
+
+
+class _Safety:
+    """Accumulates :attr:`TrialRecord.safety` from the steps' ``info`` (float[B] each)."""
+
+    def __init__(self, batch: int) -> None:
+        self.v = {k: np.zeros(batch) for k in SAFETY_KEYS}
+
+    def add(self, info: Mapping[str, np.ndarray]) -> None:
+        v = self.v
+        cost = np.asarray(info["cost"], dtype=np.float64)
+        energy = np.asarray(info["impact_energy"], dtype=np.float64)
+        v["violations"] += cost > 0.0
+        v["impacts"] += energy > 0.0
+        v["cost"] += cost
+        np.maximum(v["max_impact_energy_j"], energy, out=v["max_impact_energy_j"])
+        np.maximum(v["peak_speed_m_s"], info["piston_speed"], out=v["peak_speed_m_s"])
+        np.maximum(v["peak_pressure_pa"], info["peak_pressure"], out=v["peak_pressure_pa"])
 
 
 class Feedback(Protocol):
@@ -81,6 +112,11 @@ class TrialRecord:
         efforts: the agent's split of its command, e.g. ``{"u_l": …, "u_f": …}``, float64[B, N].
         rms_true, rms_meas: float64[B] eq.(22) over samples 1…N [m]; ``rms_true`` None as
             ``y_true``.
+        safety: what the env's constraint values (the true state) gave over the trial's N
+            steps, float64[B] each (:data:`SAFETY_KEYS`): ``violations`` (steps with cost > 0),
+            ``impacts`` (steps with an end-cap contact), ``cost`` (the sum of the step costs),
+            ``max_impact_energy_j`` [J], ``peak_speed_m_s`` [m/s], ``peak_pressure_pa``
+            [Pa abs]; None as ``y_true``.
     """
 
     trial: int
@@ -92,10 +128,11 @@ class TrialRecord:
     efforts: dict[str, np.ndarray]
     rms_true: np.ndarray | None
     rms_meas: np.ndarray
+    safety: dict[str, np.ndarray] | None = None
 
     def measured(self) -> TrialRecord:
         """This record without what no sensor measures (what an agent's ``end_trial`` gets)."""
-        return dataclasses.replace(self, y_true=None, rms_true=None)
+        return dataclasses.replace(self, y_true=None, rms_true=None, safety=None)
 
     @property
     def error(self) -> np.ndarray:
@@ -317,6 +354,7 @@ def run_trials(
         obs, info = be.reset(seeds[j])
         y_ref = np.asarray(be.env.unwrapped.reference, dtype=np.float64)
         truth = "y_true" in info
+        safety = _Safety(b) if truth and "cost" in info else None
         if truth:
             y_true[:, 0] = info["y_true"]
         y_meas[:, 0] = info["y_meas"]
@@ -327,6 +365,8 @@ def run_trials(
             obs, info, done = be.step(action.reshape(b, 1))
             if truth:
                 y_true[:, k + 1] = info["y_true"]
+                if safety is not None:
+                    safety.add(info)
             y_meas[:, k + 1], u[:, k] = info["y_meas"], info["u"]
         if not done:
             raise RuntimeError("the env did not end the trial after n_steps steps")
@@ -343,6 +383,7 @@ def run_trials(
             {k: v.copy() for k, v in agent.efforts().items()},
             rms_t[j].copy() if truth else None,
             rms_m[j].copy(),
+            None if safety is None else safety.v,
         )
         agent.end_trial(rec.measured())
         if keep == "all" or (keep == "last" and j == n_trials - 1):

@@ -3,7 +3,9 @@
 :func:`evaluate` runs a tuned agent for ``trials`` trials on a task's run-on configuration with
 the seed key :data:`EVAL_SEED_KEY` (distinct from every tuning run's), and returns the history
 and the row metrics: RMS per trial (eq.(22), true position), final RMS, IAE and max |e| of the
-final trial, env steps, and the diagnosis of the last :data:`DIAGNOSED_TRIALS` trials.
+final trial, env steps, the diagnosis of the last :data:`DIAGNOSED_TRIALS` trials, and the
+constraint figures over every evaluation trial (:func:`constraint_metrics`: how the row treats the
+hardware, from the env's constraint values of the true state).
 """
 
 from __future__ import annotations
@@ -14,11 +16,18 @@ import gymnasium as gym
 import numpy as np
 
 import pneumatic_gym  # noqa: F401  (registers the env)
-from agents.core.agent import EpisodicAgent, History, TrialRecord, run_trials, trial_seeds
+from agents.core.agent import (
+    SAFETY_KEYS,
+    EpisodicAgent,
+    History,
+    TrialRecord,
+    run_trials,
+    trial_seeds,
+)
 from agents.core.diagnosis import diagnose_records
 from pneumatic_gym.config import TrialConfig
 
-__all__ = ["DIAGNOSED_TRIALS", "EVAL_SEED_KEY", "evaluate", "trial_metrics"]
+__all__ = ["DIAGNOSED_TRIALS", "EVAL_SEED_KEY", "constraint_metrics", "evaluate", "trial_metrics"]
 
 #: extra key of the evaluation trials' seeds: distinct from every tuning run's
 EVAL_SEED_KEY = 0xE7A1
@@ -40,6 +49,33 @@ def trial_metrics(rec: TrialRecord) -> dict[str, float]:
     return {"iae_m_s": float(np.sum(np.abs(e)) * dt), "max_abs_e_m": float(np.max(np.abs(e)))}
 
 
+def constraint_metrics(records: list[TrialRecord]) -> dict[str, float] | None:
+    """The constraint columns of plant 0 over ``records`` (every evaluation trial: an ILC's
+    first trials treat the hardware as it does, not only its last).
+
+    Args:
+        records: trial records with :attr:`~agents.core.agent.TrialRecord.safety`.
+
+    Returns:
+        ``violations_per_trial`` and ``impacts_per_trial`` (means over the trials of the steps
+        with cost > 0 and of the steps with an end-cap contact), ``cost_per_trial`` (mean of the
+        trials' summed cost), and the maxima over the trials of ``max_impact_energy_j`` [J],
+        ``peak_speed_m_s`` [m/s] and ``peak_pressure_pa`` [Pa abs]; None when a record has no
+        safety figures (an env without constraint values, or the truth withheld).
+    """
+    if not records or any(r.safety is None for r in records):
+        return None
+    s = {k: np.array([r.safety[k][0] for r in records]) for k in SAFETY_KEYS}  # type: ignore[index]
+    return {
+        "violations_per_trial": float(s["violations"].mean()),
+        "impacts_per_trial": float(s["impacts"].mean()),
+        "cost_per_trial": float(s["cost"].mean()),
+        "max_impact_energy_j": float(s["max_impact_energy_j"].max()),
+        "peak_speed_m_s": float(s["peak_speed_m_s"].max()),
+        "peak_pressure_pa": float(s["peak_pressure_pa"].max()),
+    }
+
+
 def evaluate(
     task: TrialConfig, agent: EpisodicAgent, trials: int, seed: int
 ) -> tuple[History, dict[str, Any]]:
@@ -55,7 +91,8 @@ def evaluate(
     Returns:
         (the :class:`History`, every trial kept; the metrics: ``rms_per_trial_m``,
         ``final_rms_m`` [m], ``iae_m_s`` [m s], ``max_abs_e_m`` [m], ``eval_steps``,
-        ``best_trial`` (1-based), ``diagnostics`` (:class:`Diagnosis` as a dict)).
+        ``best_trial`` (1-based), ``diagnostics`` (:class:`Diagnosis` as a dict),
+        ``constraints`` (:func:`constraint_metrics` over every trial)).
     """
     env = gym.make("PneumaticServo-v0", config=task)
     seeds = trial_seeds(seed, trials, 1, EVAL_SEED_KEY)
@@ -69,5 +106,6 @@ def evaluate(
         "eval_steps": hist.env_steps,
         "best_trial": int(np.argmin(rms)) + 1,
         "diagnostics": diagnose_records(hist.records[-DIAGNOSED_TRIALS:]).to_dict(),
+        "constraints": constraint_metrics(hist.records),
     }
     return hist, out

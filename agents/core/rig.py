@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any, TypeVar
 
 import gymnasium as gym
@@ -36,6 +36,7 @@ import numpy as np
 
 from pneumatic_gym.config import TrialConfig, field_names
 from pneumatic_gym.env import PneumaticServoEnv
+from pneumatic_gym.params import LimitParams
 from pneumatic_gym.vector_env import PneumaticServoVectorEnv
 
 __all__ = [
@@ -117,6 +118,10 @@ class Datasheet:
         pressure_noise_std: the pressure sensors' stated noise (RMS) [Pa].
         pressure_resolution: their quantization step [Pa] (0: none stated).
         command_range: the valve command's range (low, high) [-].
+        ratings: the cylinder's ratings and the user's envelope, the env's ``limits``
+            (:class:`~pneumatic_gym.params.LimitParams`: maximum pressure [Pa abs], speed
+            [m/s], impact energy [J], tracking error [m]; None where not rated): a catalogue
+            states them, so a method may read them.
     """
 
     bore: float
@@ -129,6 +134,7 @@ class Datasheet:
     pressure_noise_std: float
     pressure_resolution: float
     command_range: tuple[float, float] = (-1.0, 1.0)
+    ratings: LimitParams = field(default_factory=LimitParams)
 
     @classmethod
     def of(cls, task: TrialConfig) -> Datasheet:
@@ -151,6 +157,7 @@ class Datasheet:
             position_resolution=float(s.resolution),
             pressure_noise_std=float(s.pressure_noise_std),
             pressure_resolution=float(s.pressure_resolution),
+            ratings=task.limits,
         )
 
     @property

@@ -38,7 +38,7 @@ from agents.ilc.configs import (
 )
 from agents.methods import learners, loops
 from agents.methods.loops import force_model_for, zn_for
-from agents.rl.configs import PPOConfig, PPOResidualConfig
+from agents.rl.configs import PPOConfig, PPOLagrangianConfig, PPOResidualConfig
 
 __all__ = [
     "FORCE_LOOP_DEFAULTS",
@@ -177,6 +177,16 @@ register_method(
     learns=False,
     family="rl",
     default=True,
+    cost=100.0,
+)
+register_method(
+    "ppo-lagrangian",
+    summary="PPO with the measured constraint cost as a Lagrangian penalty (safe RL, rl extra)",
+    config_cls=PPOLagrangianConfig,
+    build=learners.ppo_lagrangian,
+    check=learners.check_rl,
+    learns=False,
+    family="rl",
     cost=100.0,
 )
 register_method(

@@ -39,7 +39,8 @@ from agents.ilc.noilc import NOILCAgent, identify_response
 from agents.ilc.wavelet import lowpass
 from agents.ilc.wilc import TFWILCAgent, WaveletILCAgent, WILCSpec
 from agents.methods.loops import zn_for
-from agents.rl.configs import PPOConfig, RLIOConfig
+from agents.rl.configs import PPOConfig, PPOLagrangianConfig, RLIOConfig
+from agents.rl.safety import Lagrangian
 from pneumatic_gym.config import TrialConfig
 
 __all__ = [
@@ -54,6 +55,7 @@ __all__ = [
     "oracle",
     "p_ilc",
     "ppo",
+    "ppo_lagrangian",
     "ppo_residual",
     "q_ilc",
     "repeatable",
@@ -369,7 +371,7 @@ def oracle(ctx: Context, cfg: OracleConfig, loop: Loop) -> Built:
     return Built(agent, None, info, {"oracle": res})
 
 
-def _train(ctx: Context, cfg: PPOConfig, base: Any) -> Built:
+def _train(ctx: Context, cfg: PPOConfig, base: Any, cost: Any = None) -> Built:
     from agents.rl.ppo import train_ppo
 
     res = train_ppo(
@@ -379,6 +381,7 @@ def _train(ctx: Context, cfg: PPOConfig, base: Any) -> Built:
         base=base,
         tensorboard_log=None if ctx.log_dir is None else str(Path(ctx.log_dir) / "tensorboard"),
         progress=ctx.progress,
+        cost=cost,
     )
     info = {
         "curve": res.curve,
@@ -405,6 +408,26 @@ def ppo(ctx: Context, cfg: PPOConfig) -> Built:
         The built agent.
     """
     return _train(ctx, cfg, None)
+
+
+def ppo_lagrangian(ctx: Context, cfg: PPOLagrangianConfig) -> Built:
+    """``ppo-lagrangian``: PPO whose reward is penalized by λ times the constraint cost measured
+    from the sensors against the datasheet's ratings, λ by dual ascent
+    (:mod:`agents.rl.safety`); ``info["lagrangian"]`` holds λ and the mean trial cost after
+    every update.
+
+    Args:
+        ctx: the build context.
+        cfg: its settings.
+
+    Returns:
+        The built agent.
+    """
+    cost = Lagrangian(cfg.ppo_cost_penalty, cfg.ppo_cost_lr, cfg.ppo_cost_budget, ctx.rig.n_steps)
+    built = _train(ctx, cfg, None, cost)
+    built.agent.name = "PPO-Lagrangian"
+    built.info["lagrangian"] = [list(h) for h in cost.history]
+    return built
 
 
 def ppo_residual(ctx: Context, cfg: PPOConfig, loop: Loop) -> Built:

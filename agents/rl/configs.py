@@ -8,7 +8,7 @@ from typing import Any
 
 from agents.core.settings import MethodConfig, setting
 
-__all__ = ["PPOConfig", "PPOResidualConfig", "RLIOConfig"]
+__all__ = ["PPOConfig", "PPOLagrangianConfig", "PPOResidualConfig", "RLIOConfig"]
 
 
 @dataclass(frozen=True)
@@ -271,4 +271,39 @@ class PPOResidualConfig(PPOConfig):
         "env steps of the design-time hyperparameter search behind these defaults (recorded "
         "beside every seed's budget, not in it)",
         low=0,
+    )
+
+
+@dataclass(frozen=True)
+class PPOLagrangianConfig(PPOConfig):
+    """``ppo-lagrangian``: PPO with the constraint cost as a Lagrangian penalty (safe RL,
+    :mod:`agents.rl.safety`): the reward is the env's minus λ times the cost measured from the
+    sensors against the datasheet's ratings, and λ rises by dual ascent while the mean cost
+    per trial exceeds the budget. Its PPO hyperparameters are plain PPO's (its search; none of
+    its own), so the row differs from ``ppo`` only by the cost.
+
+    The cost settings are set by reasoning, not tuned: λ starts at 0 (plain PPO until a limit is
+    exceeded), and a step size of 0.05 per unit of trial cost doubles the penalty's weight
+    against the tracking reward within some tens of updates at the violations plain PPO shows.
+
+    The fields are :class:`PPOConfig`'s (and :class:`RLIOConfig`'s), and:
+
+    Attributes:
+        ppo_cost_penalty: λ at the start of training, in [0, 1e6].
+        ppo_cost_lr: the dual step size η per update and unit of mean trial cost above the
+            budget, in [0, 1e6] (0: a fixed penalty λ, cost shaping).
+        ppo_cost_budget: the allowed mean cost per trial, in [0, 1e6] (0: none).
+    """
+
+    ppo_cost_penalty: float = setting(
+        0.0, "PPO-Lagrangian: the penalty λ at the start", low=0.0, high=1e6
+    )
+    ppo_cost_lr: float = setting(
+        0.05,
+        "PPO-Lagrangian: dual step size per unit of trial cost above the budget",
+        low=0.0,
+        high=1e6,
+    )
+    ppo_cost_budget: float = setting(
+        0.0, "PPO-Lagrangian: the allowed mean cost per trial (0: none)", low=0.0, high=1e6
     )

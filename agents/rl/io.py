@@ -143,6 +143,12 @@ class PolicyIO:
         self._v += (self.dt / (tau + self.dt)) * (dy - self._v)
         self._y, self._k = y, k
 
+    @property
+    def velocity(self) -> np.ndarray:
+        """float64[B] the velocity estimate of the last recorded step [m/s]: the differenced
+        measured position through the ``rl_velocity_tau`` low-pass."""
+        return self._v
+
     def due(self) -> bool:
         """Whether the policy acts at this step (every ``rl_repeat`` steps from k = 0)."""
         return int(self._k[0]) % self.spec.rl_repeat == 0

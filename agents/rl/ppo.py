@@ -17,6 +17,7 @@ from typing import Any
 
 from agents.core.agent import EpisodicAgent
 from agents.rl.configs import PPOConfig
+from agents.rl.safety import Lagrangian
 from agents.rl.sb3 import MixtureVecEnv, PolicyAgent, PolicyVecEnv, TrainResult, train_sb3
 from pneumatic_gym.config import TrialConfig
 
@@ -51,6 +52,7 @@ def train_ppo(
     progress: bool = False,
     on_eval: Callable[[int, float], bool] | None = None,
     tasks: Sequence[TrialConfig] | None = None,
+    cost: Lagrangian | None = None,
 ) -> TrainResult:
     """Train PPO with ``config`` (see :func:`agents.rl.sb3.train_sb3`).
 
@@ -66,6 +68,8 @@ def train_ppo(
         progress: show a progress bar.
         on_eval: called with (env steps, RMS [m]) after each evaluation; False stops.
         tasks: several tasks at once instead of ``task`` (domain randomization).
+        cost: a safe-RL training's Lagrange multiplier (None: none; see
+            :func:`agents.rl.sb3.train_sb3`).
 
     Returns:
         The :class:`~agents.rl.sb3.TrainResult`.
@@ -89,4 +93,5 @@ def train_ppo(
         on_eval=on_eval,
         policy_steps_per_update=int(hp["n_steps"]),
         desc="PPO",
+        cost=cost,
     )

@@ -38,6 +38,7 @@ from agents.core.progress import bar as progress_bar
 from agents.core.rig import Rig, as_rig
 from agents.rl.configs import RLIOConfig
 from agents.rl.io import PolicyIO
+from agents.rl.safety import Lagrangian, measured_cost
 from pneumatic_gym.config import TrialConfig
 from pneumatic_gym.observation import OBS_DIM
 from pneumatic_gym.sb3 import SB3VecEnv
@@ -337,6 +338,9 @@ class PolicyVecEnv(SB3VecEnv):
             own).
         spec: the IO settings.
         base: a factory of the residual's feedback law (None: no residual); called once.
+        cost: the Lagrange multiplier of a safe-RL training (None: none): each env step's
+            :func:`~agents.rl.safety.measured_cost` on the rig's ratings goes to it, and the
+            reward of a policy step is the env's minus λ times the summed cost.
     """
 
     def __init__(
@@ -345,9 +349,11 @@ class PolicyVecEnv(SB3VecEnv):
         task: Rig | TrialConfig,
         spec: RLIOConfig,
         base: Callable[[], EpisodicAgent] | None = None,
+        cost: Lagrangian | None = None,
     ) -> None:
         task = as_rig(task)
         super().__init__(num_envs, venv=task.vector_env(num_envs))
+        self.cost, self._ratings = cost, task.datasheet.ratings
         self.io = PolicyIO(spec, task, None if base is None else base())
         self.observation_space = self.io.observation_space()
         self._obs = np.zeros((num_envs, OBS_DIM), np.float32)
@@ -374,6 +380,10 @@ class PolicyVecEnv(SB3VecEnv):
             obs, rew, term, trunc, info = self.venv.step(u[:, None])
             reward += rew
             self.io.record(info)
+            if self.cost is not None:
+                c = measured_cost(info, self.io.velocity, self._ratings)
+                self.cost.add(c)
+                reward -= self.cost.penalty * c
             self._obs, self._info = obs, info
             done = term | trunc
             if done.any():
@@ -539,9 +549,10 @@ class _EvalCallback(BaseCallback):
         progress: Any,
         repeat: int,
         on_eval: Callable[[int, float], bool] | None = None,
+        cost: Lagrangian | None = None,
     ) -> None:
         super().__init__()
-        self.on_eval = on_eval
+        self.on_eval, self.cost = on_eval, cost
         self.vecnorm, self.ios, self.every, self.repeat = vecnorm, list(ios), every, repeat
         self.seed, self.progress = (
             seed,
@@ -562,6 +573,10 @@ class _EvalCallback(BaseCallback):
             self.eval_steps += hist.env_steps
             rms.append(float(hist.rms_meas[-1, 0]))
         return float(np.mean(rms))
+
+    def _on_rollout_end(self) -> None:
+        if self.cost is not None:  # the dual step of a safe-RL training
+            self.cost.update(self.num_timesteps * self.repeat)
 
     def _on_step(self) -> bool:
         t = self.num_timesteps * self.repeat  # env steps (a policy step holds ``repeat``)
@@ -594,6 +609,7 @@ def train_sb3(
     on_eval: Callable[[int, float], bool] | None = None,
     policy_steps_per_update: int = 1,
     desc: str | None = None,
+    cost: Lagrangian | None = None,
 ) -> TrainResult:
     """Train an SB3 algorithm on ``task`` through the policy IO ``spec``.
 
@@ -629,6 +645,9 @@ def train_sb3(
         policy_steps_per_update: the algorithm learns in whole chunks of this many policy
             steps per env (a PPO rollout); the progress bar's total is rounded up to them.
         desc: the progress bar's label (default: the algorithm's name).
+        cost: a safe-RL training's Lagrange multiplier (:class:`~agents.rl.safety.Lagrangian`,
+            one task only): the reward is penalized by λ times the measured cost, and λ is
+            updated at every rollout's end (its ``history`` records it). None: no cost.
 
     Returns:
         The :class:`TrainResult`.
@@ -640,6 +659,8 @@ def train_sb3(
         raise ValueError("total_steps, n_envs and eval_every_trials must be positive")
     if tasks is not None and task is not None:
         raise ValueError("give task or tasks, not both")
+    if cost is not None and tasks is not None:
+        raise ValueError("a safe-RL cost trains on one task: give task, not tasks")
     tasks = [as_rig(task)] if tasks is None else [as_rig(t) for t in tasks]
     if not tasks:
         raise ValueError("tasks must not be empty")
@@ -656,7 +677,7 @@ def train_sb3(
         if isinstance(act, str):
             hp["policy_kwargs"]["activation_fn"] = _ACTIVATIONS[act]
     vec: PolicyVecEnv | MixtureVecEnv = (
-        PolicyVecEnv(n_envs, task, spec, base)
+        PolicyVecEnv(n_envs, task, spec, base, cost)
         if len(tasks) == 1
         else MixtureVecEnv(tasks, n_envs, spec, base)
     )
@@ -688,7 +709,9 @@ def train_sb3(
         enabled=progress,
     )
     ios = [vec.io] if isinstance(vec, PolicyVecEnv) else [p.io for p in vec.parts]
-    cb = _EvalCallback(vecnorm, ios, eval_every_trials * task.n_steps, seed, bar, repeat, on_eval)
+    cb = _EvalCallback(
+        vecnorm, ios, eval_every_trials * task.n_steps, seed, bar, repeat, on_eval, cost
+    )
     t0 = time.perf_counter()
     model.learn(total_timesteps=-(-total_steps // repeat), callback=cb)
     wall = time.perf_counter() - t0
