@@ -247,15 +247,22 @@ def _curves(name: str) -> dict[str, Any]:
 
 
 def _precision() -> str:
-    from agents.bench.aggregate import diverged
+    from agents.bench.aggregate import constraint_cells, diverged
     from agents.bench.results import summarize_run, upgrade
 
     curves = _curves("precision")
     rows = summarize_run(upgrade(_load("precision")))["default"]
+    shown = any(rows[m].get("constraints") for m in curves)
     lines = [
         "| method | loop | trial 1 | trial 10 (min–max) | trial 30 | trial 100 | repeatable / "
-        "non-rep. | u > 50 Hz | diverged by 100 |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+        "non-rep. | u > 50 Hz | diverged by 100 |"
+        + (
+            " violations / impacts per trial | max impact [mJ] | peak speed [m/s] | peak "
+            "pressure [bar abs] |"
+            if shown
+            else ""
+        ),
+        "|---|---|" + "---:|" * (11 if shown else 7),
     ]
     for m, c in curves.items():
         mean = c.mean(axis=0)
@@ -271,6 +278,7 @@ def _precision() -> str:
             f"| {m} | {LOOP.get(m, '?')} | {1e3 * mean[0]:.3f} | {1e3 * mean[9]:.3f} "
             f"({1e3 * c[:, 9].min():.3f}–{1e3 * c[:, 9].max():.3f}) | {1e3 * mean[29]:.3f} | "
             f"{1e3 * mean[99]:.3f} | {split} | {high} | {div} / {len(c)} |"
+            + (f" {constraint_cells(rows[m].get('constraints'))} |" if shown else "")
         )
     return "\n".join(lines)
 
