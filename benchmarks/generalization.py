@@ -190,8 +190,10 @@ def _relearners() -> dict[str, Any]:
 
 def markdown(res: dict[str, Any]) -> str:
     """The generalization table [mm]: trial-1 RMS per test task (mean over seeds × evaluation
-    seeds; PPO with its seed range), the relearners' trials 1 / 10, inside or outside."""
+    seeds; PPO with its seed range), the relearners' trials 1 / 10 (read from their committed
+    runs now, not the copy the run stored: a re-run of those shows here), inside or outside."""
     rl = res["ppo"]
+    relearners = _relearners()
     k = len(next(iter(rl[0]["test_trials"].values()))[0]) if "test_trials" in rl[0] else 1
     last = f" | ppo-dr, trial {k}" if k > 1 else ""
     lines = [
@@ -207,7 +209,7 @@ def markdown(res: dict[str, Any]) -> str:
         ]
         rel = []
         for m in RELEARNERS:
-            v = res["relearners"][m].get(t)
+            v = relearners[m].get(t)
             rel.append(
                 "–" if v is None else f"{1e3 * v['trial1_m']:.2f} / {1e3 * v['trial10_m']:.2f}"
             )
