@@ -50,6 +50,7 @@ SOURCES = {
     "oracle": FIGURES / "oracle" / "oracle_default_ga.json",
     "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
     "precision": FIGURES / "precision" / "results.json",
+    "safe_rl": FIGURES / "safe_rl" / "results.json",
     "force_suite": FIGURES / "tf_dev" / "results.json",
     "force_test": FIGURES / "force_test" / "results.json",
     "force_loop": FIGURES / "force_loop" / "force_loop.json",
@@ -280,6 +281,27 @@ def _precision() -> str:
             f"{1e3 * mean[99]:.3f} | {split} | {high} | {div} / {len(c)} |"
             + (f" {constraint_cells(rows[m].get('constraints'))} |" if shown else "")
         )
+    return "\n".join(lines)
+
+
+def _safe_rl() -> str:
+    """The safe-RL run's table (its rows under its ``--limits``), then PPO-Lagrangian's
+    multiplier λ: its last value and its largest, per seed."""
+    from agents.bench.report import table
+    from agents.bench.results import summarize_run, upgrade
+
+    res = upgrade(_load("safe_rl"))
+    target = res["meta"]["settings"]["target_mm"] * 1e-3
+    lines = [table(summarize_run(res)["default"], target)]
+    lag = [r for r in res["runs"] if r["method"] == "ppo-lagrangian"]
+    if lag:
+        cells = []
+        for r in sorted(lag, key=lambda r: r["seed"]):
+            h = r["info"]["lagrangian"]
+            peak = max(x[1] for x in h) if h else 0.0
+            last = h[-1][1] if h else 0.0
+            cells.append(f"seed {r['seed']}: {last:.3g} (largest {peak:.3g})")
+        lines += ["", "PPO-Lagrangian's λ at the end of training: " + "; ".join(cells) + "."]
     return "\n".join(lines)
 
 
@@ -659,6 +681,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "oracle": _oracle,
     "diagnostics": _diagnostics,
     "precision": _precision,
+    "safe_rl": _safe_rl,
     "force_suite": _force_suite,
     "force_test": lambda: _force_suite(("suite", "force_test"), "force_test"),
     "force_loop": _force_loop,
