@@ -3,19 +3,21 @@
     python -m benchmarks.search_margins benchmarks/figures/ppo_search/search.json [...]
 
 A search that ran on the true RMS is replayed on its own records: every decision it made is a
-comparison of RMS values (TPE's split of the trials into good and bad ones ranks them; the
-median pruner compares a trial's value at a step with the median of the others' at that step;
-the second rung takes the best settings of the first and picks the lowest mean over its seeds).
+comparison of RMS values (TPE's split of the trials into good and bad ones ranks them; Optuna's
+median pruner compares the best value a trial has reported so far, over all its reports, with
+the median of the completed trials' values at the same step, and prunes when it is worse; the
+second rung takes the best settings of the first and picks the lowest mean over its seeds).
 The measured RMS of a trial differs from its true RMS by at most the RMS of that trial's sensor
 noise (the triangle inequality: | ‖e + n‖ − ‖e‖ | ≤ ‖n‖ over the same samples), so no comparison
 whose margin exceeds twice that bound can come out otherwise on the measured RMS, and a search
 whose every margin does would have proposed, pruned and chosen the same settings.
 
 The bound taken is :data:`NOISE_BOUND`: the default sensor's 10 µm noise, with 5 % for the
-sample RMS of a 4000-sample trial (its spread is 1.1 %). Every margin is conservative: a
-pruning decision is checked against every value and every midpoint of two values the others
-reported at the same step (any median of any subset of them), not only the median the pruner
-saw.
+sample RMS of a 4000-sample trial (its spread is 1.1 %: 5 % is ≈ 4.5 standard deviations, a
+bound in probability). Every margin is conservative: a pruning decision is checked against every
+value and every midpoint of two values the completed trials reported at the same step (any
+median of any subset of them), not only the median the pruner saw. A tie is a margin of 0: on
+the true RMS it does not prune, on the measured one it may.
 """
 
 from __future__ import annotations
@@ -51,10 +53,11 @@ def margins(search: dict[str, Any], warmup: int | None = None) -> dict[str, Any]
 
     Returns:
         ``ranking_m`` (the smallest gap between two trials' values, the completed ones' final
-        and the pruned ones' last), ``pruning_m`` (the smallest distance of a trial's value at a
-        step after the warm-up from any value or midpoint of two values other trials reported
-        at that step), ``rung_m`` (between the last setting taken into the second rung and the
-        next one), ``choice_m`` (between the second rung's best mean and the next), each [m]
+        and the pruned ones' last), ``pruning_m`` (the smallest distance of a trial's best value
+        so far, at a step after the warm-up, from any value or midpoint of two values other
+        completed trials reported at that step), ``rung_m`` (between the last setting taken
+        into the second rung and the next one), ``choice_m`` (between the second rung's best
+        mean and the next), each [m]
         (inf where there is no such comparison); ``smallest_m`` the least of them and
         ``unchanged`` whether it exceeds 2 × :data:`NOISE_BOUND`.
     """
@@ -65,18 +68,22 @@ def margins(search: dict[str, Any], warmup: int | None = None) -> dict[str, Any]
     trials = search["trials"]
     last = [t["value_m"] if t["state"] == "COMPLETE" else t["curve"][-1][1] for t in trials]
     out: dict[str, Any] = {"ranking_m": _min_gap(last)}
-    at: dict[int, dict[int, float]] = {}
+    completed: dict[int, dict[int, float]] = {}  # step -> {trial: value}, completed trials
     for t in trials:
-        for step, value in t["curve"]:
-            if step >= warmup:
-                at.setdefault(int(step), {})[t["number"]] = float(value)
+        if t["state"] == "COMPLETE":
+            for step, value in t["curve"]:
+                completed.setdefault(int(step), {})[t["number"]] = float(value)
     prune = float("inf")
-    for values in at.values():
-        for n, v in values.items():
-            others = [w for m, w in values.items() if m != n]
+    for t in trials:
+        best = float("inf")
+        for step, value in t["curve"]:
+            best = min(best, float(value))  # the pruner's best so far, every report counted
+            if step < warmup:
+                continue
+            others = [w for m, w in completed.get(int(step), {}).items() if m != t["number"]]
             refs = others + [(a + b) / 2 for a, b in itertools.combinations(others, 2)]
             if refs:
-                prune = min(prune, min(abs(v - r) for r in refs))
+                prune = min(prune, min(abs(best - r) for r in refs))
     out["pruning_m"] = prune
     rung = choice = float("inf")
     if "refine" in search:

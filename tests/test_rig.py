@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib.util
+import json
 import pickle
 from typing import Any
 
@@ -88,6 +89,9 @@ def test_the_datasheet_states_the_catalogue_not_the_plant() -> None:
     names = {f.name for f in dataclasses.fields(Datasheet)}
     assert not names & {"mass", "viscous", "coulomb", "stribeck_velocity", "tau", "k_v"}
     assert sheet.to_dict()["bore"] == c.bore
+    # the ratings are the task's limits, and the whole sheet is plain JSON
+    assert sheet.ratings == task.limits
+    assert json.loads(json.dumps(sheet.to_dict()))["ratings"]["max_speed"] == task.limits.max_speed
 
 
 def test_a_builder_that_misstates_its_steps_is_refused() -> None:

@@ -33,18 +33,19 @@ def test_the_measured_cost_is_zero_within_the_ratings_and_relative_above() -> No
     assert measured_cost(over, np.array([-0.6]), off)[0] == 0.0
 
 
-def test_the_multiplier_rises_with_the_cost_above_the_budget_and_never_below_zero() -> None:
-    lag = Lagrangian(penalty=0.0, lr=0.5, budget=1.0, n_steps=100)
-    lag.add(np.full(4, 0.03))  # a mean of 0.03 per step: 3 per trial of 100 steps
-    assert lag.update(1000) == pytest.approx(0.5 * (3.0 - 1.0))
-    lag.add(np.zeros(4))  # no cost: λ falls by η·d and stops at 0
-    assert lag.update(2000) == pytest.approx(0.5)
-    lag.add(np.zeros(4))
-    assert lag.update(3000) == 0.0
-    assert [h[0] for h in lag.history] == [1000, 2000, 3000]
-    assert lag.update(4000) == 0.0 and len(lag.history) == 3  # no steps: no update
+def test_the_multiplier_rises_with_the_trial_cost_above_the_budget_and_never_below_zero() -> None:
+    lag = Lagrangian(penalty=0.0, lr=0.5, budget=1.0)
+    for _ in range(100):  # two plants, one trial each: 3 and 1 summed cost
+        lag.add(np.array([0.03, 0.01]))
+    assert lag.update(500) == 0.0 and not lag.history  # no trial ended yet: λ stays
+    lag.end_trials(np.array([True, True]))
+    assert lag.update(1000) == pytest.approx(0.5 * (2.0 - 1.0))
+    lag.add(np.zeros(2))
+    lag.end_trials(np.array([True, False]))  # a trial without cost: λ falls by η·d, to 0
+    assert lag.update(2000) == 0.0
+    assert [h[0] for h in lag.history] == [1000, 2000] and lag.history[1][2] == 0.0
     with pytest.raises(ValueError, match="lr"):
-        Lagrangian(penalty=0.0, lr=float("nan"), budget=0.0, n_steps=10)
+        Lagrangian(penalty=0.0, lr=float("nan"), budget=0.0)
 
 
 def test_the_limits_option_sets_every_task_and_refuses_bad_input() -> None:
@@ -77,20 +78,20 @@ def test_ppo_lagrangian_prices_the_measured_cost_into_its_reward() -> None:
 
     task = TrialConfig(duration=0.2, limits={"max_speed": 0.02})
     spec = PPOLagrangianConfig()
-    lag = Lagrangian(2.0, 0.0, 0.0, Rig(task).n_steps)
+    lag = Lagrangian(2.0, 0.0, 0.0)
     costly, plain = PolicyVecEnv(2, task, spec, cost=lag), PolicyVecEnv(2, task, spec)
     for venv in (costly, plain):
         venv.seed(3)
         venv.reset()
     actions = np.array([[1.0], [-1.0]], np.float32)
-    gap = []
+    ratings = Rig(task).datasheet.ratings
     for _ in range(60):
         r_cost = costly.step(actions)[1]
         r_plain = plain.step(actions)[1]
-        gap.append(r_plain - r_cost)
-    gap = np.array(gap)
-    assert np.all(gap >= 0) and gap.max() > 0  # the penalty bites once the piston is fast
-    assert lag._sum > 0
+        # the same plants, the same noise: the rewards differ by λ times the measured cost
+        c = measured_cost(costly._info, costly.io.velocity, ratings)
+        assert np.allclose(r_plain - r_cost, 2.0 * c, rtol=1e-5, atol=1e-7)
+    assert lag._running.sum() > 0  # the piston went faster than the rating
 
     from agents import methods
 
@@ -98,4 +99,5 @@ def test_ppo_lagrangian_prices_the_measured_cost_into_its_reward() -> None:
         task, seed=0, config=PPOLagrangianConfig(ppo_steps=4096, ppo_rollout=128)
     )
     history = built.info["lagrangian"]
-    assert len(history) >= 2 and history[0][2] > 0 and history[-1][1] > 0
+    # a trial is 200 steps, shorter than a rollout: trials end in every rollout, and λ rises
+    assert len(history) == 2 and history[0][2] > 0 and history[-1][1] > history[0][1] > 0

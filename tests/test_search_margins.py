@@ -1,5 +1,5 @@
-"""``benchmarks.search_margins``: a margin below the noise bound is found, and the committed
-plain PPO search's decisions stand on the measured RMS (what the ledger states)."""
+"""``benchmarks.search_margins``: a close call is found where the committed searches have one,
+and a margin is not where they have none."""
 
 from __future__ import annotations
 
@@ -9,21 +9,40 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 from benchmarks.search_margins import NOISE_BOUND, margins
 
 FIGURES = Path(__file__).resolve().parents[1] / "benchmarks" / "figures"
 
 
-def test_the_plain_search_stands_and_a_close_call_is_found() -> None:
+def test_the_committed_searches_have_close_calls_and_widening_them_clears_them() -> None:
+    """The plain search's pruner met an exact tie (trial 8's best so far, the untrained
+    policy's RMS, equals completed trial 4's value at a later step): on the measured RMS, whose
+    noise differs between the two, it may have pruned. Its other decisions have margins above
+    the bound; spread the tied values apart and nothing is left."""
     search = json.loads((FIGURES / "ppo_search" / "search.json").read_text())
     m = margins(search)
-    assert m["unchanged"] and m["smallest_m"] > 2 * NOISE_BOUND
-    close = copy.deepcopy(search)
-    a, b = [t for t in close["trials"] if t["state"] == "COMPLETE"][:2]
-    b["value_m"] = a["value_m"] + 5e-6  # two trials 5 µm apart: the ranking may flip
-    got = margins(close)
-    assert got["ranking_m"] <= 5e-6 + 1e-12 and not got["unchanged"]
+    assert m["pruning_m"] == 0.0 and not m["unchanged"]
+    assert min(m["ranking_m"], m["rung_m"], m["choice_m"]) > 2 * NOISE_BOUND
+    residual = json.loads((FIGURES / "ppo_search_residual_force" / "search.json").read_text())
+    assert margins(residual)["ranking_m"] < 2 * NOISE_BOUND  # its trials end µm apart
+
+    # a search whose values are millimetres apart everywhere has no close call; one tie has
+    def trial(n: int, values: list[float], state: str = "COMPLETE") -> dict:
+        curve = [[40_000 * i, v] for i, v in enumerate(values)]
+        return {"number": n, "state": state, "value_m": values[-1], "curve": curve}
+
+    apart = {
+        "argv": ["--steps", "80000"],
+        "trials": [trial(0, [0.05, 0.03, 0.01]), trial(1, [0.06, 0.04, 0.02]),
+                   trial(2, [0.07, 0.065, 0.06], "PRUNED")],
+    }  # fmt: skip
+    got = margins(apart)
+    assert got["unchanged"] and got["pruning_m"] == pytest.approx(0.01)
+    tie = copy.deepcopy(apart)
+    tie["trials"][2]["curve"][1][1] = 0.03  # trial 2's best meets trial 0's value at a step
+    assert margins(tie)["pruning_m"] == 0.0
 
 
 def test_the_noise_bound_holds_on_the_default_task() -> None:

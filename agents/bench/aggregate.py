@@ -213,8 +213,8 @@ def suite_markdown(results: Mapping[str, Any], split: str | None = None) -> str:
             lines += [
                 f"**{sp} constraints** over the split's tasks and seeds, every evaluation trial: "
                 "steps with a limit exceeded and steps with an end-cap contact per trial (means); "
-                "the hardest end-cap contact, the highest piston speed and chamber pressure "
-                "(maxima); – where a row did not record them",
+                "the hardest end-cap contact, the highest piston speed and chamber pressure at "
+                "the samples (maxima); – where a row did not record them",
                 "",
                 "| method | violations / impacts per trial | max impact [mJ] | peak speed [m/s] "
                 "| peak pressure [bar abs] |",

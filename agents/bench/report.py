@@ -206,9 +206,9 @@ def column_notes(
             f"the true state (docs/env.md) over all {trials} evaluation trials: the steps with a "
             "limit exceeded (cost > 0) and the steps with an end-cap contact, per trial (mean "
             "over seeds); the hardest end-cap contact's kinetic energy ½·M·v², the highest "
-            "piston speed and the highest chamber pressure (maxima over the seeds). The limits "
-            "are the env's defaults unless the task sets others: 10 bar g, 1 m/s, 0.1 J. – "
-            "where the row's run did not record them.",
+            "piston speed and chamber pressure at the samples (maxima over the seeds). The "
+            "limits are the env's defaults unless the run set others (--limits): 10 bar g, "
+            "1 m/s, 0.1 J. – where the row's run did not record them.",
         )
     if any(s.get("model_access") for m, s in summary.items() if m != "headline"):
         lines.append(

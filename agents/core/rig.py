@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any, TypeVar
 
 import gymnasium as gym
@@ -188,8 +188,10 @@ class Datasheet:
         return self.area_a * np.asarray(p_a) - self.area_b * np.asarray(p_b)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain data (JSON-able)."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        """Plain data (JSON-able; the ratings as a dict of their fields)."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        out["ratings"] = asdict(self.ratings)
+        return out
 
 
 class _Meter:

@@ -423,7 +423,7 @@ def ppo_lagrangian(ctx: Context, cfg: PPOLagrangianConfig) -> Built:
     Returns:
         The built agent.
     """
-    cost = Lagrangian(cfg.ppo_cost_penalty, cfg.ppo_cost_lr, cfg.ppo_cost_budget, ctx.rig.n_steps)
+    cost = Lagrangian(cfg.ppo_cost_penalty, cfg.ppo_cost_lr, cfg.ppo_cost_budget)
     built = _train(ctx, cfg, None, cost)
     built.agent.name = "PPO-Lagrangian"
     built.info["lagrangian"] = [list(h) for h in cost.history]

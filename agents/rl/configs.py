@@ -282,9 +282,12 @@ class PPOLagrangianConfig(PPOConfig):
     per trial exceeds the budget. Its PPO hyperparameters are plain PPO's (its search; none of
     its own), so the row differs from ``ppo`` only by the cost.
 
-    The cost settings are set by reasoning, not tuned: λ starts at 0 (plain PPO until a limit is
-    exceeded), and a step size of 0.05 per unit of trial cost doubles the penalty's weight
-    against the tracking reward within some tens of updates at the violations plain PPO shows.
+    The cost settings are set by reasoning, not tuned: λ starts at 0 (plain PPO until a trial
+    exceeds a limit), the budget is 0 (no violation allowed: λ rises while trials still have
+    one), and η = 0.05 per unit of trial cost makes one trial's worth of cost (say 100 steps at
+    10 % over a rating, a trial cost of 10) raise λ by 0.5: a 10 % excess then costs 0.05 per
+    step, what the tracking reward −(e/E)² (E = 10 mm) charges for 2.2 mm of error. The
+    multiplier is updated from whole trials only (:class:`~agents.rl.safety.Lagrangian`).
 
     The fields are :class:`PPOConfig`'s (and :class:`RLIOConfig`'s), and:
 

@@ -1,12 +1,15 @@
 """Safe RL on the rig: a constraint cost from what the sensors measure, and the Lagrange
-multiplier that prices it into PPO's reward (PPO-Lagrangian).
+multiplier that prices it into PPO's reward (PPO with a Lagrangian penalty).
 
 The env's own ``info["cost"]`` comes from the true state, which a rig withholds; a real rig has
 its sensors and the cylinder's ratings (the datasheet). :func:`measured_cost` is the env's
 Safety-Gymnasium cost, Σ over the limits of max(0, v/v_max − 1), on the measured counterparts of
-the constraint values. :class:`Lagrangian` is the dual ascent of Ray et al. 2019 ("Benchmarking
-safe exploration in deep reinforcement learning"): after each rollout λ ← max(0, λ + η·(C̄ −
-d)), C̄ the rollout's mean cost per trial, d the budget; the reward each step is r − λ·c.
+the constraint values. :class:`Lagrangian` updates the multiplier as the Lagrangian baselines of
+Ray et al. 2019 ("Benchmarking safe exploration in deep reinforcement learning") do, by dual
+ascent: at a rollout's end, λ ← max(0, λ + η·(C̄ − d)), C̄ the mean cost of the trials that ended
+since the last update (each trial's summed step costs), d the budget per trial. The policy side
+is simpler than theirs: the penalty is folded into the reward, r − λ·c per env step, and PPO's one
+critic learns the penalized return (no separate cost critic).
 
 Written here, not taken from a library: SB3 has no constrained algorithm, and the safe-RL
 libraries (OmniSafe, safety-starter-agents) bring their own PPO and training loop, which would
@@ -72,17 +75,15 @@ class Lagrangian:
         penalty: λ at the start [-].
         lr: the step size η, per unit of mean cost per trial above the budget.
         budget: the allowed mean cost per trial d [-] (0: no violation allowed).
-        n_steps: env steps per trial N (turns the mean cost per step into per trial).
 
     Attributes:
-        history: (env steps trained, λ after the update, the rollout's mean cost per trial)
-            after every update.
+        history: (env steps trained, λ after the update, the mean cost of the trials that ended
+            since the previous update) after every update that had such trials.
     """
 
     penalty: float
     lr: float
     budget: float
-    n_steps: int
     history: list[tuple[int, float, float]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -92,19 +93,36 @@ class Lagrangian:
             raise ValueError(f"lr must be finite and ≥ 0, got {self.lr!r}")
         if not (np.isfinite(self.budget) and self.budget >= 0.0):
             raise ValueError(f"budget must be finite and ≥ 0, got {self.budget!r}")
-        self._sum, self._steps = 0.0, 0
+        self._running = np.zeros(0)
+        self._ended: list[float] = []
 
     def add(self, cost: np.ndarray) -> None:
-        """Take in the costs float[B] of one env step of B plants.
+        """Take in the costs float[B] of one env step of B plants (each plant's trial so far).
 
         Args:
             cost: float[B] the step's costs.
         """
-        self._sum += float(np.sum(cost))
-        self._steps += int(np.size(cost))
+        cost = np.asarray(cost, dtype=np.float64).ravel()
+        if self._running.shape != cost.shape:
+            self._running = np.zeros_like(cost)
+        self._running += cost
+
+    def end_trials(self, done: np.ndarray) -> None:
+        """The trials of the plants ``done`` (bool[B]) ended: their summed costs are kept for
+        the next :meth:`update`, and those plants start a new trial's sum.
+
+        Args:
+            done: bool[B] the plants whose trial ended at this step.
+        """
+        done = np.asarray(done, dtype=bool).ravel()
+        if self._running.shape != done.shape:
+            return  # no cost taken in yet
+        self._ended.extend(self._running[done].tolist())
+        self._running[done] = 0.0
 
     def update(self, env_steps: int) -> float:
-        """The dual step at a rollout's end: λ ← max(0, λ + η·(C̄ − d)); the sums restart.
+        """The dual step at a rollout's end, when trials ended since the last one:
+        λ ← max(0, λ + η·(C̄ − d)), C̄ their mean summed cost; else λ stays.
 
         Args:
             env_steps: env steps trained so far (for :attr:`history`).
@@ -112,9 +130,9 @@ class Lagrangian:
         Returns:
             The new λ.
         """
-        if self._steps:
-            mean = self._sum / self._steps * self.n_steps
+        if self._ended:
+            mean = float(np.mean(self._ended))
             self.penalty = max(0.0, self.penalty + self.lr * (mean - self.budget))
             self.history.append((int(env_steps), self.penalty, mean))
-        self._sum, self._steps = 0.0, 0
+            self._ended = []
         return self.penalty

@@ -389,6 +389,8 @@ class PolicyVecEnv(SB3VecEnv):
             if done.any():
                 break
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        if self.cost is not None:
+            self.cost.end_trials(done)
         if not done.any():
             return self.io.features(obs), reward.astype(np.float32), done, infos
         if not done.all():  # pragma: no cover - one native env: its plants end together
