@@ -53,6 +53,7 @@ BEFORE_RULE = "66ccc30"
 BEFORE_RIG_RERUN = "3b96087"
 SEARCH = "benchmarks/figures/ppo_search/search.json"
 SEARCH_RES = "benchmarks/figures/ppo_search_residual_force/search.json"
+SEARCH_RES_MEAS = "benchmarks/figures/ppo_search_residual_force_meas/search.json"
 FORCE_LOOP = "benchmarks/figures/force_loop/force_loop.json"
 LIFTED = "benchmarks/figures/lifted/lifted.json"
 PAPER_FIGURES = "benchmarks/figures/paper/paper_figures.json"
@@ -1088,7 +1089,42 @@ METHODS: list[dict[str, Any]] = [
                         ),
                     ),
                 ],
-            }
+            },
+            {
+                "kind": "check",
+                "name": "the search again, on the measured RMS, with a second rung",
+                "what": "the same 12 settings × 200 k steps selecting on the measured RMS (its "
+                "best: lr 1.6e-4, horizon 0.5 s, log-std -1.68, repeat 1, at 0.146 mm), then "
+                "its 2 best distinct settings retrained on 2 fresh seeds × 1 M steps",
+                "chose": "the defaults again: mean 0.128 mm (0.127, 0.129) in the second rung "
+                "against 0.156 mm (0.161, 0.151) for the first rung's best",
+                "command": "python -m benchmarks.ppo_search --trials 12 --steps 200000 "
+                "--eval-trials 10 --workers 2 --residual-base force-pd --refine 2 "
+                "--refine-steps 1000000 --refine-seeds 2 --out "
+                "benchmarks/figures/ppo_search_residual_force_meas",
+                "command_source": {
+                    "file": SEARCH_RES_MEAS,
+                    "path": "argv",
+                    "prefix": "python -m benchmarks.ppo_search",
+                },
+                "tasks": ["default"],
+                "tasks_source": {"file": SEARCH_RES_MEAS, "path": "task"},
+                "figures": [
+                    rec(
+                        "first rung: 12 trials with their evaluation trials and base builds",
+                        2_481_896,
+                        SEARCH_RES_MEAS,
+                        "search_env_steps",
+                    ),
+                    rec(
+                        "second rung: 2 settings × 2 seeds × 1 M steps with their evaluation "
+                        "trials and base builds",
+                        4_958_400,
+                        SEARCH_RES_MEAS,
+                        "refine.env_steps",
+                    ),
+                ],
+            },
         ],
     },
     {

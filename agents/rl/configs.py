@@ -222,8 +222,11 @@ class PPOResidualConfig(PPOConfig):
     benchmarks/figures/ppo_search_residual_force``: the best of 12 settings at 200 k steps;
     2,486,656 env steps, ``ppo_search_steps``: 1,958,496 of training, which the search recorded,
     and 272,000 of its 68 evaluation trials and 256,160 of its two workers' base builds, which
-    it did not; recounted from its records, docs/ledger.md. It selected on the true RMS and has
-    not been re-run). The force loop is the default base because the
+    it did not; recounted from its records, docs/ledger.md). It selected on the true RMS; run
+    again on the measured RMS with a second rung (``... --refine 2 --refine-steps 1000000
+    --refine-seeds 2 --out benchmarks/figures/ppo_search_residual_force_meas``, 7,440,296 env
+    steps) it kept these settings: 0.128 mm mean on 2 fresh seeds at 1 M steps, against 0.156 mm
+    for its first rung's best. The force loop is the default base because the
     search ran on it; ``ppo-residual@fuzzy-pd`` keeps these hyperparameters.
 
     The fields are :class:`PPOConfig`'s (and :class:`RLIOConfig`'s); these defaults differ:
