@@ -1002,3 +1002,42 @@ def test_the_stribeck_claims_match_the_stribeck_run() -> None:
     assert f"force-loop rows by {min(force):.2f}–{max(force):.2f}×" in page
     r = [by[m]["stribeck-50mm-s"] / quick[m] for m in ("q-ilc", "noilc")]
     assert f"by {r[0]:.2f}× and {r[1]:.2f}×" in page
+
+
+def test_precision_constraint_claims_match_the_precision_run() -> None:
+    """The constraint paragraph of docs/precision.md: every figure from the precision run, and
+    ZN-PID's peak speed where the paragraph says (one trial of it, re-run)."""
+    import gymnasium as gym
+
+    from agents import methods
+    from pneumatic_gym.config import TrialConfig
+
+    text = _claims_block("precision_constraints")
+    rows = _rows("precision")
+    cons = [r["constraints"] for r in rows]
+    assert all(c["violations_per_trial"] == 0 and c["impacts_per_trial"] == 0 for c in cons)
+    peak_p = max(c["peak_pressure_pa"] for c in cons)
+    assert peak_p < TrialConfig().params.gas.P_s and f"at most {peak_p / 1e5:.2f} bar abs" in text
+    fuzzy = [r for r in rows if r["method"] in ("zn-pid", "q-ilc", "wilc-paper", "wilc-ga")]
+    force = [r for r in rows if r["method"] in ("force-pd", "q-ilc-force", "wilc-force", "wilc-tf")]
+    v_fuzzy = max(r["constraints"]["peak_speed_m_s"] for r in fuzzy)
+    v_force = max(r["constraints"]["peak_speed_m_s"] for r in force)
+    ref = TrialConfig().reference_array
+    v_ref = float(np.max(np.abs(np.diff(ref)))) / TrialConfig().dt
+    stroke = TrialConfig().params.cylinder.stroke
+    gap = min(ref.min(), stroke - ref.max())
+    assert f"the reference stays {round(1e3 * gap)} mm from both caps" in text
+    assert f"one peak speed, {v_fuzzy:.3f} m/s" in text and f"reference's {v_ref:.3f} m/s" in text
+    assert round(v_fuzzy / v_ref) == 3 and f"within {v_force:.3f} m/s" in text
+    # ZN-PID's peak: near 0.53 s of its trial
+    built = methods.get("zn-pid").build(TrialConfig(), seed=0)
+    env = gym.make("PneumaticServo-v0")
+    obs, info = env.reset(seed=1)
+    agent = built.agent
+    agent.begin_trial(1, 4000, 1e-3)
+    speed = []
+    for _ in range(4000):
+        seen = {k: np.asarray([v]) for k, v in info.items() if k not in ("y_true", "p_a", "p_b")}
+        obs, _, _, _, info = env.step(np.asarray(agent.act(obs[None], seen)).reshape(1))
+        speed.append(info["piston_speed"])
+    assert abs(int(np.argmax(speed)) * 1e-3 - 0.53) < 0.01 and "near 0.53 s" in text
