@@ -54,6 +54,9 @@ BEFORE_RIG_RERUN = "3b96087"
 SEARCH = "benchmarks/figures/ppo_search/search.json"
 SEARCH_RES = "benchmarks/figures/ppo_search_residual_force/search.json"
 SEARCH_RES_MEAS = "benchmarks/figures/ppo_search_residual_force_meas/search.json"
+SEARCH_MEAS = "benchmarks/figures/ppo_search_meas/search.json"
+SAFE_RL = "benchmarks/figures/safe_rl/results.json"
+SAFE_RL_SHAPED = "benchmarks/figures/safe_rl_shaped/results.json"
 FORCE_LOOP = "benchmarks/figures/force_loop/force_loop.json"
 LIFTED = "benchmarks/figures/lifted/lifted.json"
 PAPER_FIGURES = "benchmarks/figures/paper/paper_figures.json"
@@ -1001,7 +1004,113 @@ METHODS: list[dict[str, Any]] = [
                         _samples_default(),
                     ),
                 ],
+            },
+            {
+                "kind": "check",
+                "name": "the search again, on the measured RMS",
+                "what": "the same command selecting on the measured RMS: 12 settings × 200 k "
+                "steps, the best 3 retrained on 2 fresh seeds × 1 M steps; its two workers drew "
+                "other settings than the committed search",
+                "chose": "nothing: its second rung's best (lr 8.5e-5, log-std -2.30, relu, "
+                "rollout 512, minibatch 256, preview 0.05 s) reached 8.21 mm mean, the "
+                "defaults 3.22 mm in theirs; a pick replaces the defaults only when it beats them",
+                "command": "python -m benchmarks.ppo_search --trials 12 --steps 200000 "
+                "--eval-trials 10 --workers 2 --refine 3 --refine-steps 1000000 --refine-seeds "
+                "2 --out benchmarks/figures/ppo_search_meas",
+                "command_source": {
+                    "file": SEARCH_MEAS,
+                    "path": "argv",
+                    "prefix": "python -m benchmarks.ppo_search",
+                },
+                "tasks": ["default"],
+                "tasks_source": {"file": SEARCH_MEAS, "path": "task"},
+                "figures": [
+                    rec(
+                        "first rung: 12 trials with their evaluation trials",
+                        2_398_240,
+                        SEARCH_MEAS,
+                        "search_env_steps",
+                    ),
+                    rec(
+                        "second rung: 3 settings × 2 seeds × 1 M steps with their evaluation "
+                        "trials",
+                        6_689_600,
+                        SEARCH_MEAS,
+                        "refine.env_steps",
+                    ),
+                ],
+            },
+        ],
+    },
+    {
+        "method": "ppo-lagrangian",
+        "budgets": [
+            {
+                "row": "ppo-lagrangian (safe_rl_shaped, seed 0)",
+                "steps": 1_049_472,
+                "note": "not a default row (no quick-run figure): its run on the default task "
+                "with --limits max_speed=0.25 and --ppo-steps 1000000",
+                "sources": [
+                    {
+                        "file": SAFE_RL_SHAPED,
+                        "path": "runs[method=ppo-lagrangian,task=default,seed=0].tuning_steps",
+                        "agg": "one",
+                    }
+                ],
             }
+        ],
+        "defaults": [
+            ("its PPO hyperparameters", "plain PPO's (its search); none of its own"),
+            (
+                "the limits of the measured cost",
+                "the datasheet's ratings; the impact energy left out (no mass is rated)",
+            ),
+        ],
+        "runs": [
+            {
+                "kind": "sweep",
+                "name": "dual ascent, η = 0.05 from λ = 0",
+                "what": "PPO-Lagrangian with dual ascent beside plain PPO and three loops, "
+                "--limits max_speed=0.25, 1 M steps, 3 seeds",
+                "chose": "away from dual ascent: λ rose to 254–304, the policy chattered (0.81 "
+                "above 50 Hz) and ended at 22.7 mm against plain PPO's 9.5 mm",
+                "command": "pneumatic-servo bench --methods zn-pid,q-ilc-force,wilc-tf,ppo,"
+                "ppo-lagrangian --limits max_speed=0.25 --ppo-steps 1000000 --seeds 3 "
+                "--trials 10 --workers 2 --out benchmarks/figures --name safe_rl --no-progress",
+                "tasks": ["default"],
+                "figures": [
+                    rec(
+                        "the ppo-lagrangian rows, 3 seeds (training, evaluation trials and the "
+                        "10 evaluation trials of the benchmark)",
+                        3_268_416,
+                        SAFE_RL,
+                        "runs[method=ppo-lagrangian].total_steps",
+                        "sum",
+                    )
+                ],
+            },
+            {
+                "kind": "sweep",
+                "name": "a fixed penalty, λ = 2",
+                "what": "PPO-Lagrangian with η = 0 and λ = 2 (the cost-shaped reward), the same "
+                "limits, steps and seeds",
+                "chose": "the defaults (η = 0, λ = 2): 7.4 mm and 296 violations per trial "
+                "against dual ascent's 22.7 mm and 346",
+                "command": "pneumatic-servo bench --methods ppo-lagrangian --ppo-cost-lr 0 "
+                "--ppo-cost-penalty 2 --limits max_speed=0.25 --ppo-steps 1000000 --seeds 3 "
+                "--trials 10 --workers 1 --out benchmarks/figures --name safe_rl_shaped "
+                "--no-progress",
+                "tasks": ["default"],
+                "figures": [
+                    rec(
+                        "the ppo-lagrangian rows, 3 seeds",
+                        3_268_416,
+                        SAFE_RL_SHAPED,
+                        "runs[method=ppo-lagrangian].total_steps",
+                        "sum",
+                    )
+                ],
+            },
         ],
     },
     {

@@ -285,24 +285,43 @@ def _precision() -> str:
 
 
 def _safe_rl() -> str:
-    """The safe-RL run's table (its rows under its ``--limits``), then PPO-Lagrangian's
-    multiplier λ: its last value and its largest, per seed."""
+    """The safe-RL runs' tables: the dual-ascent run (its rows under its ``--limits``), then the
+    cost-shaped run (a fixed λ) when committed, and PPO-Lagrangian's λ per seed."""
     from agents.bench.report import table
     from agents.bench.results import summarize_run, upgrade
 
-    res = upgrade(_load("safe_rl"))
-    target = res["meta"]["settings"]["target_mm"] * 1e-3
-    lines = [table(summarize_run(res)["default"], target)]
-    lag = [r for r in res["runs"] if r["method"] == "ppo-lagrangian"]
-    if lag:
+    lines: list[str] = []
+    for name in ("safe_rl", "safe_rl_shaped"):
+        path = FIGURES / name / "results.json"
+        if not path.exists():
+            continue
+        res = upgrade(_load_path(path))
+        target = res["meta"]["settings"]["target_mm"] * 1e-3
+        c = res["meta"]["configs"]["ppo-lagrangian"]
+        how = (
+            f"dual ascent, η = {c['ppo_cost_lr']:g} from λ = {c['ppo_cost_penalty']:g}"
+            if c["ppo_cost_lr"] > 0
+            else f"a fixed penalty λ = {c['ppo_cost_penalty']:g} (the cost-shaped reward)"
+        )
+        lines += [
+            f"`{name}`, `ppo-lagrangian` with {how}: "
+            f"`pneumatic-servo bench {' '.join(res['meta']['argv'])}`",
+            "",
+        ]
+        lines += [table(summarize_run(res)["default"], target), ""]
+        lag = sorted(
+            (r for r in res["runs"] if r["method"] == "ppo-lagrangian"), key=lambda r: r["seed"]
+        )
         cells = []
-        for r in sorted(lag, key=lambda r: r["seed"]):
+        for r in lag:
             h = r["info"]["lagrangian"]
-            peak = max(x[1] for x in h) if h else 0.0
-            last = h[-1][1] if h else 0.0
-            cells.append(f"seed {r['seed']}: {last:.3g} (largest {peak:.3g})")
-        lines += ["", "PPO-Lagrangian's λ at the end of training: " + "; ".join(cells) + "."]
-    return "\n".join(lines)
+            if h and c["ppo_cost_lr"] > 0:
+                cells.append(
+                    f"seed {r['seed']}: {h[-1][1]:.3g} (largest {max(x[1] for x in h):.3g})"
+                )
+        if cells:
+            lines += ["λ at the end of training: " + "; ".join(cells) + ".", ""]
+    return "\n".join(lines).rstrip()
 
 
 def _trial30(names: tuple[str, ...]) -> dict[str, dict[str, float]]:

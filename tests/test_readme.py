@@ -1041,3 +1041,39 @@ def test_precision_constraint_claims_match_the_precision_run() -> None:
         obs, _, _, _, info = env.step(np.asarray(agent.act(obs[None], seen)).reshape(1))
         speed.append(info["piston_speed"])
     assert abs(int(np.argmax(speed)) * 1e-3 - 0.53) < 0.01 and "near 0.53 s" in text
+
+
+def test_safe_rl_claims_match_the_safe_rl_runs() -> None:
+    """docs/rl.md's safe-RL paragraph: every figure from the two committed runs."""
+    from agents.bench.results import summarize_run, upgrade
+
+    text = " ".join(_claims_block("safe_rl").split())
+
+    def summary(name: str) -> dict:
+        res = json.loads((ROOT / f"benchmarks/figures/{name}/results.json").read_text())
+        return summarize_run(upgrade(res))["default"]
+
+    dual, shaped = summary("safe_rl"), summary("safe_rl_shaped")
+    lam = [
+        r["info"]["lagrangian"][-1][1] for r in _rows("safe_rl") if r["method"] == "ppo-lagrangian"
+    ]
+    assert f"drove λ to {min(lam):.0f}–{max(lam):.0f}" in text
+    d, p, s = dual["ppo-lagrangian"], dual["ppo"], shaped["ppo-lagrangian"]
+    assert f"chattered ({d['diagnostics']['u_rms_above_high']:.3f} of" in text
+    assert f"ended at {1e3 * d['final_rms_m'][0]:.3f} mm" in text
+    assert f"with {d['constraints']['violations_per_trial']:.1f} violating steps" in text
+    assert f"PPO's {1e3 * p['final_rms_m'][0]:.3f} mm and" in text
+    assert f"{p['constraints']['violations_per_trial']:.1f}. **A fixed" in text
+    assert d["final_rms_m"][0] > p["final_rms_m"][0]  # "dual ascent lost"
+    assert f"ended at {1e3 * s['final_rms_m'][0]:.3f} mm with" in text
+    assert f"{s['constraints']['violations_per_trial']:.1f} violating steps per trial, none" in text
+    per_seed = sorted(
+        r["constraints"]["violations_per_trial"]
+        for r in _rows("safe_rl_shaped")
+        if r["method"] == "ppo-lagrangian"
+    )
+    assert per_seed[:2] == [0.0, 0.0] and f"on {per_seed[2]:.1f} steps" in text
+    for m in ("q-ilc-force", "wilc-tf"):
+        c = dual[m]["constraints"]
+        assert c["violations_per_trial"] == 0 and f"{c['peak_speed_m_s']:.3f}" in text
+    assert f"({dual['zn-pid']['constraints']['violations_per_trial']:.1f} steps" in text

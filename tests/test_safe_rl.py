@@ -95,9 +95,43 @@ def test_ppo_lagrangian_prices_the_measured_cost_into_its_reward() -> None:
 
     from agents import methods
 
-    built = methods.get("ppo-lagrangian").build(
-        task, seed=0, config=PPOLagrangianConfig(ppo_steps=4096, ppo_rollout=128)
+    recipe = methods.get("ppo-lagrangian")
+    dual = PPOLagrangianConfig(
+        ppo_steps=4096, ppo_rollout=128, ppo_cost_lr=0.05, ppo_cost_penalty=0.0
     )
-    history = built.info["lagrangian"]
+    history = recipe.build(task, seed=0, config=dual).info["lagrangian"]
     # a trial is 200 steps, shorter than a rollout: trials end in every rollout, and λ rises
     assert len(history) == 2 and history[0][2] > 0 and history[-1][1] > history[0][1] > 0
+    # the default: a fixed λ = 2, the cost-shaped reward
+    fixed = recipe.build(task, seed=0, config=PPOLagrangianConfig(ppo_steps=4096))
+    assert [h[1] for h in fixed.info["lagrangian"]] == [2.0] * len(fixed.info["lagrangian"])
+
+
+@requires_sb3
+def test_the_measured_cost_sees_less_than_the_true_one_on_the_committed_policies() -> None:
+    """docs/rl.md: the 5 ms speed estimate lags a fast stroke, so a trial's measured cost is
+    below its true cost (one trial of each committed seed-0 policy of the dual-ascent run)."""
+    from pathlib import Path
+
+    import gymnasium as gym
+
+    from agents.rl.sb3 import PolicyAgent
+    from pneumatic_gym.config import TrialConfig
+
+    run = Path(__file__).resolve().parents[1] / "benchmarks" / "figures" / "safe_rl"
+    task = TrialConfig(limits={"max_speed": 0.25})
+    ratings = task.limits
+    for name in ("ppo_seed0", "ppo-lagrangian_seed0"):
+        agent = PolicyAgent.load(run / name)
+        env = gym.make("PneumaticServo-v0", config=task)
+        obs, info = env.reset(seed=5)
+        agent.begin_trial(1, task.n_steps, task.dt)
+        v, y, true, meas = 0.0, info["y_meas"], 0.0, 0.0
+        for _ in range(task.n_steps):
+            seen = {k: np.asarray([x]) for k, x in info.items()}
+            obs, _, _, _, info = env.step(np.asarray(agent.act(obs[None], seen), np.float32)[0])
+            v += task.dt / (0.005 + task.dt) * ((info["y_meas"] - y) / task.dt - v)
+            y = info["y_meas"]
+            true += info["cost"]
+            meas += measured_cost({k: np.asarray([x]) for k, x in info.items()}, [v], ratings)[0]
+        assert 0 < meas < true, name

@@ -98,9 +98,12 @@ class PPOConfig(RLIOConfig):
     steps, the best 3 retrained on 2 fresh seeds at 1 M steps, the lowest mean final RMS kept;
     its 9,364,872 env steps are ``ppo_search_steps``: 8,388,872 of training, which the search
     recorded, and 976,000 of its 244 evaluation trials, which it did not (recounted from its
-    records; docs/ledger.md). That committed search selected on the true RMS; the search now
-    selects on the measured one, and has not been re-run. SB3's own defaults (lr 3e-4, γ 0.99,
-    [64, 64] tanh, no gSDE) were this class's defaults before.
+    records; docs/ledger.md). That committed search selected on the true RMS. Run again on the
+    measured RMS (the same command, ``--out benchmarks/figures/ppo_search_meas``, 9,087,840 env
+    steps) its two workers drew other settings, and its second rung's best reached 8.21 mm mean
+    against 3.22 mm for these defaults in theirs: a new pick replaces the defaults only when it
+    beats them, so they stay. SB3's own defaults (lr 3e-4, γ 0.99, [64, 64] tanh, no gSDE) were
+    this class's defaults before.
 
     The policy-IO fields (``rl_*``) are :class:`RLIOConfig`'s.
 
@@ -281,16 +284,18 @@ class PPOResidualConfig(PPOConfig):
 class PPOLagrangianConfig(PPOConfig):
     """``ppo-lagrangian``: PPO with the constraint cost as a Lagrangian penalty (safe RL,
     :mod:`agents.rl.safety`): the reward is the env's minus λ times the cost measured from the
-    sensors against the datasheet's ratings, and λ rises by dual ascent while the mean cost
-    per trial exceeds the budget. Its PPO hyperparameters are plain PPO's (its search; none of
-    its own), so the row differs from ``ppo`` only by the cost.
+    sensors against the datasheet's ratings; with ``ppo_cost_lr`` > 0, λ rises by dual ascent
+    while the mean cost per trial exceeds the budget. Its PPO hyperparameters are plain PPO's
+    (its search; none of its own), so the row differs from ``ppo`` only by the cost.
 
-    The cost settings are set by reasoning, not tuned: λ starts at 0 (plain PPO until a trial
-    exceeds a limit), the budget is 0 (no violation allowed: λ rises while trials still have
-    one), and η = 0.05 per unit of trial cost makes one trial's worth of cost (say 100 steps at
-    10 % over a rating, a trial cost of 10) raise λ by 0.5: a 10 % excess then costs 0.05 per
-    step, what the tracking reward −(e/E)² (E = 10 mm) charges for 2.2 mm of error. The
-    multiplier is updated from whole trials only (:class:`~agents.rl.safety.Lagrangian`).
+    The defaults, a fixed λ = 2 (the cost-shaped reward), were chosen on the default task (a dev
+    task) with ``--limits max_speed=0.25``, 1 M steps, 3 seeds (docs/rl.md, docs/ledger.md):
+    dual ascent from λ = 0 with η = 0.05 per unit of trial cost, set by reasoning, let the
+    exploring policy's first trials drive λ to 254–304, and the policy chattered (0.81 RMS above
+    50 Hz) and lost to plain PPO on the error (22.7 against 9.5 mm) and barely on the violations
+    (346 against 454 steps per trial); λ = 2 (a 10 % excess costs 0.2 per step, the tracking
+    reward −(e/E)² of 4.5 mm of error at E = 10 mm) gave 7.4 mm and 296 violations per trial,
+    none on two of the three seeds.
 
     The fields are :class:`PPOConfig`'s (and :class:`RLIOConfig`'s), and:
 
@@ -302,10 +307,10 @@ class PPOLagrangianConfig(PPOConfig):
     """
 
     ppo_cost_penalty: float = setting(
-        0.0, "PPO-Lagrangian: the penalty λ at the start", low=0.0, high=1e6
+        2.0, "PPO-Lagrangian: the penalty λ at the start", low=0.0, high=1e6
     )
     ppo_cost_lr: float = setting(
-        0.05,
+        0.0,
         "PPO-Lagrangian: dual step size per unit of trial cost above the budget",
         low=0.0,
         high=1e6,
