@@ -412,9 +412,9 @@ def ppo(ctx: Context, cfg: PPOConfig) -> Built:
 
 def ppo_lagrangian(ctx: Context, cfg: PPOLagrangianConfig) -> Built:
     """``ppo-lagrangian``: PPO whose reward is penalized by λ times the constraint cost measured
-    from the sensors against the datasheet's ratings, λ by dual ascent
-    (:mod:`agents.rl.safety`); ``info["lagrangian"]`` holds λ and the mean trial cost after
-    every update.
+    from the sensors against the datasheet's ratings; λ fixed by default, or by dual ascent
+    with ``ppo_cost_lr`` > 0 (:mod:`agents.rl.safety`); ``info["lagrangian"]`` holds λ and the
+    mean cost of the trials that ended after every update.
 
     Args:
         ctx: the build context.
