@@ -1077,3 +1077,30 @@ def test_safe_rl_claims_match_the_safe_rl_runs() -> None:
         c = dual[m]["constraints"]
         assert c["violations_per_trial"] == 0 and f"{c['peak_speed_m_s']:.3f}" in text
     assert f"({dual['zn-pid']['constraints']['violations_per_trial']:.1f} steps" in text
+
+
+def test_suite_constraint_claims_match_the_suite_run() -> None:
+    """docs/results.md's paragraph on the suite's constraint figures."""
+    text = " ".join(_claims_block("suite_constraints").split())
+    rows = _rows("suite")
+    tasks = {r["task"] for r in rows}
+    broke: dict[str, set[str]] = {}
+    hardest: dict[str, tuple[float, str]] = {}
+    for r in rows:
+        c = r["constraints"]
+        if c["violations_per_trial"] > 0:
+            broke.setdefault(r["method"], set()).add(r["task"])
+        if c["max_impact_energy_j"] > hardest.get(r["method"], (0.0, ""))[0]:
+            hardest[r["method"]] = (c["max_impact_energy_j"], r["task"])
+    assert f"on {len(broke['p-ilc'])} of the {len(tasks)} tasks" in text
+    assert f"NOILC on {len(broke['noilc'])}," in text and f"Q-ILC on {len(broke['q-ilc'])}," in text
+    assert broke["q-ilc"] == {"mismatch-payload"}
+    e, task = hardest["noilc"]
+    assert f"{1e3 * e:.0f} mJ on `{task}`" in text
+    assert f"up to {1e3 * hardest['q-ilc'][0]:.0f} mJ" in text
+    assert set(broke) == {"p-ilc", "noilc", "q-ilc"}  # the others keep every rating
+    assert all(
+        r["constraints"]["max_impact_energy_j"] <= 0.1
+        for r in rows
+        if r["method"] in ("zn-pid", "grid-pid", "wilc-paper", "wilc-ga")
+    )
