@@ -248,7 +248,7 @@ def _curves(name: str) -> dict[str, Any]:
 
 
 def _precision() -> str:
-    from agents.bench.aggregate import constraint_cells, diverged
+    from agents.bench.aggregate import CONSTRAINT_HEADER, constraint_cells, diverged
     from agents.bench.results import summarize_run, upgrade
 
     curves = _curves("precision")
@@ -256,13 +256,7 @@ def _precision() -> str:
     shown = any(rows[m].get("constraints") for m in curves)
     lines = [
         "| method | loop | trial 1 | trial 10 (min–max) | trial 30 | trial 100 | repeatable / "
-        "non-rep. | u > 50 Hz | diverged by 100 |"
-        + (
-            " violations / impacts per trial | max impact [mJ] | peak speed [m/s] | peak "
-            "pressure [bar abs] |"
-            if shown
-            else ""
-        ),
+        "non-rep. | u > 50 Hz | diverged by 100 |" + (f" {CONSTRAINT_HEADER} |" if shown else ""),
         "|---|---|" + "---:|" * (11 if shown else 7),
     ]
     for m, c in curves.items():

@@ -21,7 +21,14 @@ import numpy as np
 
 from agents.bench.results import constraint_summary
 
-__all__ = ["REPORTED_TRIALS", "constraint_cells", "diverged", "suite_markdown", "suite_summary"]
+__all__ = [
+    "CONSTRAINT_HEADER",
+    "REPORTED_TRIALS",
+    "constraint_cells",
+    "diverged",
+    "suite_markdown",
+    "suite_summary",
+]
 
 #: the trials the suite reports
 REPORTED_TRIALS = (8, 10, 30)
@@ -126,6 +133,12 @@ def suite_summary(results: Mapping[str, Any]) -> dict[str, Any]:
     return {"trial": t_last, "trials": trials, "tasks": per_task, "splits": splits}
 
 
+#: the header cells of :func:`constraint_cells` (no outer bars), one per column
+CONSTRAINT_HEADER = (
+    "violations / impacts per trial | max impact [mJ] | peak speed [m/s] | peak pressure [bar abs]"
+)
+
+
 def constraint_cells(c: Mapping[str, float] | None) -> str:
     """Four markdown cells of constraint figures
     (:func:`agents.bench.results.constraint_summary`): violations / impacts per trial, the
@@ -216,8 +229,7 @@ def suite_markdown(results: Mapping[str, Any], split: str | None = None) -> str:
                 "the hardest end-cap contact, the highest piston speed and chamber pressure at "
                 "the samples (maxima); – where a row did not record them",
                 "",
-                "| method | violations / impacts per trial | max impact [mJ] | peak speed [m/s] "
-                "| peak pressure [bar abs] |",
+                f"| method | {CONSTRAINT_HEADER} |",
                 "|---|---:|---:|---:|---:|",
             ]
             for m in methods:

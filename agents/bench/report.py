@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.bench.aggregate import constraint_cells, suite_markdown
+from agents.bench.aggregate import CONSTRAINT_HEADER, constraint_cells, suite_markdown
 from agents.bench.plots import bench_plots, suite_plots
 from agents.bench.results import load_record, summarize_run, upgrade
 from agents.core.diagnosis import HIGH_HZ
@@ -41,12 +41,7 @@ def table(summary: Mapping[str, Any], target: float) -> str:
         The markdown table (its header only when ``summary`` has no rows).
     """
     shown = any(s.get("constraints") for m, s in summary.items() if m != "headline")
-    cons_head = (
-        "| violations / impacts per trial | max impact [mJ] | peak speed [m/s] "
-        "| peak pressure [bar abs] "
-        if shown
-        else ""
-    )
+    cons_head = f"| {CONSTRAINT_HEADER} " if shown else ""
     lines = [
         "| method | final RMS [mm] (mean ± std over seeds) | repeatable / non-rep. [mm] "
         f"| IAE [mm s] | max abs e [mm] | u RMS / above 50 Hz {cons_head}"
