@@ -26,8 +26,19 @@ less than ``tol`` (relative, default 1 %), when λ exceeds 10⁸, or after ``max
 scipy's ``least_squares`` would do the same with one env run per Jacobian column; batching all
 columns into one vector-env run is the point, so the (ten-line) iteration is written here.
 
-**Reported**: the noise-free RMS, and the RMS with the task's noise replayed (the feedforward
-run with the task's sensor noise on fresh evaluation seeds). Tasks with per-trial randomized
+**Noise-aware objective** (``draws`` = K ≥ 1): the search runs the task with its sensor noise
+on, K fixed noise draws (their own seeds, not the evaluation's), and minimizes the error pooled
+over the draws, RMS² = mean over draws of RMS²(draw). Every run of a coefficient vector repeats
+the same K draws (common random numbers), so a finite difference of the Jacobian is the
+response of the same noisy trial to the coefficient, not a difference of two noise draws; the
+cost is K times the noise-free search's. It optimizes what a learner under the noise is scored
+on: the noise-free objective can pick a feedforward that relies on the piston sliding exactly
+where the noise-free plant slides, which the noise then breaks (a learner can end below such an
+oracle's replayed figure); the noise-aware one cannot be beaten that way by much.
+
+**Reported**: the search's RMS (noise-free, or pooled over its draws), and the RMS with the
+task's noise replayed (the feedforward run with the task's sensor noise on fresh evaluation
+seeds). Tasks with per-trial randomized
 plants or disturbances have no single oracle (it is per draw) and are refused.
 """
 
@@ -99,6 +110,20 @@ def _fixed(
     return FixedFeedforward(loop(p), u_ff, actuator=actuator(p), u_max=np.inf)
 
 
+def _run_seeded(
+    task: TrialConfig,
+    loop: Callable[[int], Feedback],
+    u_ff: np.ndarray,
+    seeds: np.ndarray,
+    actuator: Callable[[int], Actuator] | None,
+) -> tuple[np.ndarray, int]:
+    """Like :func:`run_feedforward` with one noise seed per row of ``u_ff`` (int[P])."""
+    hist = rollout(
+        task, _fixed(loop, u_ff, actuator), 1, batch=u_ff.shape[0], seed=seeds, keep="all"
+    )
+    return hist.records[0].y_true, hist.env_steps
+
+
 def run_feedforward(
     task: TrialConfig,
     loop: Callable[[int], Feedback],
@@ -121,10 +146,7 @@ def run_feedforward(
         (y_true float64[P, N+1] [m], env steps).
     """
 
-    p = u_ff.shape[0]
-    seeds = trial_seeds(seed, 1, p, 0x0AC1E)
-    hist = rollout(task, _fixed(loop, u_ff, actuator), 1, batch=p, seed=seeds, keep="all")
-    return hist.records[0].y_true, hist.env_steps
+    return _run_seeded(task, loop, u_ff, trial_seeds(seed, 1, u_ff.shape[0], 0x0AC1E), actuator)
 
 
 @dataclass
@@ -134,11 +156,13 @@ class OracleResult:
     Attributes:
         u_ff: the feedforward float64[N] (command, or the actuator's units).
         coefficients: c float64[M], its coefficients on the hat basis.
-        rms_m: noise-free RMS of the true-position error [m] at u_ff.
+        rms_m: the search's RMS of the true-position error [m] at u_ff: noise-free, or pooled
+            over its ``draws`` noise draws.
         history: (iteration, RMS [m], λ) of every accepted step, from the start (c = 0).
         env_steps: every env step the search took.
         wall_s: wall time of the search [s].
         stopped: why the iteration ended.
+        draws: the noise draws its objective pooled over (0: the noise-free search).
     """
 
     u_ff: np.ndarray
@@ -148,6 +172,7 @@ class OracleResult:
     env_steps: int = 0
     wall_s: float = 0.0
     stopped: str = ""
+    draws: int = 0
 
 
 def check_task(task: TrialConfig) -> None:
@@ -178,6 +203,8 @@ def oracle_feedforward(
     jacobian: str = "true",
     progress: Callable[[str], None] | None = None,
     actuator: Callable[[int], Actuator] | None = None,
+    draws: int = 0,
+    draw_seed: int = 0,
 ) -> OracleResult:
     """The oracle feedforward of ``task`` for the feedback law ``loop`` (see the module
     docstring): ``spacing`` samples between knots, ``delta`` the finite-difference step of a
@@ -196,17 +223,26 @@ def oracle_feedforward(
             tanh-friction variant).
         progress: called with a line of text after every accepted step; None: silent.
         actuator: ``actuator(P)`` makes the loop's inner loop for P plants; None: none.
+        draws: 0: the noise-free search; K ≥ 1: the noise-aware search over K fixed draws of
+            the task's sensor noise (see the module docstring).
+        draw_seed: the seed of the K draws (apart from the evaluation's seeds).
 
     Returns:
         The :class:`OracleResult`.
 
     Raises:
         ValueError: a task without a single oracle (:func:`check_task`), an unknown
-            ``jacobian``, or a bad ``spacing``.
+            ``jacobian``, a bad ``spacing`` or a negative ``draws``.
     """
     check_task(task)
     if jacobian not in ("smooth", "true"):
         raise ValueError(f"jacobian must be 'smooth' or 'true', got {jacobian!r}")
+    if not (isinstance(draws, int | np.integer) and draws >= 0):
+        raise ValueError(f"draws must be an integer ≥ 0, got {draws!r}")
+    if draws:
+        return _noise_aware(
+            task, loop, spacing, delta, max_iter, tol, start, progress, actuator, draws, draw_seed
+        )
     quiet = task.replace(
         sensor=dataclasses.replace(task.sensor, noise_std=0.0, pressure_noise_std=0.0)
     )
@@ -253,11 +289,7 @@ def oracle_feedforward(
             # three damped steps around λ, and the (barely damped) Gauss-Newton step at full,
             # half and quarter length: the nonsmooth plant often rewards a shorter GN step
             # more than a more damped one
-            lams = lam * np.array([0.1, 1.0, 10.0])
-            cands = [linalg.solve(jtj + lv * np.diag(d), jtr, assume_a="pos") for lv in lams]
-            gn = linalg.solve(jtj + 1e-6 * np.diag(d), jtr, assume_a="pos")
-            cands += [gn, 0.5 * gn, 0.25 * gn]
-            lams = np.concatenate([lams, [lam, lam, lam]])
+            cands, lams = _lm_candidates(jtj, jtr, d, lam)
             yc, s = run_feedforward(
                 quiet, loop, np.stack([basis @ (c + dc) for dc in cands]), actuator=actuator
             )
@@ -284,6 +316,96 @@ def oracle_feedforward(
             break
     return OracleResult(
         basis @ c, c, float(current), history, steps, time.perf_counter() - t0, stopped
+    )
+
+
+def _lm_candidates(
+    jtj: np.ndarray, jtr: np.ndarray, d: np.ndarray, lam: float
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """The six trial steps of one Levenberg-Marquardt iteration and the λ each one keeps."""
+    lams = lam * np.array([0.1, 1.0, 10.0])
+    cands = [linalg.solve(jtj + lv * np.diag(d), jtr, assume_a="pos") for lv in lams]
+    gn = linalg.solve(jtj + 1e-6 * np.diag(d), jtr, assume_a="pos")
+    cands += [gn, 0.5 * gn, 0.25 * gn]
+    return cands, np.concatenate([lams, [lam, lam, lam]])
+
+
+def _noise_aware(
+    task: TrialConfig,
+    loop: Callable[[int], Feedback],
+    spacing: int,
+    delta: float,
+    max_iter: int,
+    tol: float,
+    start: np.ndarray | None,
+    progress: Callable[[str], None] | None,
+    actuator: Callable[[int], Actuator] | None,
+    draws: int,
+    draw_seed: int,
+) -> OracleResult:
+    """:func:`oracle_feedforward`'s search on the pooled error of ``draws`` fixed noise draws
+    (the same iteration; every run repeats the draws with their seeds)."""
+    n = task.n_steps
+    basis = hat_basis(n, spacing)
+    m = basis.shape[1]
+    y_ref = task.reference_array[1:]
+    seeds = trial_seeds(draw_seed, 1, draws, 0x0A15E)
+    c = np.zeros(m) if start is None else linalg.lstsq(basis, np.asarray(start, float))[0]
+    t0 = time.perf_counter()
+    steps = 0
+
+    def run(profiles: np.ndarray) -> tuple[np.ndarray, int]:
+        """True errors float[P, K, N] of P profiles float[P, N], each on the K draws."""
+        p = profiles.shape[0]
+        y, s = _run_seeded(
+            task, loop, np.repeat(profiles, draws, axis=0), np.tile(seeds, p), actuator
+        )
+        return (y_ref - y[:, 1:]).reshape(p, draws, n), s
+
+    lam, history, stopped = 1e-3, [], f"max_iter = {max_iter}"
+    current = float("nan")
+    for it in range(max_iter):
+        u0 = basis @ c
+        err, s = run(np.vstack([u0[None], u0[None] + delta * basis.T]))
+        steps += s
+        r = err[0].ravel()  # K·N pooled residual
+        current = float(np.sqrt(np.mean(r**2)))
+        if not history:
+            history.append((0, current, lam))
+        jac = (err[0][None] - err[1:]).reshape(m, -1).T / delta  # (K·N) × M, d y / d c
+        jtj = jac.T @ jac
+        jtr = jac.T @ r
+        d = np.diag(jtj) + 0.01 * max(float(np.trace(jtj)) / m, 1e-30)
+        accepted = False
+        while lam < 1e8 and not accepted:
+            cands, lams = _lm_candidates(jtj, jtr, d, lam)
+            ec, s = run(np.stack([basis @ (c + dc) for dc in cands]))
+            steps += s
+            rc = np.sqrt(np.mean(ec**2, axis=(1, 2)))
+            best = int(np.argmin(rc))
+            if rc[best] < current:
+                c = c + cands[best]
+                lam = float(lams[best])
+                gain = (current - rc[best]) / current
+                current = float(rc[best])
+                history.append((it + 1, current, lam))
+                accepted = True
+                if progress is not None:
+                    progress(
+                        f"iteration {it + 1}: RMS over {draws} draws {1e3 * current:.4f} mm "
+                        f"(λ {lam:.1e})"
+                    )
+                if gain < tol:
+                    stopped = f"relative improvement {gain:.2%} < {tol:.2%}"
+            else:
+                lam *= 10.0
+        if not accepted:
+            stopped = "λ > 1e8: no step lowers the RMS"
+            break
+        if stopped.startswith("relative"):
+            break
+    return OracleResult(
+        basis @ c, c, current, history, steps, time.perf_counter() - t0, stopped, draws
     )
 
 

@@ -128,6 +128,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     p_or.add_argument("--trials", type=positive_int, default=8, help="replayed trials (8)")
     p_or.add_argument(
+        "--draws",
+        type=positive_int,
+        default=None,
+        help="noise-aware: minimize the error pooled over this many fixed draws of the task's "
+        "noise (default: the noise-free search)",
+    )
+    p_or.add_argument(
         "--delta", type=positive_float, default=0.01, help="finite-difference step (0.01)"
     )
     p_or.add_argument(

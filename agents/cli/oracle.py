@@ -64,7 +64,8 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         args: the parsed options: ``task`` (a task of the suite), ``loop`` (an oracle loop name,
             :func:`loop_of`), ``spacing`` (samples per knot), ``iterations``, ``tol``
             (relative improvement to stop), ``delta`` (the finite-difference step, in the
-            loop's units), ``trials`` (replayed with the task's noise), ``start`` (a row whose
+            loop's units), ``trials`` (replayed with the task's noise), ``draws`` (None: the
+            noise-free search; K: the noise-aware search over K noise draws), ``start`` (a row whose
             learned profile starts the search, or None) with ``start_trials``, ``seed`` and
             ``out`` (a folder).
 
@@ -84,8 +85,11 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         loop = fuzzy_loop(zn, chromosome, cfg.dt)
     else:
         spec = methods.get_loop(target)
-        built_loop = spec.build(Context(cfg, args.seed), spec.config_cls())
-        loop, actuator, steps = built_loop.feedback, built_loop.actuator, built_loop.env_steps
+        ctx = Context(cfg, args.seed)
+        built_loop = spec.build(ctx, spec.config_cls())
+        # the loop's tuning steps are counted by its rig (a loop reports env_steps=None then)
+        steps = built_loop.env_steps if built_loop.env_steps is not None else ctx.rig.env_steps
+        loop, actuator = built_loop.feedback, built_loop.actuator
         if target == "fuzzy-pd":
             chromosome = PAPER_CHROMOSOME
     start = None
@@ -109,6 +113,8 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         start=start,
         progress=print,
         actuator=actuator,
+        draws=args.draws or 0,
+        draw_seed=args.seed,
     )
     replayed = replay(task.config, loop, res.u_ff, args.trials, args.seed, actuator=actuator)
     out = {
@@ -119,10 +125,12 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         "spacing": args.spacing,
         "delta": args.delta,
         "tol": args.tol,
+        "draws": args.draws or 0,
         "start": args.start,
         "start_trials": args.start_trials if args.start else None,
         "basis": int(res.coefficients.size),
-        "noise_free_rms_m": res.rms_m,
+        # the search's RMS: noise-free, or pooled over its draws (then under "search_rms_m")
+        ("search_rms_m" if args.draws else "noise_free_rms_m"): res.rms_m,
         "replayed_rms_m": replayed,
         "replayed_mean_rms_m": float(np.mean(replayed)),
         "history": res.history,
@@ -132,11 +140,14 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         "wall_s": res.wall_s,
     }
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = Stem(args.out, f"oracle_{task.name}_{args.loop}")
+    suffix = f"_draws{args.draws}" if args.draws else ""
+    stem = Stem(args.out, f"oracle_{task.name}_{args.loop}{suffix}")
     write_json(stem.with_suffix(".json"), out)
     np.save(stem.with_suffix(".npy"), res.u_ff)
     print(
-        f"oracle of {task.name}, {args.loop} loop: noise-free {1e3 * res.rms_m:.4f} mm, with the "
+        f"oracle of {task.name}, {args.loop} loop: "
+        + (f"over its {args.draws} draws" if args.draws else "noise-free")
+        + f" {1e3 * res.rms_m:.4f} mm, with the "
         f"task's noise replayed {1e3 * out['replayed_mean_rms_m']:.4f} mm (mean of "
         f"{args.trials} trials); {len(res.history) - 1} iterations ({res.stopped}), "
         f"{res.env_steps:,} env steps, {res.wall_s:.0f} s"

@@ -8,7 +8,15 @@ from typing import Any
 
 from agents.core.settings import MethodConfig, setting
 
-__all__ = ["ForceLoopConfig", "FuzzyPDConfig", "GridPIDConfig", "ZNConfig", "ZNPIDConfig"]
+__all__ = [
+    "ForceInnerConfig",
+    "ForceLoopConfig",
+    "FuzzyPDConfig",
+    "GridPIDConfig",
+    "ObserverLoopConfig",
+    "ZNConfig",
+    "ZNPIDConfig",
+]
 
 
 @dataclass(frozen=True)
@@ -96,21 +104,13 @@ class FuzzyPDConfig(ZNConfig):
 
 
 @dataclass(frozen=True)
-class ForceLoopConfig(ZNConfig):
-    """``force-pd``: the force loop alone (:mod:`agents.controllers.force_loop`), model-based: its
-    model is identified from env runs (:mod:`agents.controllers.identify`; the mechanics run uses
-    the ZN-PID). The
-    defaults were chosen on dev tasks (docs/precision.md): the derivative filter and the
-    dead-band inverse's width on the repeatable dev tasks (what cut the chatter most without
-    losing tracking), then ω_n, ω_f on the default task: the lowest loop-alone RMS among the
-    pairs whose command stays at most 0.045 RMS above 50 Hz (a margin under 0.05 for what the
-    learned profile adds).
+class ForceInnerConfig(ZNConfig):
+    """The inner force loop's settings (:class:`~agents.controllers.force_loop.ForceActuator`),
+    shared by every loop built on it (``force-pd``, ``observer-pd``); its model is identified
+    from env runs (:mod:`agents.controllers.identify`; the mechanics run uses the ZN-PID).
 
     Attributes:
-        force_wn: outer position-loop bandwidth ω_n [rad/s], > 0.
-        force_zeta: outer position-loop damping ζ [-], in (0, 5].
         force_wf: inner force-loop bandwidth ω_f [rad/s], > 0.
-        force_tau_v: time constant of the outer loop's derivative filter [s], in [0, 0.1].
         force_tau_f: time constant of the filter on the measured pressure force [s], in
             [0, 0.1].
         force_friction_eps: velocity scale of the friction feedforward's tanh [m/s], in (0, 1].
@@ -120,17 +120,8 @@ class ForceLoopConfig(ZNConfig):
     The ``zn_*`` settings are :class:`ZNConfig`'s (the ZN-PID of the mechanics run).
     """
 
-    force_wn: float = setting(
-        90.0, "outer position-loop bandwidth ω_n", unit="rad/s", low=0.0, low_open=True
-    )
-    force_zeta: float = setting(
-        0.8, "outer position-loop damping ζ", low=0.0, low_open=True, high=5.0
-    )
     force_wf: float = setting(
         350.0, "inner force-loop bandwidth ω_f", unit="rad/s", low=0.0, low_open=True
-    )
-    force_tau_v: float = setting(
-        6.0e-3, "outer loop's derivative filter", unit="s", low=0.0, high=0.1
     )
     force_tau_f: float = setting(
         1.0e-3, "filter on the measured pressure force", unit="s", low=0.0, high=0.1
@@ -152,6 +143,44 @@ class ForceLoopConfig(ZNConfig):
         high=1.0,
     )
 
+    def inner_kwargs(self) -> dict[str, float]:
+        """The inner loop's keyword arguments (of :func:`~agents.controllers.force_loop.force_loop`
+        and :func:`~agents.controllers.observer_loop.observer_loop`)."""
+        return {
+            "dead_band_width": self.force_dead_band_width,
+            "wf": self.force_wf,
+            "tau_f": self.force_tau_f,
+            "friction_eps": self.force_friction_eps,
+        }
+
+
+@dataclass(frozen=True)
+class ForceLoopConfig(ForceInnerConfig):
+    """``force-pd``: the force loop alone (:mod:`agents.controllers.force_loop`), model-based. The
+    defaults were chosen on dev tasks (docs/precision.md): the derivative filter and the
+    dead-band inverse's width on the repeatable dev tasks (what cut the chatter most without
+    losing tracking), then ω_n, ω_f on the default task: the lowest loop-alone RMS among the
+    pairs whose command stays at most 0.045 RMS above 50 Hz (a margin under 0.05 for what the
+    learned profile adds).
+
+    Attributes:
+        force_wn: outer position-loop bandwidth ω_n [rad/s], > 0.
+        force_zeta: outer position-loop damping ζ [-], in (0, 5].
+        force_tau_v: time constant of the outer loop's derivative filter [s], in [0, 0.1].
+
+    The inner loop's settings are :class:`ForceInnerConfig`'s.
+    """
+
+    force_wn: float = setting(
+        90.0, "outer position-loop bandwidth ω_n", unit="rad/s", low=0.0, low_open=True
+    )
+    force_zeta: float = setting(
+        0.8, "outer position-loop damping ζ", low=0.0, low_open=True, high=5.0
+    )
+    force_tau_v: float = setting(
+        6.0e-3, "outer loop's derivative filter", unit="s", low=0.0, high=0.1
+    )
+
     def loop_kwargs(self) -> dict[str, float]:
         """Keyword arguments of :func:`agents.controllers.force_loop.force_loop`."""
         return {
@@ -162,4 +191,43 @@ class ForceLoopConfig(ZNConfig):
             "tau_v": self.force_tau_v,
             "tau_f": self.force_tau_f,
             "friction_eps": self.force_friction_eps,
+        }
+
+
+@dataclass(frozen=True)
+class ObserverLoopConfig(ForceInnerConfig):
+    """``observer-pd``: the force loop's inner loop under an outer PD on a Kalman filter's
+    estimate (:mod:`agents.controllers.observer_loop`), model-based like ``force-pd`` (the same
+    identified model). Defaults chosen on the default (dev) task (docs/precision.md).
+
+    Attributes:
+        observer_wn: outer position-loop bandwidth ω_n [rad/s], > 0.
+        observer_zeta: outer position-loop damping ζ [-], in (0, 5].
+        observer_q_d: intensity of the filter's disturbance random walk [N/√s], > 0.
+        observer_compensation: share α of the estimated friction residual compensated [-], in
+            [0, 1].
+
+    The inner loop's settings are :class:`ForceInnerConfig`'s.
+    """
+
+    observer_wn: float = setting(
+        60.0, "outer position-loop bandwidth ω_n", unit="rad/s", low=0.0, low_open=True
+    )
+    observer_zeta: float = setting(
+        0.8, "outer position-loop damping ζ", low=0.0, low_open=True, high=5.0
+    )
+    observer_q_d: float = setting(
+        10.0, "the filter's disturbance random walk", unit="N/√s", low=0.0, low_open=True
+    )
+    observer_compensation: float = setting(
+        0.0, "share of the estimated friction residual compensated", low=0.0, high=1.0
+    )
+
+    def loop_kwargs(self) -> dict[str, float]:
+        """Keyword arguments of :func:`agents.controllers.observer_loop.observer_loop`."""
+        return self.inner_kwargs() | {
+            "wn": self.observer_wn,
+            "zeta": self.observer_zeta,
+            "q_d": self.observer_q_d,
+            "compensation": self.observer_compensation,
         }

@@ -30,6 +30,7 @@ __all__ = [
     "EpisodicAgent",
     "Feedback",
     "History",
+    "MeasuringFeedback",
     "TrialRecord",
     "rollout",
     "run_trials",
@@ -79,6 +80,25 @@ class Feedback(Protocol):
         ...
 
     def __call__(self, e: np.ndarray) -> np.ndarray: ...
+
+
+class MeasuringFeedback(Protocol):
+    """A feedback law that reads the step's measurements as well as the error (e.g. an
+    estimator's loop, :mod:`agents.controllers.observer_loop`): ``reads_info`` is True, and the
+    ILC calls it as ``law(e, info)`` with the env's ``info`` of the step (what the sensors
+    measure: ``y_meas``, ``p_a_meas``, ``p_b_meas``, the previous command ``u``)."""
+
+    reads_info: bool
+
+    def reset(self, batch: int) -> None:
+        """Clear the law's memory (its estimator, filters) before a trial.
+
+        Args:
+            batch: the number of plants B it will act on.
+        """
+        ...
+
+    def __call__(self, e: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray: ...
 
 
 class Actuator(Protocol):

@@ -59,7 +59,9 @@ class FeedbackILCAgent(EpisodicAgent):
     """u = u^l + u^f with a learned profile u^l float[B, N] and a feedback law (eq.(4)).
 
     Args:
-        feedback: the feedback law of every trial (after the first, if ``first_trial`` is set).
+        feedback: the feedback law of every trial (after the first, if ``first_trial`` is set):
+            a :class:`~agents.core.agent.Feedback` on e, or a
+            :class:`~agents.core.agent.MeasuringFeedback` that also reads the step's ``info``.
         first_trial: an optional different feedback law for trial 1 (e.g. a ZN-PID, paper
             Remark 4); its output is u_1^f and feeds the first update like any u^f.
         u_max: the learned profile is clipped to [-u_max, u_max].
@@ -90,6 +92,7 @@ class FeedbackILCAgent(EpisodicAgent):
         self.u_l: np.ndarray | None = None
         self.trials_done = 0
         self._ctrl: Feedback = feedback
+        self._reads_info = False
         self._uf = np.zeros((1, 0))
         self._ul_used = np.zeros((1, 0))
         self._k = 0
@@ -105,6 +108,7 @@ class FeedbackILCAgent(EpisodicAgent):
         use_first = self.trials_done == 0 and self.first_trial is not None
         self._ctrl = self.first_trial if use_first else self.feedback  # type: ignore[assignment]
         self._ctrl.reset(batch)
+        self._reads_info = bool(getattr(self._ctrl, "reads_info", False))
         if hasattr(self._ctrl, "dt"):
             self._ctrl.dt = dt  # type: ignore[attr-defined]
         if self.actuator is not None:
@@ -115,7 +119,8 @@ class FeedbackILCAgent(EpisodicAgent):
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         k = self._k
-        uf = self._ctrl(np.asarray(info["y_ref"]) - np.asarray(info["y_meas"]))
+        e = np.asarray(info["y_ref"]) - np.asarray(info["y_meas"])
+        uf = self._ctrl(e, info) if self._reads_info else self._ctrl(e)  # type: ignore[call-arg]
         self._uf[:, k] = uf
         self._k = k + 1
         demand = self._ul_used[:, k] + uf

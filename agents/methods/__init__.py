@@ -13,7 +13,13 @@ itself (:mod:`agents.core.registry`) is public, and outside packages add to it.
 from __future__ import annotations
 
 from agents.analysis.configs import OracleConfig
-from agents.controllers.configs import ForceLoopConfig, FuzzyPDConfig, GridPIDConfig, ZNPIDConfig
+from agents.controllers.configs import (
+    ForceLoopConfig,
+    FuzzyPDConfig,
+    GridPIDConfig,
+    ObserverLoopConfig,
+    ZNPIDConfig,
+)
 from agents.core.registry import (
     Built,
     Row,
@@ -156,6 +162,15 @@ register_loop(
     default=True,
 )
 register_alias("q-ilc-force", "q-ilc@force-pd", default=True)
+register_loop(
+    "observer-pd",
+    summary="observer loop: the force loop's inner loop, its outer PD on a Kalman filter's "
+    "estimate (position, velocity, friction), identified model",
+    config_cls=ObserverLoopConfig,
+    build=loops.observer_pd,
+    learner_defaults=FORCE_LOOP_DEFAULTS,
+    unit="N",
+)
 register_alias("wilc-force", "wilc@force-pd", default=True)
 register_method(
     "wilc-tf",

@@ -6,6 +6,8 @@
   start-up law for trial 1 (paper Remark 4).
 * ``force-pd``: the force loop, a position PD in newtons over a pressure-force loop with the
   model identified from env runs (:mod:`agents.controllers.identify`).
+* ``observer-pd``: the same inner loop and model, the outer PD on a Kalman filter's estimate
+  (:mod:`agents.controllers.observer_loop`).
 
 Every recipe meets the task through its :class:`~agents.core.rig.Rig` (``ctx.rig``): the
 trial, the datasheet and counted envs that report what the sensors measure. The
@@ -21,7 +23,14 @@ from typing import Any
 
 import numpy as np
 
-from agents.controllers.configs import ForceLoopConfig, FuzzyPDConfig, GridPIDConfig, ZNConfig
+from agents.controllers.configs import (
+    ForceInnerConfig,
+    ForceLoopConfig,
+    FuzzyPDConfig,
+    GridPIDConfig,
+    ObserverLoopConfig,
+    ZNConfig,
+)
 from agents.controllers.force_loop import force_loop
 from agents.controllers.fuzzy_pd import (
     PAPER_CHROMOSOME,
@@ -30,6 +39,7 @@ from agents.controllers.fuzzy_pd import (
     fuzzy_loop,
 )
 from agents.controllers.identify import IdentifiedPlant, identify
+from agents.controllers.observer_loop import observer_loop
 from agents.controllers.pid import PID, ZNResult, grid_search_pid, ziegler_nichols
 from agents.core.registry import Context, Loop
 from agents.core.rig import Rig, as_rig
@@ -38,11 +48,13 @@ from pneumatic_gym.config import TrialConfig
 
 __all__ = [
     "build_force_loop",
+    "build_observer_loop",
     "clear_caches",
     "force_model_for",
     "force_pd",
     "fuzzy_pd",
     "grid_pid",
+    "observer_pd",
     "zn_for",
     "zn_info",
     "zn_pid",
@@ -167,13 +179,14 @@ def fuzzy_pd(ctx: Context, cfg: FuzzyPDConfig) -> Loop:
 
 
 def force_model_for(
-    rig: Rig | TrialConfig, config: ForceLoopConfig, seed: int
+    rig: Rig | TrialConfig, config: ForceInnerConfig, seed: int
 ) -> tuple[IdentifiedPlant, int]:
-    """The identified plant of ``rig`` (memoized like :func:`zn_for`).
+    """The identified plant of ``rig`` (memoized like :func:`zn_for`; ``force-pd`` and
+    ``observer-pd`` share it).
 
     Args:
         rig: the rig (or trial configuration) to identify on.
-        config: the force loop's settings (its ZN scan drives the mechanics experiment).
+        config: the loop's settings (its ZN scan drives the mechanics experiment).
         seed: the tuning seed.
 
     Returns:
@@ -239,3 +252,55 @@ def force_pd(ctx: Context, cfg: ForceLoopConfig) -> Loop:
         The loop.
     """
     return build_force_loop(ctx.rig, cfg, ctx.seed)
+
+
+def build_observer_loop(rig: Rig | TrialConfig, cfg: ObserverLoopConfig, seed: int) -> Loop:
+    """The observer loop of ``rig``: the force loop's identified model, a Kalman filter on it,
+    the outer PD on the estimate and the inner force loop
+    (:func:`agents.controllers.observer_loop.observer_loop`).
+
+    Args:
+        rig: the rig (or trial configuration) to tune on.
+        cfg: the observer loop's settings.
+        seed: the tuning seed.
+
+    Returns:
+        The :class:`~agents.core.registry.Loop` (profile unit: newtons).
+    """
+    task = as_rig(rig)
+    model, _ = force_model_for(task, cfg, seed)
+    outer, inner = observer_loop(task, model, **cfg.loop_kwargs())
+    f_max = task.datasheet.force_max
+
+    def alone() -> FixedFeedforward:
+        agent = FixedFeedforward(
+            outer(1), np.zeros((1, task.n_steps)), actuator=inner(1), u_max=f_max
+        )
+        agent.name = "observer loop"
+        return agent
+
+    return Loop(
+        "observer-pd",
+        label="observer loop",
+        feedback=outer,
+        alone=alone,
+        env_steps=None,
+        actuator=inner,
+        u_max=f_max,
+        unit="N",
+        info={"model": model.to_dict(), "loop": cfg.loop_kwargs(), "model_based": True},
+        tuned={"model": model},
+    )
+
+
+def observer_pd(ctx: Context, cfg: ObserverLoopConfig) -> Loop:
+    """``observer-pd``: :func:`build_observer_loop` on the context's task and seed.
+
+    Args:
+        ctx: the build context.
+        cfg: the observer loop's settings.
+
+    Returns:
+        The loop.
+    """
+    return build_observer_loop(ctx.rig, cfg, ctx.seed)

@@ -1,0 +1,186 @@
+"""The observer loop: the force loop's cascade with its outer loop on a Kalman filter's estimate.
+
+    estimate:          [x̂, v̂, d̂] from y_meas and F̂ (:mod:`agents.controllers.estimator`)
+    outer (position):  F^f = m̂ (ω_n² (y_d − x̂) + 2 ζ ω_n (ẏ_d − v̂)) + α (d̂ − d_ff)      [N]
+    inner (force):     :class:`~agents.controllers.force_loop.ForceActuator` (unchanged)
+
+d_ff = F̂_c tanh(ẏ_d / ε) + F̂_0 is the friction and offset the inner loop's feedforward already
+applies, so α (d̂ − d_ff) compensates on-line only what the estimate says the model misses (the
+Stribeck hump, a held piston's break-away, a load); α = 0 is the force loop with the estimator's
+velocity in place of a filtered difference. The break-away at a reversal is handled in two parts:
+the feedforward's tanh swings the force through the Coulomb band as the reference velocity
+passes zero, and d̂ takes up what the seals still hold.
+
+Why: the force loop's damping is limited by its velocity signal (a filtered difference of a
+noisy position); the filter's v̂ uses the measured force as well, so for the same noise on the
+command it can carry more damping through the seals' negative-damping (Stribeck) region.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from agents.controllers.estimator import KalmanDesign, KalmanFilter, kalman_design
+from agents.controllers.force_loop import ForceActuator
+from agents.controllers.identify import IdentifiedPlant
+from agents.core.rig import Rig, as_rig
+from pneumatic_gym.config import TrialConfig
+
+__all__ = ["ObserverPD", "observer_design", "observer_loop"]
+
+
+def observer_design(task: Rig | TrialConfig, model: IdentifiedPlant, q_d: float) -> KalmanDesign:
+    """The Kalman filter of ``task`` on ``model``: noises from the datasheet's sensors.
+
+    Args:
+        task: the rig (its datasheet: sensor noises, piston areas; its dt).
+        model: the identified plant.
+        q_d: the disturbance's random-walk intensity [N/√s], > 0.
+
+    Returns:
+        The :class:`~agents.controllers.estimator.KalmanDesign`.
+    """
+    sheet = as_rig(task).datasheet
+    sigma_f = sheet.pressure_noise_std * float(np.hypot(sheet.area_a, sheet.area_b))
+    return kalman_design(model, task.dt, sigma_y=sheet.position_noise_std, sigma_f=sigma_f, q_d=q_d)
+
+
+class ObserverPD:
+    """The outer position law on the filter's estimate, in newtons (batch-first).
+
+    A :class:`~agents.core.agent.MeasuringFeedback`: it reads the step's measured position and
+    pressures from ``info``.
+
+    Args:
+        task: the trial (its reference float[N+1] [m], dt, the datasheet).
+        model: the identified plant.
+        design: the filter's design (:func:`observer_design`).
+        wn: bandwidth ω_n [rad/s].
+        zeta: damping ζ [-].
+        compensation: the share α of the estimated friction residual compensated [-].
+        friction_eps: velocity scale ε of the feedforward friction's tanh [m/s] (the inner
+            loop's).
+        keep: keep every step's estimate in :attr:`trace` (for a diagnostic).
+
+    Attributes:
+        trace: the estimates float64[B, 3] of every step of the current trial, when ``keep``.
+    """
+
+    reads_info = True
+
+    def __init__(
+        self,
+        task: Rig | TrialConfig,
+        model: IdentifiedPlant,
+        design: KalmanDesign,
+        *,
+        wn: float,
+        zeta: float,
+        compensation: float,
+        friction_eps: float,
+        keep: bool = False,
+    ) -> None:
+        rig = as_rig(task)
+        sheet = rig.datasheet
+        self._areas = (sheet.area_a, sheet.area_b)
+        self.f_max = sheet.force_max
+        self.dt = task.dt
+        yd = task.reference_array
+        self._vd = np.gradient(yd, task.dt)
+        self._d_ff = model.coulomb * np.tanh(self._vd / friction_eps) + model.offset
+        self.kp = model.mass * wn**2  # [N/m]
+        self.kd = 2.0 * zeta * wn * model.mass  # [N s/m]
+        self.compensation = float(compensation)
+        self.filter = KalmanFilter(design)
+        self.keep = keep
+        self.trace: list[np.ndarray] = []
+        self._k = 0
+        self._f_prev = np.zeros(1)
+
+    def reset(self, batch: int) -> None:
+        """Restart at sample 0: the filter restarts from the first measurements.
+
+        Args:
+            batch: the number of plants B.
+        """
+        self._k = 0
+        self._f_prev = np.zeros(batch)
+        self.trace = []
+
+    def __call__(self, e: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
+        """The force float[B] [N] for the measured error e float[B] [m] and the step's info."""
+        a_a, a_b = self._areas
+        y = np.asarray(info["y_meas"], dtype=float)
+        f = a_a * np.asarray(info["p_a_meas"]) - a_b * np.asarray(info["p_b_meas"])
+        k = min(self._k, self._vd.size - 1)
+        if self._k == 0:
+            z = self.filter.start(y, f)
+        else:
+            z = self.filter.update(y, self._f_prev)
+        self._f_prev = f
+        self._k += 1
+        if self.keep:
+            self.trace.append(z.copy())
+        y_d = np.asarray(e, dtype=float) + y
+        out = self.kp * (y_d - z[:, 0]) + self.kd * (self._vd[k] - z[:, 1])
+        out = out + self.compensation * (z[:, 2] - self._d_ff[k])
+        return np.clip(out, -self.f_max, self.f_max)
+
+
+def observer_loop(
+    task: Rig | TrialConfig,
+    model: IdentifiedPlant,
+    *,
+    wn: float,
+    zeta: float,
+    wf: float,
+    tau_f: float,
+    friction_eps: float,
+    dead_band_width: float,
+    q_d: float,
+    compensation: float,
+) -> tuple[Callable[[int], ObserverPD], Callable[[int], ForceActuator]]:
+    """(outer, inner) factories of the observer loop for B plants.
+
+    Args:
+        task: the trial (its reference, dt, the datasheet).
+        model: the identified plant.
+        wn: outer position-loop bandwidth ω_n [rad/s].
+        zeta: outer position-loop damping ζ [-].
+        wf: inner force-loop bandwidth ω_f [rad/s].
+        tau_f: time constant of the inner loop's filter on the measured force [s].
+        friction_eps: velocity scale ε of the friction feedforward's tanh [m/s].
+        dead_band_width: command scale w of the dead-band inverse [command].
+        q_d: the disturbance's random-walk intensity [N/√s].
+        compensation: the share α of the estimated friction residual compensated [-].
+
+    Returns:
+        (``outer(B)`` the :class:`ObserverPD`, ``inner(B)`` the
+        :class:`~agents.controllers.force_loop.ForceActuator`).
+    """
+    design = observer_design(task, model, q_d)
+
+    def outer(b: int) -> ObserverPD:
+        return ObserverPD(
+            task,
+            model,
+            design,
+            wn=wn,
+            zeta=zeta,
+            compensation=compensation,
+            friction_eps=friction_eps,
+        )
+
+    def inner(b: int) -> ForceActuator:
+        return ForceActuator(
+            task,
+            model,
+            wf=wf,
+            tau_f=tau_f,
+            friction_eps=friction_eps,
+            dead_band_width=dead_band_width,
+        )
+
+    return outer, inner

@@ -1,0 +1,195 @@
+"""The Kalman filter, the observer loop on it, its accuracy check and the noise-aware oracle."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from scipy.signal import butter, sosfiltfilt
+
+from agents import methods
+from agents.analysis.oracle import oracle_feedforward
+from agents.bench.estimator import estimator_accuracy
+from agents.cli import main
+from agents.controllers.configs import ObserverLoopConfig, ZNConfig
+from agents.controllers.estimator import KalmanFilter, kalman_design
+from agents.controllers.fuzzy_pd import PAPER_CHROMOSOME, fuzzy_loop
+from agents.controllers.identify import IdentifiedPlant
+from agents.core.agent import rollout, trial_seeds
+from agents.core.registry import Context
+from agents.core.settings import SettingError
+from agents.ilc.law import FixedFeedforward
+from pneumatic_gym import TrialConfig
+from pneumatic_gym import tasks as suite
+
+SHORT = suite.get("default").config.replace(duration=2.0)  # the default task, one period
+MODEL = IdentifiedPlant(2.0, 100.0, 30.0, 10.0, 1.0e4, 0.05, 0.0, 0)
+
+
+def test_the_filter_recovers_velocity_and_a_held_force_of_a_simulated_mass() -> None:
+    """A mass driven by a known force against an unknown constant drag, measured with 10 µm
+    noise: the filter's velocity is far better than the raw difference, and d̂ finds the drag."""
+    dt, n, drag = 1.0e-3, 3000, 25.0
+    design = kalman_design(MODEL, dt, sigma_y=1e-5, sigma_f=1.0, q_d=30.0)
+    rng = np.random.default_rng(0)
+    t = np.arange(n) * dt
+    force = 40.0 * np.sin(2 * np.pi * 1.5 * t) + drag + 0.5  # [N]
+    x, v = np.zeros(n), np.zeros(n)
+    for k in range(n - 1):  # the same rigid-body model, finely sub-stepped
+        xk, vk = x[k], v[k]
+        for _ in range(20):
+            a = (force[k] - MODEL.viscous * vk - drag) / MODEL.mass
+            xk, vk = xk + vk * dt / 20, vk + a * dt / 20
+        x[k + 1], v[k + 1] = xk, vk
+    y = x + 1e-5 * rng.standard_normal(n)
+    kf = KalmanFilter(design)
+    z = [kf.start(y[:1], force[:1])[0]]
+    for k in range(1, n):
+        z.append(kf.update(y[k : k + 1], force[k - 1 : k])[0])
+    z = np.array(z)[500:]  # past the start-up transient
+    v_err = np.sqrt(np.mean((z[:, 1] - v[500:]) ** 2))
+    raw = np.sqrt(np.mean((np.diff(y) / dt - np.diff(x) / dt) ** 2))  # ≈ 14 mm/s
+    assert v_err < 0.25 * raw  # measured: 2.2 against 14 mm/s
+    assert np.mean(z[:, 2]) == pytest.approx(drag, abs=1.0)
+    assert np.sqrt(np.mean((z[:, 0] - x[500:]) ** 2)) < 1e-5  # below the sensor's noise
+
+
+def test_the_gain_is_the_riccati_steady_state() -> None:
+    """Iterating the time-varying filter's covariance converges to the gain the design uses."""
+    design = kalman_design(MODEL, 1e-3, sigma_y=1e-5, sigma_f=1.0, q_d=10.0)
+    a, b = design.a, design.b
+    q = np.outer(b, b) * 1.0
+    q[2, 2] += 10.0**2 * 1e-3
+    p = np.eye(3)
+    for _ in range(20000):
+        s = p[0, 0] + 1e-10
+        k = p[:, 0] / s
+        p = a @ (p - np.outer(k, p[0, :])) @ a.T + q
+    np.testing.assert_allclose(k, design.gain, rtol=1e-4)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [({"q_d": 0.0}, "q_d"), ({"dt": -1.0}, "dt"), ({"sigma_y": -1.0}, "sigma_y")],
+)
+def test_bad_filter_arguments_name_the_argument(kwargs: dict, name: str) -> None:
+    args = {"dt": 1e-3, "sigma_y": 1e-5, "sigma_f": 1.0, "q_d": 10.0} | kwargs
+    dt = args.pop("dt")
+    with pytest.raises(ValueError, match=name):
+        kalman_design(MODEL, dt, **args)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"), [("observer_q_d", 0.0), ("observer_compensation", 1.5)]
+)
+def test_bad_observer_settings_name_the_field(field: str, value: float) -> None:
+    with pytest.raises((ValueError, SettingError), match=field):
+        ObserverLoopConfig(**{field: value})
+
+
+def _replicas(loop_name: str, task: TrialConfig, r: int = 4) -> tuple[float, float, float]:
+    """(RMS, non-repeatable RMS, command RMS above 50 Hz) of r noise replicas of a loop."""
+    spec = methods.get_loop(loop_name)
+    lp = spec.build(Context(task, 0), spec.config_cls())
+    agent = FixedFeedforward(
+        lp.feedback(r), np.zeros((r, task.n_steps)), actuator=lp.actuator(r), u_max=lp.u_max
+    )
+    hist = rollout(task, agent, 1, batch=r, seed=trial_seeds(1, 1, r, 7), keep="all")
+    rec = hist.records[0]
+    e = rec.y_ref[None, 1:] - rec.y_true[:, 1:]
+    nonrep = np.sqrt(np.mean((e - e.mean(0)) ** 2) * r / (r - 1))
+    sos = butter(4, 50.0, "high", fs=1.0 / task.dt, output="sos")
+    hf = np.sqrt(np.mean(sosfiltfilt(sos, rec.u, axis=1) ** 2))
+    return float(np.sqrt(np.mean(e**2))), float(nonrep), float(hf)
+
+
+def test_the_observer_loop_cuts_the_force_loops_non_repeatable_error() -> None:
+    """On the default task, noise replicas of each loop alone: the observer loop's
+    trial-to-trial part (stick-slip at the reversals) is well below the force loop's, with a
+    command a valve takes."""
+    task = suite.get("default").config
+    _, nonrep_force, _ = _replicas("force-pd", task)
+    rms, nonrep, hf = _replicas("observer-pd", task)
+    assert nonrep < 0.6 * nonrep_force
+    assert hf < 0.05
+    assert rms < 2e-3  # it tracks: the repeatable part is left to the learners
+
+
+def test_the_estimator_check_reports_the_filters_errors_against_the_truth() -> None:
+    res = estimator_accuracy("observer-pd", suite.get("default"), trials=1)
+    raw_difference = np.sqrt(2) * 1e-5 / 1e-3  # the unfiltered difference's noise [m/s]
+    assert res["velocity_rms_m_s"]["trial"] < 0.6 * raw_difference
+    assert res["force_rms_n"]["trial"] < res["force_raw_rms_n"]["trial"]  # the filter works
+    # the raw force error is the pressure sensors' noise through the areas (1 kPa, datasheet)
+    c = SHORT.params.cylinder
+    assert res["force_raw_rms_n"]["trial"] == pytest.approx(1e3 * np.hypot(c.A_a, c.A_b), rel=0.1)
+    with pytest.raises(ValueError, match="observer loop"):
+        estimator_accuracy("force-pd", suite.get("default"), trials=1)
+
+
+def test_the_noise_aware_oracle_is_the_noise_free_one_on_a_noise_free_task() -> None:
+    """With every draw the same (no noise), the pooled objective and its Gauss-Newton steps
+    are the noise-free search's, so both searches take the same steps."""
+    base = TrialConfig(duration=0.4)
+    task = base.replace(
+        sensor=dataclasses.replace(base.sensor, noise_std=0.0, pressure_noise_std=0.0)
+    )
+    zn = methods.zn_for(task, ZNConfig(), 0)
+    loop = fuzzy_loop(zn, PAPER_CHROMOSOME, task.dt)
+    plain = oracle_feedforward(task, loop, spacing=20, max_iter=3, tol=1e-6)
+    pooled = oracle_feedforward(task, loop, spacing=20, max_iter=3, tol=1e-6, draws=2)
+    assert pooled.draws == 2 and plain.draws == 0
+    np.testing.assert_allclose(
+        [h[1] for h in pooled.history], [h[1] for h in plain.history], rtol=1e-6
+    )
+    # every run twice, once per draw; the noise-free search also runs its base point alone
+    # once per iteration (the pooled one reads it from the Jacobian's batch)
+    iterations = 3
+    assert pooled.env_steps == 2 * (plain.env_steps - iterations * task.n_steps)
+    with pytest.raises(ValueError, match="draws"):
+        oracle_feedforward(task, loop, draws=-1)
+
+
+def test_the_noise_aware_oracle_lowers_the_pooled_error_under_noise() -> None:
+    task = TrialConfig(duration=0.4)
+    zn = methods.zn_for(task, ZNConfig(), 0)
+    loop = fuzzy_loop(zn, PAPER_CHROMOSOME, task.dt)
+    res = oracle_feedforward(task, loop, spacing=20, max_iter=3, tol=1e-6, draws=3)
+    rms = [h[1] for h in res.history]
+    assert len(rms) >= 2 and rms[-1] < 0.7 * rms[0]
+
+
+def test_the_oracle_command_runs_on_a_registered_loop_from_a_learners_profile(tmp_path) -> None:
+    """``pneumatic-servo oracle --loop observer-pd --start …`` writes its result with the
+    loop's tuning steps (counted by the rig) and the draws it used."""
+    code = main(
+        [
+            "oracle",
+            "--task",
+            "default",
+            "--loop",
+            "observer-pd",
+            "--start",
+            "wilc-tf@observer-pd",
+            "--start-trials",
+            "1",
+            "--iterations",
+            "1",
+            "--spacing",
+            "500",
+            "--delta",
+            "0.5",
+            "--trials",
+            "1",
+            "--draws",
+            "2",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert code == 0
+    out = json.loads((tmp_path / "oracle_default_observer-pd_draws2.json").read_text())
+    assert out["draws"] == 2 and out["loop_tuning_steps"] > 0
+    assert out["search_env_steps"] > 0 and len(out["replayed_rms_m"]) == 1
