@@ -12,7 +12,8 @@ its position, so adding a task changes no other task's split. The splits of the 
 built-in tasks were fixed before any method ran on a test task (they were assigned alternating
 dev, test, dev, … within each family, in the order listed, starting with dev: a record, no
 longer a rule); the ``stribeck`` family was added later, its two splits declared the same way
-before any method ran on either task. All are pinned by a committed list,
+before any method ran on either task, and so were the ``valve-lag`` and ``stroke`` families
+(a slower valve; the reference near each end cap). All are pinned by a committed list,
 ``tests/data/task_splits.json``, that the tests check against the suite. Design choices
 (defaults, grid ranges, wavelet boundary mode, level rules, the ZN oscillation rule) may use the
 dev tasks only; a method runs on the test tasks only once its design and defaults are fixed, and
@@ -331,6 +332,38 @@ def _families() -> dict[str, list[tuple[str, str, str, dict[str, Any], dict[str,
                 "seals with a 50 mm/s Stribeck velocity (base 20 mm/s): 13 N above Coulomb "
                 "still at 30 mm/s",
                 {"params": _plant(friction__stribeck_velocity=0.05)},
+                None,
+            ),
+        ],
+        "valve-lag": [
+            (
+                "valve-lag-8ms",
+                "dev",
+                "a slow proportional valve: 8 ms spool time constant (base 2.5 ms)",
+                {"params": _plant(valve__tau=8.0e-3)},
+                None,
+            ),
+            (
+                "valve-lag-5ms",
+                "test",
+                "a slower proportional valve: 5 ms spool time constant (base 2.5 ms)",
+                {"params": _plant(valve__tau=5.0e-3)},
+                None,
+            ),
+        ],
+        "stroke": [
+            (
+                "stroke-cap-end",
+                "dev",
+                "the base sine centred 60 mm from the cap end (10-110 mm): small cap-side volume",
+                {"reference_kwargs": {"center": 0.06}},
+                None,
+            ),
+            (
+                "stroke-rod-end",
+                "test",
+                "the base sine centred 60 mm from the rod end (90-190 mm): small rod-side volume",
+                {"reference_kwargs": {"center": 0.14}},
                 None,
             ),
         ],
