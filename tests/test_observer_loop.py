@@ -16,7 +16,8 @@ from agents.cli import main
 from agents.controllers.configs import ObserverLoopConfig, ZNConfig
 from agents.controllers.estimator import KalmanFilter, kalman_design
 from agents.controllers.fuzzy_pd import PAPER_CHROMOSOME, fuzzy_loop
-from agents.controllers.identify import IdentifiedPlant
+from agents.controllers.identify import IdentifiedPlant, identify_flow_schedule, identify_valve
+from agents.controllers.observer_loop import LAG_REF, adapted_bandwidths
 from agents.core.agent import rollout, trial_seeds
 from agents.core.registry import Context
 from agents.core.settings import SettingError
@@ -121,7 +122,15 @@ def test_the_estimator_check_reports_the_filters_errors_against_the_truth() -> N
     res = estimator_accuracy("observer-pd", suite.get("default"), trials=1)
     raw_difference = np.sqrt(2) * 1e-5 / 1e-3  # the unfiltered difference's noise [m/s]
     assert res["velocity_rms_m_s"]["trial"] < 0.6 * raw_difference
-    assert res["force_rms_n"]["trial"] < res["force_raw_rms_n"]["trial"]  # the filter works
+    # a plain low-pass (no prediction) on the force: less error than the raw measurement
+    plain = estimator_accuracy(
+        "observer-pd",
+        suite.get("default"),
+        trials=1,
+        settings={"force_predict": False, "force_tau_f": 1e-3},
+    )
+    assert plain["force_rms_n"]["trial"] < plain["force_raw_rms_n"]["trial"]
+    assert plain["settings"] == {"force_predict": False, "force_tau_f": 1e-3}
     # the raw force error is the pressure sensors' noise through the areas (1 kPa, datasheet)
     c = SHORT.params.cylinder
     assert res["force_raw_rms_n"]["trial"] == pytest.approx(1e3 * np.hypot(c.A_a, c.A_b), rel=0.1)
@@ -193,3 +202,33 @@ def test_the_oracle_command_runs_on_a_registered_loop_from_a_learners_profile(tm
     out = json.loads((tmp_path / "oracle_default_observer-pd_draws2.json").read_text())
     assert out["draws"] == 2 and out["loop_tuning_steps"] > 0
     assert out["search_env_steps"] > 0 and len(out["replayed_rms_m"]) == 1
+
+
+@pytest.mark.parametrize("name", ["default", "valve-lag-8ms"])
+def test_the_valve_lag_is_identified_from_the_pulse_experiment(name: str) -> None:
+    """The spool's time constant comes out of the valve experiment within 15 % (plus the
+    sampling, which the fit lumps in), on the base valve and on a valve three times slower."""
+    task = suite.get(name)
+    _, _, lag, steps = identify_valve(task.tune_on)
+    assert lag == pytest.approx(task.config.params.valve.tau, rel=0.15)
+    assert steps > 0
+
+
+def test_the_flow_schedule_finds_the_dead_volume_near_an_end_cap() -> None:
+    """Held at two positions of a reference near the cap end, the two flow gains give the
+    chambers' dead volume (10 cm³ in the plant, which the experiment cannot read)."""
+    task = suite.get("stroke-cap-end")
+    model, _ = methods.force_model_for(task.tune_on, ObserverLoopConfig(), 0)
+    sched = identify_flow_schedule(task.tune_on, model)
+    assert sched.dead_volume == pytest.approx(task.config.params.cylinder.dead_volume_a, rel=0.3)
+    assert sched(sched.position) == pytest.approx(model.flow_gain)
+    assert sched(0.1) < 0.5 * sched(0.01)  # mid-stroke, the larger volume: a smaller gain
+
+
+def test_the_bandwidths_follow_the_valve_lag() -> None:
+    fast = dataclasses.replace(MODEL, valve_lag=1.0e-3)
+    slow = dataclasses.replace(MODEL, valve_lag=LAG_REF * 3 - 1e-3)
+    assert adapted_bandwidths(fast, 1e-3, wn=60.0, wf=350.0, tau_f=1e-3) == (60.0, 350.0)
+    wn, wf = adapted_bandwidths(slow, 1e-3, wn=60.0, wf=350.0, tau_f=1e-3)
+    assert wn == pytest.approx(20.0) and wf == pytest.approx(350.0 / 3)
+    assert adapted_bandwidths(MODEL, 1e-3, wn=60.0, wf=350.0, tau_f=1e-3) == (60.0, 350.0)

@@ -10,8 +10,9 @@ or under a learner after its trials) it compares, sample by sample:
   corners of a stick-slip transition over one sample), and beside it the force loop's velocity
   signal, the first-order-filtered difference of the measured position (the derivative filter
   of ``force-pd``'s outer PD, ``force_tau_v``);
-* the inner loop's force, the filtered measured pressure force (``force_tau_f``), with the true
-  pressure force A_a p_a − A_b p_b.
+* the inner loop's force, the filtered measured pressure force it fed back (``force_tau_f``,
+  with ``force_predict`` the command's prediction), with the true pressure force
+  A_a p_a − A_b p_b.
 
 Each as an RMS over the trial and within the reference's reversal windows
 (:func:`agents.core.diagnosis.reversal_windows`), where stick-slip happens.
@@ -59,6 +60,23 @@ class _Tap(gym.vector.VectorWrapper):
         return out
 
 
+class _ForceTap:
+    """Delegates to the inner loop and keeps the force it fed back at every step (float[B])."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+        self.forces: list[np.ndarray] = []
+
+    def reset(self, batch: int) -> None:
+        self.inner.reset(batch)
+        self.forces = []
+
+    def __call__(self, demand: np.ndarray, info: Any) -> np.ndarray:
+        u = self.inner(demand, info)
+        self.forces.append(np.array(self.inner._f, dtype=float))
+        return u
+
+
 def _filtered_difference(y: np.ndarray, dt: float, tau: float) -> np.ndarray:
     """The PID's derivative filter (:class:`~agents.controllers.pid.PID`) on y float[N+1]."""
     a = tau / (tau + dt)
@@ -71,7 +89,12 @@ def _filtered_difference(y: np.ndarray, dt: float, tau: float) -> np.ndarray:
 
 
 def estimator_accuracy(
-    method: str, task: Any, *, trials: int = 10, seed: int = 0
+    method: str,
+    task: Any,
+    *,
+    trials: int = 10,
+    seed: int = 0,
+    settings: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The filter's errors in the last of ``trials`` trials of ``method`` on ``task``.
 
@@ -80,6 +103,7 @@ def estimator_accuracy(
         task: a :class:`~pneumatic_gym.tasks.Task` (built on ``tune_on``, run on ``config``).
         trials: trials to run (the row learns during them), ≥ 1.
         seed: the tuning and evaluation seed.
+        settings: the row's settings that differ from its defaults (None: none).
 
     Returns:
         JSON-able data [SI units]: ``velocity_rms_m_s`` (the filter's v̂), ``difference_rms_m_s``
@@ -92,11 +116,15 @@ def estimator_accuracy(
     """
     if trials < 1:
         raise ValueError(f"trials must be ≥ 1, got {trials!r}")
-    built = methods.get(method).build(task.tune_on, seed=seed)
+    row = methods.get(method)
+    loop_cfg = row.config(**(settings or {}))
+    built = row.build(task.tune_on, loop_cfg, seed=seed)
     law = getattr(built.agent, "feedback", None)
     if not isinstance(law, ObserverPD):
         raise ValueError(f"{method!r} does not run on the observer loop (observer-pd)")
     law.keep = True
+    tap_force = _ForceTap(built.agent.actuator)
+    built.agent.actuator = tap_force
     cfg = task.config
     tap = _Tap(PneumaticServoVectorEnv(1, config=cfg))
     try:
@@ -110,14 +138,7 @@ def estimator_accuracy(
     sheet = Datasheet.of(cfg)
     f_true = sheet.pressure_force(got["p_a"], got["p_b"])[:n]
     f_meas = sheet.pressure_force(got["p_a_meas"], got["p_b_meas"])[:n]
-    loop_cfg = methods.get(method).config()
-    tau_f = float(getattr(loop_cfg, "force_tau_f", 0.0))
-    a_f = float(np.exp(-dt / tau_f)) if tau_f > 0 else 0.0
-    f_filt = np.empty(n)
-    acc = f_meas[0]
-    for k in range(n):
-        acc = a_f * acc + (1.0 - a_f) * f_meas[k]
-        f_filt[k] = acc
+    f_filt = np.array([f[0] for f in tap_force.forces])  # what the inner loop fed back
     v_diff = _filtered_difference(got["y_meas"], dt, ForceLoopConfig().force_tau_v)
     window = np.concatenate([[False], reversal_windows(cfg.reference_array, dt)])[:n]
 
@@ -133,6 +154,7 @@ def estimator_accuracy(
         "task": task.name,
         "trials": trials,
         "seed": seed,
+        "settings": dict(settings or {}),
         "rms_true_m": float(hist.rms_true[-1, 0]),
         "velocity_rms_m_s": split(z[:, 1] - v_true),
         "difference_rms_m_s": split(v_diff - v_true),

@@ -116,6 +116,8 @@ class ForceInnerConfig(ZNConfig):
         force_friction_eps: velocity scale of the friction feedforward's tanh [m/s], in (0, 1].
         force_dead_band_width: command scale below which the dead-band inverse fades out
             [command], in (0, 1].
+        force_predict: the force filter predicts each sample from the previous command and
+            the identified flow gain (then filters only what the prediction missed).
 
     The ``zn_*`` settings are :class:`ZNConfig`'s (the ZN-PID of the mechanics run).
     """
@@ -143,10 +145,15 @@ class ForceInnerConfig(ZNConfig):
         high=1.0,
     )
 
-    def inner_kwargs(self) -> dict[str, float]:
+    force_predict: bool = setting(
+        False, "the force filter predicts from the previous command (identified flow gain)"
+    )
+
+    def inner_kwargs(self) -> dict[str, Any]:
         """The inner loop's keyword arguments (of :func:`~agents.controllers.force_loop.force_loop`
         and :func:`~agents.controllers.observer_loop.observer_loop`)."""
         return {
+            "predict": self.force_predict,
             "dead_band_width": self.force_dead_band_width,
             "wf": self.force_wf,
             "tau_f": self.force_tau_f,
@@ -181,9 +188,10 @@ class ForceLoopConfig(ForceInnerConfig):
         6.0e-3, "outer loop's derivative filter", unit="s", low=0.0, high=0.1
     )
 
-    def loop_kwargs(self) -> dict[str, float]:
+    def loop_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of :func:`agents.controllers.force_loop.force_loop`."""
         return {
+            "predict": self.force_predict,
             "dead_band_width": self.force_dead_band_width,
             "wn": self.force_wn,
             "zeta": self.force_zeta,
@@ -206,10 +214,26 @@ class ObserverLoopConfig(ForceInnerConfig):
         observer_q_d: intensity of the filter's disturbance random walk [N/√s], > 0.
         observer_compensation: share α of the estimated friction residual compensated [-], in
             [0, 1].
+        observer_friction_model: the filter's model includes the identified Coulomb friction
+            at its velocity estimate (d̂ then carries only what that model misses).
+        observer_adapt: scale both bandwidths to the identified valve lag
+            (:func:`~agents.controllers.observer_loop.adapted_bandwidths`).
+        observer_schedule: schedule the inner loop's flow gain on the chamber volumes over the
+            stroke (:func:`~agents.controllers.identify.identify_flow_schedule`: one more
+            valve experiment, counted).
 
-    The inner loop's settings are :class:`ForceInnerConfig`'s.
+    The inner loop's settings are :class:`ForceInnerConfig`'s, with two defaults of its own:
+    the force filter predicts from the command (``force_predict``) over 2 ms (``force_tau_f``),
+    which halved the command's chatter above 50 Hz on the default task at the same
+    non-repeatable error (docs/observer.md).
     """
 
+    force_tau_f: float = setting(
+        2.0e-3, "filter on the measured pressure force", unit="s", low=0.0, high=0.1
+    )
+    force_predict: bool = setting(
+        True, "the force filter predicts from the previous command (identified flow gain)"
+    )
     observer_wn: float = setting(
         60.0, "outer position-loop bandwidth ω_n", unit="rad/s", low=0.0, low_open=True
     )
@@ -223,9 +247,19 @@ class ObserverLoopConfig(ForceInnerConfig):
         0.0, "share of the estimated friction residual compensated", low=0.0, high=1.0
     )
 
-    def loop_kwargs(self) -> dict[str, float]:
+    observer_friction_model: bool = setting(
+        False, "the filter's model includes the identified Coulomb friction"
+    )
+    observer_adapt: bool = setting(True, "scale both bandwidths to the identified valve lag")
+    observer_schedule: bool = setting(
+        True, "schedule the flow gain on the chamber volumes over the stroke"
+    )
+
+    def loop_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of :func:`agents.controllers.observer_loop.observer_loop`."""
         return self.inner_kwargs() | {
+            "friction_model": self.observer_friction_model,
+            "adapt": self.observer_adapt,
             "wn": self.observer_wn,
             "zeta": self.observer_zeta,
             "q_d": self.observer_q_d,

@@ -43,6 +43,15 @@ class ForceActuator:
         friction_eps: velocity scale ε of the friction feedforward's tanh [m/s].
         dead_band_width: command scale w of the dead-band inverse d̂ tanh(u / w): below w the
             inverse fades out, so sensor noise around u = 0 is not turned into ±d̂ jumps.
+        predict: before filtering, move the filtered force by the flow the previous command
+            makes, ĝ dt (u − d̂ beyond the dead band): a complementary filter, the command
+            model at high frequency and the measurement at low, so a longer ``tau_f`` cuts the
+            pressure noise without the lag a plain low-pass adds. The piston's motion also
+            moves the force (the air's stiffness times its speed); that part is left to the
+            measurement.
+        schedule: the flow gain g(x) [N/s] at measured positions x [m] (e.g. an
+            :class:`~agents.controllers.identify.FlowSchedule`): the loop's gain is then
+            ω_f / g(x), so its bandwidth stays ω_f over the stroke; None: ω_f / ĝ everywhere.
     """
 
     def __init__(
@@ -54,8 +63,16 @@ class ForceActuator:
         tau_f: float = 1.0e-3,
         friction_eps: float = 5.0e-3,
         dead_band_width: float = 0.03,
+        predict: bool = False,
+        schedule: Callable[[np.ndarray], np.ndarray] | None = None,
     ) -> None:
         dt = task.dt
+        #: the flow gain at the measured position [N/s] (None: the identified one everywhere)
+        self.schedule = schedule
+        self.wf = float(wf)
+        self.dt = dt
+        #: predict the force filter's next value from the previous command (flow gain ĝ)
+        self.predict = bool(predict)
         yd = task.reference_array
         vd = np.gradient(yd, dt)
         ad = np.gradient(vd, dt)
@@ -94,10 +111,16 @@ class ForceActuator:
         if self._first:
             self._f = np.array(f, dtype=float)
             self._first = False
+        elif self.predict:
+            # the valve is a flow source: over one sample the force moves by ĝ dt (u − dead band)
+            u_prev = np.asarray(info["u"], dtype=float)
+            flow = np.sign(u_prev) * np.maximum(np.abs(u_prev) - self.model.dead_band, 0.0)
+            self._f = self._f + self.dt * self.model.flow_gain * flow
         self._f = self.a_f * self._f + (1.0 - self.a_f) * f
         k = min(self._k, self.f_model.size - 1)
         self._k += 1
-        u = self.kf * (self.f_model[k] + demand - self._f)
+        kf = self.kf if self.schedule is None else self.wf / self.schedule(info["y_meas"])
+        u = kf * (self.f_model[k] + demand - self._f)
         u = u + self.model.dead_band * np.tanh(u / self.dead_band_width)
         return np.clip(u, -1.0, 1.0)
 
@@ -113,6 +136,7 @@ def force_loop(
     tau_f: float,
     friction_eps: float,
     dead_band_width: float = 0.03,
+    predict: bool = False,
 ) -> tuple[Callable[[int], PID], Callable[[int], ForceActuator]]:
     """(outer, inner) factories of the force loop for B plants: the outer position PD in
     newtons (gains m̂ ω_n² [N/m] and 2 ζ ω_n m̂ [N s/m], derivative filter ``tau_v`` [s],
@@ -128,6 +152,7 @@ def force_loop(
         tau_f: time constant of the filter on the measured force [s] (0: none).
         friction_eps: velocity scale ε of the friction feedforward's tanh [m/s].
         dead_band_width: command scale w of the dead-band inverse [command].
+        predict: the force filter predicts from the previous command (:class:`ForceActuator`).
 
     Returns:
         (``outer(B)`` the position PD :class:`~agents.controllers.pid.PID` on e [m] with its
@@ -152,6 +177,7 @@ def force_loop(
             tau_f=tau_f,
             friction_eps=friction_eps,
             dead_band_width=dead_band_width,
+            predict=predict,
         )
 
     return outer, inner

@@ -11,6 +11,11 @@ datasheet quantities a user knows are taken as given (``rig.datasheet``): the pi
   measured pressure force F̂ = A_a p̂_a − A_b p̂_b during a pulse is fitted by least squares;
   rates against c are fitted by a line r = g (c − d) over the pulses that moved the force: g
   [N/s per unit command] is the flow gain at rest, d the dead band (spool overlap) [command].
+  The same pulses give the valve's **lag**: the spool follows a pulse of amplitude c behind a
+  first-order lag, x(t) = c (1 − e^(−t/τ)), and passes flow beyond the dead band, so the force
+  changes as ΔF(t) = r ∫ max(x(s) − d, 0) ds; one rate r per pulse and one τ for all are
+  fitted (``scipy.optimize.minimize_scalar``, bounded): τ [s] lumps the spool's time constant
+  with the sampling delay, what a loop around the valve has to wait for.
 * **Mechanics** (one closed-loop trial of the task's reference with a given feedback law, B
   replicas): velocity and acceleration from a Savitzky-Golay fit of the measured position, the
   force from the measured pressures (same filter, so they align), and the least-squares fit
@@ -18,8 +23,8 @@ datasheet quantities a user knows are taken as given (``rig.datasheet``): the pi
   region): mass m [kg], viscous b [N s/m], Coulomb F_c [N] and the offset F_0 [N] (the
   atmosphere on the rod's cross-section, plus any constant load).
 
-scipy's ``savgol_filter`` and ``numpy.linalg.lstsq`` do the numerics; the experiments are
-written here because they are the env's own.
+scipy's ``savgol_filter``, ``minimize_scalar`` and ``numpy.linalg.lstsq`` do the numerics; the
+experiments are written here because they are the env's own.
 """
 
 from __future__ import annotations
@@ -28,13 +33,22 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from scipy.optimize import brentq, minimize_scalar
 from scipy.signal import savgol_filter
 
 from agents.core.agent import Feedback, trial_seeds
 from agents.core.rig import Rig, as_rig
 from pneumatic_gym.config import TrialConfig
 
-__all__ = ["IdentifiedPlant", "identify", "identify_mechanics", "identify_valve", "pressure_force"]
+__all__ = [
+    "FlowSchedule",
+    "IdentifiedPlant",
+    "identify",
+    "identify_flow_schedule",
+    "identify_mechanics",
+    "identify_valve",
+    "pressure_force",
+]
 
 #: length of one command pulse of the valve experiment [s]
 PULSE_S = 0.015
@@ -71,6 +85,8 @@ class IdentifiedPlant:
         dead_band: d [command units].
         fit_rms: RMS residual of the mechanics fit [N].
         env_steps: env steps of both experiments.
+        valve_lag: τ, the lag of the force's response to the command [s] (the spool's time
+            constant and the sampling delay).
     """
 
     mass: float
@@ -81,6 +97,7 @@ class IdentifiedPlant:
     dead_band: float
     fit_rms: float
     env_steps: int
+    valve_lag: float = 0.0
 
     def to_dict(self) -> dict[str, float]:
         """JSON-able values."""
@@ -115,8 +132,10 @@ def identify_valve(
     pulses: int = 10,
     pulse_max: float = 0.2,
     seed: int = 0,
-) -> tuple[float, float, int]:
-    """(flow gain g [N/s], dead band d [command], env steps) from the pulse experiment.
+    position: float | None = None,
+) -> tuple[float, float, float, int]:
+    """(flow gain g [N/s], dead band d [command], lag τ [s], env steps) from the pulse
+    experiment.
 
     Args:
         task: the rig (or trial configuration) to experiment on (the piston is held at its
@@ -125,9 +144,10 @@ def identify_valve(
         pulses: the number of pulse amplitudes.
         pulse_max: the largest pulse amplitude [command].
         seed: the seed of the replicas' noise.
+        position: where the piston is held [m]; None: the reference's start position.
 
     Returns:
-        (g [N/s per unit command], d [command], env steps).
+        (g [N/s per unit command], d [command], τ [s], env steps).
 
     Raises:
         RuntimeError: fewer than 3 pulses moved the pressure force, or the fitted flow gain
@@ -149,7 +169,7 @@ def identify_valve(
         windows += [(k0, c, 1.0), (k0 + on + rest, c, -1.0)]
     # the piston held at the trial's start position (the chamber volumes of the task), whatever
     # the task's reference: a constant reference of the experiment's length
-    y0 = float(task.reference_array[0])
+    y0 = float(task.reference_array[0]) if position is None else float(position)
     exp = task.replace(reference=np.full(n + 1, y0), reference_kwargs=None, duration=n * dt)
     y, f, steps = _run(exp, batch, seed, lambda k, info: np.full(batch, cmd[k]))
     del y
@@ -174,7 +194,27 @@ def identify_valve(
     g, icpt = np.polyfit(cs_a[moving], rates_a[moving], 1)
     if not g > 0:
         raise RuntimeError(f"valve identification found a non-positive flow gain ({g:.3g} N/s)")
-    return float(g), float(max(-icpt / g, 0.0)), steps
+    d = float(max(-icpt / g, 0.0))
+    keep = [(k0, c, sgn) for (k0, c, sgn), m in zip(windows, moving, strict=True) if m]
+    segs = np.array(
+        [sgn * (f[:, k0 + 1 : k0 + 1 + on].mean(axis=0) - f[:, k0].mean()) for k0, _, sgn in keep]
+    )
+    return float(g), d, _lag(segs, np.array([c for _, c, _ in keep]), d, dt), steps
+
+
+def _lag(segs: np.ndarray, amps: np.ndarray, d: float, dt: float) -> float:
+    """τ [s] of the spool-lag fit of the pulses' force changes float[P, n] (sample j of a row
+    is j + 1 samples after its pulse of amplitude ``amps`` [command] began; dead band d)."""
+    t = (np.arange(segs.shape[1]) + 0.5) * dt  # the middle of each sample's interval
+
+    def sse(tau: float) -> float:
+        open_ = np.maximum(amps[:, None] * (1.0 - np.exp(-t / tau)) - d, 0.0)
+        phi = np.cumsum(open_, axis=1) * dt  # float[P, n]
+        r = np.sum(segs * phi, axis=1) / np.maximum(np.sum(phi * phi, axis=1), 1e-300)
+        return float(np.sum((segs - r[:, None] * phi) ** 2))
+
+    res = minimize_scalar(sse, bounds=(0.1 * dt, 0.05), method="bounded")
+    return float(res.x)
 
 
 def identify_mechanics(
@@ -256,7 +296,7 @@ def identify(
             :func:`identify_mechanics`).
     """
     task = as_rig(task)
-    g, d, s1 = identify_valve(task, seed=seed)
+    g, d, lag, s1 = identify_valve(task, seed=seed)
     mech, s2 = identify_mechanics(task, loop, seed=seed)
     return IdentifiedPlant(
         mass=mech["mass"],
@@ -267,4 +307,97 @@ def identify(
         dead_band=d,
         fit_rms=mech["fit_rms"],
         env_steps=s1 + s2,
+        valve_lag=lag,
     )
+
+
+@dataclass(frozen=True)
+class FlowSchedule:
+    """The flow gain over the stroke, from the chamber volumes the datasheet's bore, rod and
+    stroke give, with one identified dead volume V_0 per chamber.
+
+    Held at x, a command's mass flow changes the pressures at rates inverse to the chamber
+    volumes V_a = A_a x + V_0 and V_b = A_b (L − x) + V_0, so the force rate per unit command
+    scales as h(x) = A_a² / V_a + A_b² / V_b: g(x) = g_0 h(x) / h(x_0).
+
+    Attributes:
+        flow_gain: g_0, the flow gain identified at x_0 [N/s].
+        position: x_0 [m].
+        dead_volume: V_0 [m³], fitted to the flow gain identified at a second position.
+        area_a: A_a [m²] (datasheet).
+        area_b: A_b [m²] (datasheet).
+        stroke: L [m] (datasheet).
+        env_steps: env steps of the second experiment.
+    """
+
+    flow_gain: float
+    position: float
+    dead_volume: float
+    area_a: float
+    area_b: float
+    stroke: float
+    env_steps: int = 0
+
+    def shape(self, x: np.ndarray | float) -> np.ndarray:
+        """h(x) = A_a² / V_a(x) + A_b² / V_b(x) [m] at positions x [m] (clipped to the stroke).
+
+        Args:
+            x: positions [m], any shape.
+
+        Returns:
+            h(x), the shape of ``x``.
+        """
+        x = np.clip(np.asarray(x, dtype=float), 0.0, self.stroke)
+        v_a = self.area_a * x + self.dead_volume
+        v_b = self.area_b * (self.stroke - x) + self.dead_volume
+        return self.area_a**2 / v_a + self.area_b**2 / v_b
+
+    def __call__(self, x: np.ndarray | float) -> np.ndarray:
+        """g(x) [N/s per unit command] at positions x [m]."""
+        return self.flow_gain * self.shape(x) / self.shape(self.position)
+
+
+def identify_flow_schedule(
+    task: Rig | TrialConfig, model: IdentifiedPlant, *, seed: int = 0
+) -> FlowSchedule:
+    """The flow gain over the stroke: the valve experiment once more with the piston held at
+    the reference's point farthest from its start, and V_0 fitted so that the schedule passes
+    through both identified gains (``scipy.optimize.brentq``).
+
+    Args:
+        task: the rig (or trial configuration) to experiment on.
+        model: the plant identified at the reference's start (its flow gain g_0).
+        seed: the seed of the experiment.
+
+    Returns:
+        The :class:`FlowSchedule` (its env steps: the second experiment's). When the two gains
+        do not determine V_0 (the reference barely moves, or their ratio is outside what any
+        dead volume gives), V_0 is the bound the ratio is nearest.
+    """
+    task = as_rig(task)
+    sheet = task.datasheet
+    ref = task.reference_array
+    x0 = float(ref[0])
+    x1 = float(ref[np.argmax(np.abs(ref - x0))])
+    g1, _, _, steps = identify_valve(task, seed=seed, position=x1)
+    sched = dict(
+        flow_gain=model.flow_gain,
+        position=x0,
+        area_a=sheet.area_a,
+        area_b=sheet.area_b,
+        stroke=sheet.stroke,
+        env_steps=steps,
+    )
+    swept = sheet.area_a * sheet.stroke
+    lo, hi = 1e-4 * swept, 10.0 * swept  # dead volumes from 0.01 % to 10 × the swept volume
+
+    def mismatch(v0: float) -> float:
+        s = FlowSchedule(dead_volume=v0, **sched)
+        return float(np.log(s(x1) / g1))
+
+    a, b = mismatch(lo), mismatch(hi)
+    if abs(x1 - x0) < 1e-3 or a * b > 0:
+        v0 = lo if abs(a) < abs(b) else hi
+    else:
+        v0 = float(brentq(mismatch, lo, hi, xtol=1e-12))
+    return FlowSchedule(dead_volume=v0, **sched)

@@ -28,7 +28,37 @@ from agents.controllers.identify import IdentifiedPlant
 from agents.core.rig import Rig, as_rig
 from pneumatic_gym.config import TrialConfig
 
-__all__ = ["ObserverPD", "observer_design", "observer_loop"]
+__all__ = ["LAG_REF", "ObserverPD", "adapted_bandwidths", "observer_design", "observer_loop"]
+
+#: the delay the loop's bandwidths were chosen for [s]: on the default (dev) task, the
+#: identified valve lag (2.27 ms) plus one sample
+LAG_REF = 3.3e-3
+
+
+def adapted_bandwidths(
+    model: IdentifiedPlant, dt: float, *, wn: float, wf: float, tau_f: float
+) -> tuple[float, float]:
+    """(ω_n, ω_f) [rad/s] for the plant's identified valve lag: both scaled by
+    min(1, :data:`LAG_REF` / T) with T = τ̂_valve + dt, the delay around the inner loop.
+    A proportional loop on an integrator (the valve is a flow source) keeps its phase margin
+    when ω_f T is kept, and the outer loop keeps its distance from the inner one; a valve as
+    fast as the design's, or faster, leaves both as set.
+
+    Args:
+        model: the identified plant (its ``valve_lag`` [s]; 0: not identified, no change).
+        dt: the sample time [s].
+        wn: the outer bandwidth as set [rad/s].
+        wf: the inner bandwidth as set [rad/s].
+        tau_f: the inner loop's force filter [s] (not counted: the filter's own lag is part of
+            the design, and with ``predict`` it has next to none).
+
+    Returns:
+        (ω_n, ω_f) [rad/s].
+    """
+    if not model.valve_lag > 0:
+        return wn, wf
+    scale = min(1.0, LAG_REF / (model.valve_lag + dt))
+    return wn * scale, wf * scale
 
 
 def observer_design(task: Rig | TrialConfig, model: IdentifiedPlant, q_d: float) -> KalmanDesign:
@@ -62,6 +92,8 @@ class ObserverPD:
         compensation: the share α of the estimated friction residual compensated [-].
         friction_eps: velocity scale ε of the feedforward friction's tanh [m/s] (the inner
             loop's).
+        friction_model: the filter's model includes the identified Coulomb friction
+            F̂_c tanh(v̂ / ε) as a known input, so d̂ carries only what it misses.
         keep: keep every step's estimate in :attr:`trace` (for a diagnostic).
 
     Attributes:
@@ -80,6 +112,7 @@ class ObserverPD:
         zeta: float,
         compensation: float,
         friction_eps: float,
+        friction_model: bool = False,
         keep: bool = False,
     ) -> None:
         rig = as_rig(task)
@@ -93,6 +126,9 @@ class ObserverPD:
         self.kp = model.mass * wn**2  # [N/m]
         self.kd = 2.0 * zeta * wn * model.mass  # [N s/m]
         self.compensation = float(compensation)
+        #: the Coulomb friction the filter's model applies at v̂ [N] (0: d̂ carries it all)
+        self._coulomb = model.coulomb if friction_model else 0.0
+        self._eps = float(friction_eps)
         self.filter = KalmanFilter(design)
         self.keep = keep
         self.trace: list[np.ndarray] = []
@@ -118,14 +154,18 @@ class ObserverPD:
         if self._k == 0:
             z = self.filter.start(y, f)
         else:
-            z = self.filter.update(y, self._f_prev)
+            # the model's Coulomb friction at the predicted velocity is a known input, so d̂
+            # carries only what that model misses (Stribeck, stiction, load)
+            v_prior = self.filter.z[:, 1]
+            z = self.filter.update(y, self._f_prev - self._coulomb * np.tanh(v_prior / self._eps))
         self._f_prev = f
         self._k += 1
         if self.keep:
             self.trace.append(z.copy())
         y_d = np.asarray(e, dtype=float) + y
         out = self.kp * (y_d - z[:, 0]) + self.kd * (self._vd[k] - z[:, 1])
-        out = out + self.compensation * (z[:, 2] - self._d_ff[k])
+        friction = z[:, 2] + self._coulomb * np.tanh(z[:, 1] / self._eps)  # the estimate's
+        out = out + self.compensation * (friction - self._d_ff[k])
         return np.clip(out, -self.f_max, self.f_max)
 
 
@@ -141,6 +181,10 @@ def observer_loop(
     dead_band_width: float,
     q_d: float,
     compensation: float,
+    friction_model: bool = False,
+    predict: bool = False,
+    adapt: bool = False,
+    schedule: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[Callable[[int], ObserverPD], Callable[[int], ForceActuator]]:
     """(outer, inner) factories of the observer loop for B plants.
 
@@ -155,12 +199,18 @@ def observer_loop(
         dead_band_width: command scale w of the dead-band inverse [command].
         q_d: the disturbance's random-walk intensity [N/√s].
         compensation: the share α of the estimated friction residual compensated [-].
+        friction_model: the filter's model includes the identified Coulomb friction.
+        predict: the inner loop's force filter predicts from the previous command.
+        adapt: scale ω_n and ω_f to the identified valve lag (:func:`adapted_bandwidths`).
+        schedule: the inner loop's flow gain over the stroke (None: the identified one).
 
     Returns:
         (``outer(B)`` the :class:`ObserverPD`, ``inner(B)`` the
         :class:`~agents.controllers.force_loop.ForceActuator`).
     """
     design = observer_design(task, model, q_d)
+    if adapt:
+        wn, wf = adapted_bandwidths(model, task.dt, wn=wn, wf=wf, tau_f=tau_f)
 
     def outer(b: int) -> ObserverPD:
         return ObserverPD(
@@ -171,6 +221,7 @@ def observer_loop(
             zeta=zeta,
             compensation=compensation,
             friction_eps=friction_eps,
+            friction_model=friction_model,
         )
 
     def inner(b: int) -> ForceActuator:
@@ -181,6 +232,8 @@ def observer_loop(
             tau_f=tau_f,
             friction_eps=friction_eps,
             dead_band_width=dead_band_width,
+            predict=predict,
+            schedule=schedule,
         )
 
     return outer, inner

@@ -38,8 +38,13 @@ from agents.controllers.fuzzy_pd import (
     fuzzy_for_plant,
     fuzzy_loop,
 )
-from agents.controllers.identify import IdentifiedPlant, identify
-from agents.controllers.observer_loop import observer_loop
+from agents.controllers.identify import (
+    FlowSchedule,
+    IdentifiedPlant,
+    identify,
+    identify_flow_schedule,
+)
+from agents.controllers.observer_loop import adapted_bandwidths, observer_loop
 from agents.controllers.pid import PID, ZNResult, grid_search_pid, ziegler_nichols
 from agents.core.registry import Context, Loop
 from agents.core.rig import Rig, as_rig
@@ -62,12 +67,14 @@ __all__ = [
 
 _ZN_CACHE: dict[tuple[Any, ...], tuple[ZNResult, int]] = {}
 _MODEL_CACHE: dict[tuple[Any, ...], tuple[IdentifiedPlant, int]] = {}
+_SCHEDULE_CACHE: dict[tuple[Any, ...], tuple[FlowSchedule, int]] = {}
 
 
 def clear_caches() -> None:
     """Forget the memoized ZN tunings and identified models (a test counting env steps)."""
     _ZN_CACHE.clear()
     _MODEL_CACHE.clear()
+    _SCHEDULE_CACHE.clear()
 
 
 def zn_for(rig: Rig | TrialConfig, config: ZNConfig, seed: int) -> ZNResult:
@@ -269,7 +276,19 @@ def build_observer_loop(rig: Rig | TrialConfig, cfg: ObserverLoopConfig, seed: i
     """
     task = as_rig(rig)
     model, _ = force_model_for(task, cfg, seed)
-    outer, inner = observer_loop(task, model, **cfg.loop_kwargs())
+    kw = cfg.loop_kwargs()
+    schedule = None
+    if cfg.observer_schedule:
+        schedule = task.memoized(
+            _SCHEDULE_CACHE,
+            ("schedule", cfg.zn_key(), int(seed)),
+            lambda r: identify_flow_schedule(r, model, seed=seed),
+            "flow-gain schedule experiment",
+        )
+    outer, inner = observer_loop(task, model, **kw, schedule=schedule)
+    wn, wf = kw["wn"], kw["wf"]
+    if kw["adapt"]:
+        wn, wf = adapted_bandwidths(model, task.dt, wn=wn, wf=wf, tau_f=kw["tau_f"])
     f_max = task.datasheet.force_max
 
     def alone() -> FixedFeedforward:
@@ -288,7 +307,13 @@ def build_observer_loop(rig: Rig | TrialConfig, cfg: ObserverLoopConfig, seed: i
         actuator=inner,
         u_max=f_max,
         unit="N",
-        info={"model": model.to_dict(), "loop": cfg.loop_kwargs(), "model_based": True},
+        info={
+            "model": model.to_dict(),
+            "loop": kw,
+            "bandwidths": {"wn": wn, "wf": wf},
+            "dead_volume_m3": None if schedule is None else schedule.dead_volume,
+            "model_based": True,
+        },
         tuned={"model": model},
     )
 
