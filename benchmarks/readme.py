@@ -37,6 +37,7 @@ PAGES = (
     "docs/precision.md",
     "docs/rl.md",
     "docs/kernel.md",
+    "docs/observer.md",
 )
 
 #: block name -> the committed result it is built from
@@ -61,7 +62,23 @@ SOURCES = {
     "ppo_search": FIGURES / "ppo_search" / "search.json",
     "ppo_search_residual_force": FIGURES / "ppo_search_residual_force" / "search.json",
     "headline": FIGURES / "rl_residual" / "results.json",
+    "observer": FIGURES / "observer" / "results.json",
+    "observer_families_dev": FIGURES / "families_dev" / "results.json",
+    "observer_families_test": FIGURES / "families_test" / "results.json",
+    "observer_estimator": FIGURES / "estimator" / "estimator.json",
+    "observer_oracles": FIGURES / "oracle_noise" / "oracle_default_force_draws4.json",
 }
+#: the rows of the observer run's table, in order
+OBSERVER_ROWS = (
+    "zn-pid",
+    "force-pd",
+    "observer-pd",
+    "q-ilc-force",
+    "wilc-tf",
+    "q-ilc@observer-pd",
+    "wilc-tf@observer-pd",
+    "wilc@observer-pd",
+)
 #: the RL rows of the README: (label, committed run, method)
 RL_ROWS = (
     ("PPO, tuned", "rl_ppo", "ppo"),
@@ -684,6 +701,134 @@ def _headline() -> str:
     return "\n".join(lines)
 
 
+def observer_figures() -> dict[str, dict[str, Any]]:
+    """Per row of the committed ``observer`` run: the RMS at trial 10 per seed, the means at
+    trials 30 and 100 [m], the pooled repeatable / non-repeatable parts of the last 5 trials
+    (mean over seeds) [m], the worst seed's command RMS above 50 Hz and whether a seed
+    diverged (the suite's rule)."""
+    from agents.bench.aggregate import diverged
+
+    by: dict[str, list[dict[str, Any]]] = {}
+    for row in _load("observer")["runs"]:
+        by.setdefault(row["method"], []).append(row)
+    out = {}
+    for m in OBSERVER_ROWS:
+        rs = sorted(by[m], key=lambda r: r["seed"])
+        c = np.array([r["rms_per_trial_m"] for r in rs])
+        d = [r["diagnostics"] for r in rs]
+        out[m] = {
+            "t10": list(c[:, 9]),
+            "t30": float(c[:, 29].mean()),
+            "t100": float(c[:, -1].mean()),
+            "repeatable": float(np.mean([x["repeatable_rms_m"] for x in d])),
+            "nonrepeatable": float(np.mean([x["nonrepeatable_rms_m"] for x in d])),
+            "hf": float(max(x["u_rms_above_high"] for x in d)),
+            "diverged": any(bool(diverged(r)) for r in c),
+            "pooled": int(d[0]["trials"]),
+        }
+    return out
+
+
+def _observer() -> str:
+    f = observer_figures()
+    lines = [
+        "| row | trial 10 per seed [mm] | trial 30, mean [mm] | trial 100, mean [mm] | "
+        "repeatable / non-repeatable, last 5 trials [mm] | command above 50 Hz, worst seed | "
+        "diverged |",
+        "|---|---|---:|---:|---|---:|---|",
+    ]
+    for m, r in f.items():
+        lines.append(
+            f"| {m} | {', '.join(f'{1e3 * v:.3f}' for v in r['t10'])} | {1e3 * r['t30']:.3f} | "
+            f"{1e3 * r['t100']:.3f} | {1e3 * r['repeatable']:.3f} / "
+            f"{1e3 * r['nonrepeatable']:.3f} | {r['hf']:.3f} | {'yes' if r['diverged'] else 'no'} |"
+        )
+    return "\n".join(lines)
+
+
+#: the rows of the families' table, by loop
+FAMILY_FUZZY = ("q-ilc", "wilc-ga")
+FAMILY_FORCE = ("q-ilc-force", "wilc-tf")
+FAMILY_OBSERVER = ("q-ilc@observer-pd", "wilc-tf@observer-pd")
+
+
+def family_figures(name: str) -> dict[str, dict[str, Any]]:
+    """{task: {row: RMS at trial 30 [m], mean over seeds}, plus the worst command above 50 Hz
+    of the observer learners ("hf") and whether any seed diverged ("diverged")} of a committed
+    families run."""
+    from agents.bench.aggregate import diverged
+
+    runs = _load(name)["runs"]
+    out: dict[str, dict[str, Any]] = {}
+    for row in runs:
+        t = out.setdefault(row["task"], {"_curves": {}, "hf": 0.0, "diverged": False})
+        t["_curves"].setdefault(row["method"], []).append(row["rms_per_trial_m"])
+        if row["method"] in FAMILY_OBSERVER:
+            t["hf"] = max(t["hf"], row["diagnostics"]["u_rms_above_high"])
+        t["diverged"] |= bool(diverged(np.array(row["rms_per_trial_m"])))
+    for t in out.values():
+        for m, cs in t.pop("_curves").items():
+            t[m] = float(np.mean([c[29] for c in cs]))
+    return out
+
+
+def _families(name: str) -> str:
+    f = family_figures(name)
+    lines = [
+        "| task | ZN-PID | best fuzzy-loop learner | best force-loop learner | observer-pd | "
+        "q-ilc@observer-pd | wilc-tf@observer-pd | best observer / ZN-PID | best observer / best "
+        "fuzzy | observer learners above 50 Hz | a seed diverged |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    for t, r in f.items():
+        bf = min(FAMILY_FUZZY, key=lambda m: r[m])
+        bo = min(FAMILY_FORCE, key=lambda m: r[m])
+        best = min(r[m] for m in FAMILY_OBSERVER)
+        lines.append(
+            f"| {t} | {1e3 * r['zn-pid']:.3f} | {1e3 * r[bf]:.3f} ({bf}) | {1e3 * r[bo]:.3f} "
+            f"({bo}) | {1e3 * r['observer-pd']:.3f} | "
+            + " | ".join(f"{1e3 * r[m]:.3f}" for m in FAMILY_OBSERVER)
+            + f" | {best / r['zn-pid']:.3f} | {best / r[bf]:.2f} | {r['hf']:.3f} | "
+            f"{'yes' if r['diverged'] else 'no'} |"
+        )
+    return "\n".join(lines)
+
+
+def _observer_estimator() -> str:
+    res = _load("observer_estimator")
+    lines = [
+        "| row | seed | RMS, that trial [mm] | v̂ error [mm/s] | at reversals [mm/s] | filtered "
+        "difference [mm/s] | at reversals [mm/s] | inner loop's force error [N] | raw measured "
+        "force error [N] |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in res["rows"]:
+        v, d = r["velocity_rms_m_s"], r["difference_rms_m_s"]
+        lines.append(
+            f"| {r['method']} | {r['seed']} | {1e3 * r['rms_true_m']:.3f} | "
+            f"{1e3 * v['trial']:.2f} | {1e3 * v['reversals']:.2f} | {1e3 * d['trial']:.2f} | "
+            f"{1e3 * d['reversals']:.2f} | {r['force_rms_n']['trial']:.2f} | "
+            f"{r['force_raw_rms_n']['trial']:.2f} |"
+        )
+    return "\n".join(lines)
+
+
+def _observer_oracles() -> str:
+    lines = [
+        "| task | loop | draws | search RMS over its draws [mm] | replayed on fresh draws [mm] "
+        "| iterations | env steps | started from |",
+        "|---|---|---:|---:|---:|---:|---:|---|",
+    ]
+    for path in sorted((FIGURES / "oracle_noise").glob("oracle_*_draws*.json")):
+        o = _load_path(path)
+        lines.append(
+            f"| {o['task']} | {o['loop']} | {o['draws']} | {1e3 * o['search_rms_m']:.4f} | "
+            f"{1e3 * o['replayed_mean_rms_m']:.4f} | {o['history'][-1][0]} | "
+            f"{o['search_env_steps']:,} | {o['start']} |"
+        )
+    return "\n".join(lines)
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "convergence": _convergence,
     "speed": _speed,
@@ -705,6 +850,11 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "ppo_search": lambda: _ppo_search("ppo_search"),
     "ppo_search_residual_force": lambda: _ppo_search("ppo_search_residual_force"),
     "headline": _headline,
+    "observer": _observer,
+    "observer_families_dev": lambda: _families("observer_families_dev"),
+    "observer_families_test": lambda: _families("observer_families_test"),
+    "observer_estimator": _observer_estimator,
+    "observer_oracles": _observer_oracles,
 }
 
 

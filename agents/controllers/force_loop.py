@@ -115,11 +115,13 @@ class ForceActuator:
             # the valve is a flow source: over one sample the force moves by ĝ dt (u − dead band)
             u_prev = np.asarray(info["u"], dtype=float)
             flow = np.sign(u_prev) * np.maximum(np.abs(u_prev) - self.model.dead_band, 0.0)
-            self._f = self._f + self.dt * self.model.flow_gain * flow
+            g = self.model.flow_gain if self.schedule is None else self.schedule(info["y_meas"])
+            self._f = self._f + self.dt * g * flow
         self._f = self.a_f * self._f + (1.0 - self.a_f) * f
         k = min(self._k, self.f_model.size - 1)
         self._k += 1
         kf = self.kf if self.schedule is None else self.wf / self.schedule(info["y_meas"])
+        # (with ``predict`` and a schedule, the same g(x) predicts the force and sets the gain)
         u = kf * (self.f_model[k] + demand - self._f)
         u = u + self.model.dead_band * np.tanh(u / self.dead_band_width)
         return np.clip(u, -1.0, 1.0)
