@@ -6,6 +6,10 @@ and whether it diverged by the suite's rule: the median RMS of trials 26-30 abov
 trials 6-10).
 
     python -m benchmarks.lifted --out benchmarks/figures/lifted/lifted.json
+    python -m benchmarks.lifted --loop observer-pd \
+        --out benchmarks/figures/lifted/lifted_observer.json
+
+``--loop observer-pd`` runs the same check on the observer loop (WILC and TF-WILC on it).
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from agents.core.evaluate import evaluate
 from agents.core.io import write_json
 from agents.ilc.wavelet import lowpass
 from agents.ilc.wilc import TFWILCAgent
-from agents.methods.loops import build_force_loop
+from agents.methods.loops import build_force_loop, build_observer_loop
 from pneumatic_gym import PneumaticServoVectorEnv
 from pneumatic_gym import tasks as suite
 
@@ -35,19 +39,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--delta", type=float, default=0.5, help="finite-difference step [N]")
+    ap.add_argument(
+        "--loop", default="force-pd", choices=("force-pd", "observer-pd"), help="the loop"
+    )
     args = ap.parse_args(argv)
     task = suite.get("default")
-    cfg = methods.get("wilc-tf").config()  # W* and the force loop, composed
-    built = methods.get("wilc-force").build(task.tune_on, seed=args.seed)
+    cfg = methods.get(f"wilc-tf@{args.loop}").config()  # W* and the loop, composed
+    built = methods.get(f"wilc@{args.loop}").build(task.tune_on, seed=args.seed)
     _, row = evaluate(task.config, built.agent, 30, args.seed)
     u_l = np.asarray(built.agent.efforts()["u_l"], dtype=float)[0]
-    loop = build_force_loop(task.tune_on, cfg, args.seed)
+    build = build_force_loop if args.loop == "force-pd" else build_observer_loop
+    loop = build(task.tune_on, cfg, args.seed)
     outer, inner, f_max = loop.feedback, loop.actuator, loop.u_max
     t0 = time.perf_counter()
     jac, basis, steps = feedback_jacobian(task.config, outer, u_l, actuator=inner, delta=args.delta)
     wall = time.perf_counter() - t0
     rows = []
-    print(f"around wilc-force's trial-30 profile (trial 30: {1e3 * row['final_rms_m']:.3f} mm);")
+    print(
+        f"around wilc@{args.loop}'s trial-30 profile (trial 30: {1e3 * row['final_rms_m']:.3f} mm);"
+    )
     print(f"Jacobian: {basis.shape[1]} hats, {steps:,} env steps, {wall:.0f} s")
     print()
     print("| W* | ρ(E) | ‖E‖₂ | TF-WILC J | RMS trial 10 [mm] | trial 30 [mm] | diverged |")
@@ -103,7 +113,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         out = {
-            "command": f"python -m benchmarks.lifted --out {args.out}",
+            "command": "python -m benchmarks.lifted "
+            + ("" if args.loop == "force-pd" else f"--loop {args.loop} ")
+            + f"--out {args.out}",
+            "loop": args.loop,
             "seed": args.seed,
             "delta_n": args.delta,
             "start_rms_m": row["final_rms_m"],

@@ -56,6 +56,7 @@ SOURCES = {
     "force_test": FIGURES / "force_test" / "results.json",
     "force_loop": FIGURES / "force_loop" / "force_loop.json",
     "lifted": FIGURES / "lifted" / "lifted.json",
+    "observer_lifted": FIGURES / "lifted" / "lifted_observer.json",
     "force_oracles": FIGURES / "oracle" / "oracle_mismatch-payload_force.json",
     "rl": FIGURES / "rl_memory" / "results.json",
     "generalization": FIGURES / "generalization" / "generalization.json",
@@ -66,6 +67,7 @@ SOURCES = {
     "observer_families_dev": FIGURES / "families_dev" / "results.json",
     "observer_families_test": FIGURES / "families_test" / "results.json",
     "observer_estimator": FIGURES / "estimator" / "estimator.json",
+    "observer_sweep": FIGURES / "observer_sweep" / "sweep.json",
     "observer_oracles": FIGURES / "oracle_noise" / "oracle_default_force_draws4.json",
 }
 #: the rows of the observer run's table, in order
@@ -429,8 +431,8 @@ def _force_loop() -> str:
     return "\n".join(lines)
 
 
-def _lifted() -> str:
-    res = _load("lifted")
+def _lifted(name: str = "lifted") -> str:
+    res = _load(name)
     lines = [
         "| W* | ρ(E) | ‖E‖₂ | TF-WILC J (constant α) | RMS trial 10 [mm] | trial 30 [mm] "
         "| diverged |",
@@ -813,6 +815,19 @@ def _observer_estimator() -> str:
     return "\n".join(lines)
 
 
+def _observer_sweep() -> str:
+    lines = [
+        "| task | case | RMS [mm] | non-repeatable [mm] | command above 50 Hz |",
+        "|---|---|---:|---:|---:|",
+    ]
+    for r in _load("observer_sweep")["rows"]:
+        lines.append(
+            f"| {r['task']} | {r['case']} | {1e3 * r['rms_m']:.3f} | "
+            f"{1e3 * r['nonrepeatable_m']:.3f} | {r['u_above_50hz']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
 def _observer_oracles() -> str:
     lines = [
         "| task | loop | draws | search RMS over its draws [mm] | replayed on fresh draws [mm] "
@@ -844,6 +859,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_test": lambda: _force_suite(("suite", "force_test"), "force_test"),
     "force_loop": _force_loop,
     "lifted": _lifted,
+    "observer_lifted": lambda: _lifted("observer_lifted"),
     "force_oracles": _force_oracles,
     "rl": _rl,
     "generalization": _generalization,
@@ -854,6 +870,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "observer_families_dev": lambda: _families("observer_families_dev"),
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,
+    "observer_sweep": _observer_sweep,
     "observer_oracles": _observer_oracles,
 }
 

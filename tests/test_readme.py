@@ -1107,50 +1107,35 @@ def test_suite_constraint_claims_match_the_suite_run() -> None:
 
 
 OBSERVER = Page("docs/observer.md")
-OBSERVER_ROWS = (
-    "force-pd",
-    "observer-pd",
-    "q-ilc-force",
-    "wilc-tf",
-    "q-ilc@observer-pd",
-    "wilc-tf@observer-pd",
-    "wilc@observer-pd",
-)
 
 
-def test_observer_claims_match_the_observer_run() -> None:
-    """docs/observer.md's table and sentences, recomputed from the committed ``observer`` run."""
-    from agents.bench.aggregate import diverged
+def test_observer_sweep_claims_match_the_sweep() -> None:
+    """docs/observer.md's design claims, from ``python -m benchmarks.observer_sweep``."""
+    res = json.loads((ROOT / "benchmarks/figures/observer_sweep/sweep.json").read_text())
+    row = {(r["task"], r["case"]): r for r in res["rows"]}
+    flat = " ".join(OBSERVER.between("observer_sweep").split())
 
-    res = json.loads((ROOT / "benchmarks/figures/observer/results.json").read_text())
-    by: dict = {}
-    for row in res["runs"]:
-        by.setdefault(row["method"], []).append(row)
-    block = OBSERVER.between("observer")
-    figs = {}
-    for m in OBSERVER_ROWS:
-        rs = sorted(by[m], key=lambda r: r["seed"])
-        c = 1e3 * np.array([r["rms_per_trial_m"] for r in rs])
-        rep = 1e3 * np.mean([r["diagnostics"]["repeatable_rms_m"] for r in rs])
-        nonrep = 1e3 * np.mean([r["diagnostics"]["nonrepeatable_rms_m"] for r in rs])
-        hf = max(r["diagnostics"]["u_rms_above_high"] for r in rs)
-        assert all(r["diagnostics"]["trials"] == 5 for r in rs)  # "trials 96–100"
-        assert not any(diverged(r) for r in c / 1e3)  # "No row diverged"
-        line = (
-            f"| {m} | {', '.join(f'{v:.3f}' for v in c[:, 9])} | {c[:, 29].mean():.3f} | "
-            f"{c[:, 99].mean():.3f} | {rep:.3f} / {nonrep:.3f} | {hf:.3f} |"
-        )
-        assert line in block, line
-        figs[m] = (c[:, 99].mean(), rep, nonrep, hf)
-    flat = " ".join(block.split())
-    assert f"{figs['observer-pd'][2]:.3f} against {figs['force-pd'][2]:.3f} mm" in flat
-    assert f"({figs['observer-pd'][1]:.3f} against {figs['force-pd'][1]:.3f} mm)" in flat
-    assert f"at {figs['q-ilc@observer-pd'][0]:.3f} mm at trial 100" in flat
-    assert f"against {figs['q-ilc-force'][0]:.3f} mm for q-ilc-force" in flat
-    assert f"stays at {figs['q-ilc@observer-pd'][1]:.3f} mm" in flat
-    obs = [figs[m][3] for m in OBSERVER_ROWS if m.endswith("observer-pd")]
-    force = [figs[m][3] for m in ("force-pd", "q-ilc-force", "wilc-tf")]
-    assert min(obs) > 0.05  # "every observer row's command is above the 0.05 line"
-    assert f"({min(obs):.3f}–{max(obs):.3f})" in flat
-    assert f"against {min(force):.3f}–{max(force):.3f} for the force-loop rows" in flat
-    assert figs["q-ilc@observer-pd"][0] > figs["q-ilc-force"][0]  # "it loses"
+    def mm(task: str, case: str, key: str = "rms_m") -> str:
+        return f"{1e3 * row[(task, case)][key]:.3f}"
+
+    def hf(task: str, case: str) -> str:
+        return f"{row[(task, case)]['u_above_50hz']:.3f}"
+
+    d, p = ("default", "defaults"), ("default", "plain 1 ms force filter")
+    assert f"{hf(*d)} against {hf(*p)} for a plain 1 ms filter" in flat
+    assert f"({mm(*d, 'nonrepeatable_m')} against {mm(*p, 'nonrepeatable_m')} mm)" in flat
+    assert f"({mm(*d)} against {mm(*p)} mm)" in flat
+    v, va = ("valve-lag-8ms", "defaults"), ("valve-lag-8ms", "no adaptation to the valve's lag")
+    assert (
+        f"chatters ({hf(*va)}) and its non-repeatable error is {mm(*va, 'nonrepeatable_m')}" in flat
+    )
+    assert f"these are {hf(*v)} and {mm(*v, 'nonrepeatable_m')} mm" in flat
+    assert f"({mm(*v)} against {mm(*va)} mm)" in flat
+    c, cs = ("stroke-cap-end", "defaults"), ("stroke-cap-end", "no flow-gain schedule")
+    assert f"({mm(*c)} against {mm(*cs)} mm)" in flat
+    w90, z12 = ("default", "ω_n 90 rad/s"), ("default", "ζ 1.2")
+    assert f"({mm(*w90, 'nonrepeatable_m')}, {mm(*z12, 'nonrepeatable_m')} mm)" in flat
+    assert f"α = 0.5 gives {mm('default', 'α 0.5', 'nonrepeatable_m')} mm" in flat
+    base = row[d]["nonrepeatable_m"]
+    assert row[w90]["nonrepeatable_m"] > base and row[z12]["nonrepeatable_m"] > base
+    assert row[("default", "α 0.5")]["nonrepeatable_m"] > base
