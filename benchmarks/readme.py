@@ -756,21 +756,24 @@ FAMILY_OBSERVER = ("q-ilc@observer-pd", "wilc-tf@observer-pd")
 
 def family_figures(name: str) -> dict[str, dict[str, Any]]:
     """{task: {row: RMS at trial 30 [m], mean over seeds}, plus the worst command above 50 Hz
-    of the observer learners ("hf") and whether any seed diverged ("diverged")} of a committed
+    of the observer learners ("hf") and the seeds each observer learner diverged on by the
+    suite's rule ("diverged": {row: count}), and the number of seeds ("seeds")} of a committed
     families run."""
     from agents.bench.aggregate import diverged
 
     runs = _load(name)["runs"]
     out: dict[str, dict[str, Any]] = {}
     for row in runs:
-        t = out.setdefault(row["task"], {"_curves": {}, "hf": 0.0, "diverged": False})
+        t = out.setdefault(row["task"], {"_curves": {}, "hf": 0.0, "diverged": {}, "seeds": 0})
         t["_curves"].setdefault(row["method"], []).append(row["rms_per_trial_m"])
         if row["method"] in FAMILY_OBSERVER:
             t["hf"] = max(t["hf"], row["diagnostics"]["u_rms_above_high"])
-        t["diverged"] |= bool(diverged(np.array(row["rms_per_trial_m"])))
+            if diverged(np.array(row["rms_per_trial_m"])):
+                t["diverged"][row["method"]] = t["diverged"].get(row["method"], 0) + 1
     for t in out.values():
         for m, cs in t.pop("_curves").items():
             t[m] = float(np.mean([c[29] for c in cs]))
+            t["seeds"] = max(t["seeds"], len(cs))
     return out
 
 
@@ -779,19 +782,20 @@ def _families(name: str) -> str:
     lines = [
         "| task | ZN-PID | best fuzzy-loop learner | best force-loop learner | observer-pd | "
         "q-ilc@observer-pd | wilc-tf@observer-pd | best observer / ZN-PID | best observer / best "
-        "fuzzy | observer learners above 50 Hz | a seed diverged |",
+        "fuzzy | observer learners above 50 Hz | observer learners diverged |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for t, r in f.items():
         bf = min(FAMILY_FUZZY, key=lambda m: r[m])
         bo = min(FAMILY_FORCE, key=lambda m: r[m])
         best = min(r[m] for m in FAMILY_OBSERVER)
+        div = ", ".join(f"{m} ({k} of {r['seeds']} seeds)" for m, k in r["diverged"].items())
         lines.append(
             f"| {t} | {1e3 * r['zn-pid']:.3f} | {1e3 * r[bf]:.3f} ({bf}) | {1e3 * r[bo]:.3f} "
             f"({bo}) | {1e3 * r['observer-pd']:.3f} | "
             + " | ".join(f"{1e3 * r[m]:.3f}" for m in FAMILY_OBSERVER)
             + f" | {best / r['zn-pid']:.3f} | {best / r[bf]:.2f} | {r['hf']:.3f} | "
-            f"{'yes' if r['diverged'] else 'no'} |"
+            f"{div or 'none'} |"
         )
     return "\n".join(lines)
 
