@@ -834,16 +834,17 @@ def _observer_sweep() -> str:
 
 def _observer_oracles() -> str:
     lines = [
-        "| task | loop | draws | search RMS over its draws [mm] | replayed on fresh draws [mm] "
-        "| iterations | env steps | started from |",
-        "|---|---|---:|---:|---:|---:|---:|---|",
+        "| task | loop | draws | started from | its RMS over the draws [mm] | search RMS over "
+        "its draws [mm] | replayed on fresh draws [mm] | iterations | env steps |",
+        "|---|---|---:|---|---:|---:|---:|---:|---:|",
     ]
     for path in sorted((FIGURES / "oracle_noise").glob("oracle_*_draws*.json")):
         o = _load_path(path)
         lines.append(
-            f"| {o['task']} | {o['loop']} | {o['draws']} | {1e3 * o['search_rms_m']:.4f} | "
+            f"| {o['task']} | {o['loop']} | {o['draws']} | {o['start']} | "
+            f"{1e3 * o['history'][0][1]:.4f} | {1e3 * o['search_rms_m']:.4f} | "
             f"{1e3 * o['replayed_mean_rms_m']:.4f} | {o['history'][-1][0]} | "
-            f"{o['search_env_steps']:,} | {o['start']} |"
+            f"{o['search_env_steps']:,} |"
         )
     return "\n".join(lines)
 

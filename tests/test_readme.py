@@ -1139,3 +1139,147 @@ def test_observer_sweep_claims_match_the_sweep() -> None:
     base = row[d]["nonrepeatable_m"]
     assert row[w90]["nonrepeatable_m"] > base and row[z12]["nonrepeatable_m"] > base
     assert row[("default", "α 0.5")]["nonrepeatable_m"] > base
+
+
+def test_observer_family_claims_match_the_families_run() -> None:
+    from benchmarks.readme import FAMILY_FORCE, FAMILY_FUZZY, FAMILY_OBSERVER, family_figures
+
+    f = family_figures("observer_families_dev")
+    flat = " ".join(OBSERVER.between("observer_families").split())
+
+    def ratios(task: str) -> tuple[float, float, float, float]:
+        r = f[task]
+        best = min(r[m] for m in FAMILY_OBSERVER)
+        fuzzy = min(r[m] for m in FAMILY_FUZZY)
+        force = min(r[m] for m in FAMILY_FORCE)
+        return best, best / r["zn-pid"], best / fuzzy, force
+
+    best, zn, fz, force = ratios("stroke-cap-end")
+    assert f"at {zn:.3f} of ZN-PID and {fz:.2f} of the best fuzzy-loop learner" in flat
+    assert (
+        f"force loop's best is {1e3 * force:.3f} mm, the observer loop's {1e3 * best:.3f} mm"
+        in flat
+    )
+    best, zn, fz, force = ratios("valve-lag-8ms")
+    assert f"reaches {1e3 * best:.3f} mm, {fz:.2f} of the best fuzzy-loop learner" in flat
+    assert f"it is at {zn:.3f}" in flat and zn > 0.1
+    assert best == f["valve-lag-8ms"]["wilc-tf@observer-pd"]
+    assert f"learners are at {1e3 * force:.3f} mm, worse than the fuzzy loop's" in flat
+    assert force > min(f["valve-lag-8ms"][m] for m in FAMILY_FUZZY)
+    k = f["valve-lag-8ms"]["diverged"]["q-ilc@observer-pd"]
+    assert f"diverges on {k} of {f['valve-lag-8ms']['seeds']} seeds" in flat
+
+
+def test_observer_claims_match_the_observer_run() -> None:
+    from benchmarks.readme import observer_figures
+
+    f = observer_figures()
+    flat = " ".join(OBSERVER.between("observer").split())
+
+    def mm(row: str, key: str) -> str:
+        return f"{1e3 * f[row][key]:.3f}"
+
+    o, fp = "observer-pd", "force-pd"
+    assert f"{mm(o, 'nonrepeatable')} against {mm(fp, 'nonrepeatable')} mm" in flat
+    assert f"({mm(o, 'repeatable')} against {mm(fp, 'repeatable')} mm)" in flat
+    assert f[o]["repeatable"] > 2.5 * f[fp]["repeatable"]  # "three times"
+    assert f"is at {mm('q-ilc@observer-pd', 't100')} mm at trial 100" in flat
+    assert f"against {mm('q-ilc-force', 't100')} mm for `q-ilc-force`" in flat
+    assert f["q-ilc@observer-pd"]["t100"] > f["q-ilc-force"]["t100"]
+    assert f"repeatable part stays at {mm('q-ilc@observer-pd', 'repeatable')} mm" in flat
+    obs = [f[m]["hf"] for m in f if m.endswith("observer-pd")]
+    force = [f[m]["hf"] for m in ("force-pd", "q-ilc-force", "wilc-tf")]
+    assert max(f[m]["hf"] for m in f) <= 0.05  # "every row's command is within the 0.05 line"
+    assert f"observer rows are at {min(obs):.3f}–{max(obs):.3f}" in flat
+    assert f"force-loop rows at {min(force):.3f}–{max(force):.3f}" in flat
+    assert not any(r["diverged"] for r in f.values())
+    assert all(r["pooled"] == 5 for r in f.values())
+
+
+def test_observer_lifted_and_oracle_claims() -> None:
+    from benchmarks.readme import observer_figures
+
+    lifted = json.loads((ROOT / "benchmarks/figures/lifted/lifted_observer.json").read_text())
+    force = json.loads((ROOT / "benchmarks/figures/lifted/lifted.json").read_text())
+    rho = {r["level"]: r for r in lifted["rows"]}
+    flat = " ".join(OBSERVER.between("observer_lifted").split())
+    assert all(abs(rho[j]["spectral_radius"] - 1.0) < 0.005 for j in (5, 6, 7, 8))
+    assert "(" + ", ".join(f"{rho[j]['spectral_radius']:.4f}" for j in (5, 6, 7, 8)) + ")" in flat
+    a4 = rho[4]
+    assert f"A_4's is {a4['spectral_radius']:.4f}" in flat
+    assert (
+        f"from {1e3 * a4['rms_trial10_m']:.3f} mm at trial 10 to {1e3 * a4['rms_trial30_m']:.3f}"
+        in flat
+    )
+    assert not a4["diverged"] and a4["rms_trial30_m"] > a4["rms_trial10_m"]
+    f_rho = {r["level"]: r["spectral_radius"] for r in force["rows"]}
+    assert f"(ρ {f_rho[4]:.2f}, {f_rho[5]:.2f}, {f_rho[6]:.2f})" in flat
+    assert f"J = 8, is at {1e3 * rho[7]['rms_trial30_m']:.3f} mm at trial 30" in flat
+
+    def oracle(loop: str) -> dict:
+        path = ROOT / f"benchmarks/figures/oracle_noise/oracle_default_{loop}_draws4.json"
+        return json.loads(path.read_text())
+
+    o, fo = oracle("observer-pd"), oracle("force")
+    flat = " ".join(OBSERVER.between("observer_oracles").split())
+    assert (
+        f"from {1e3 * o['history'][0][1]:.4f} to {1e3 * o['search_rms_m']:.4f} mm, but fresh "
+        f"draws see {1e3 * o['replayed_mean_rms_m']:.4f} mm" in flat
+    )
+    assert o["replayed_mean_rms_m"] > 1.2 * o["search_rms_m"]
+    assert f"after {fo['history'][-1][0]} iteration ({1e3 * fo['search_rms_m']:.4f} mm" in flat
+    t100 = observer_figures()["q-ilc-force"]["t100"]
+    assert (
+        f"gives {1e3 * fo['replayed_mean_rms_m']:.4f} mm, above `q-ilc-force`'s {1e3 * t100:.3f}"
+        in flat
+    )
+    assert fo["replayed_mean_rms_m"] > t100
+
+
+def test_observer_identified_figures_match_the_runs() -> None:
+    """The identified valve lags, dead volumes and adapted bandwidths docs/observer.md quotes,
+    from the loop's info in the committed runs."""
+    info: dict = {}
+    for run in ("observer", "families_dev"):
+        res = json.loads((ROOT / f"benchmarks/figures/{run}/results.json").read_text())
+        for r in res["runs"]:
+            if r["method"] == "observer-pd":
+                info[(r["task"], r["seed"])] = r["info"]
+    flat = OBSERVER.flat
+
+    def span(task: str, key, scale: float, fmt: str) -> str:
+        v = [scale * key(info[(task, s)]) for s in range(3)]
+        return f"{min(v):{fmt}}–{max(v):{fmt}}"
+
+    lag = lambda i: i["model"]["valve_lag"]  # noqa: E731
+    assert f"{span('default', lag, 1e3, '.2f')} ms on the default task" in flat
+    assert f"On `valve-lag-8ms` it is {span('valve-lag-8ms', lag, 1e3, '.2f')} ms" in flat
+    dv = lambda i: i["dead_volume_m3"]  # noqa: E731
+    assert f"found {span('stroke-cap-end', dv, 1e6, '.1f')} cm³ over the 3 seeds" in flat
+    assert f"{1e3 * lag(info[('default', 0)]) + 1.0:.1f} ms is seed 0's delay" in flat
+    b = info[("default", 2)]["bandwidths"]
+    assert f"scaled its bandwidths to {b['wf'] / 350.0:.2f} of the design" in flat
+    assert f"(ω_n {b['wn']:.1f}, ω_f {b['wf']:.0f} rad/s)" in flat
+
+
+def test_observer_estimator_claims_match_the_check() -> None:
+    res = json.loads((ROOT / "benchmarks/figures/estimator/estimator.json").read_text())
+    rows = res["rows"]
+    flat = " ".join(OBSERVER.between("observer_estimator").split())
+
+    def span(key: str, part: str, scale: float, fmt: str) -> str:
+        v = [scale * r[key][part] for r in rows]
+        return f"{min(v):{fmt}}–{max(v):{fmt}}"
+
+    assert (
+        f"{span('velocity_rms_m_s', 'trial', 1e3, '.2f')} mm/s against "
+        f"{span('difference_rms_m_s', 'trial', 1e3, '.2f')} mm/s" in flat
+    )
+    assert (
+        f"{span('velocity_rms_m_s', 'reversals', 1e3, '.2f')} against "
+        f"{span('difference_rms_m_s', 'reversals', 1e3, '.2f')} mm/s at the reversals" in flat
+    )
+    assert all(r["velocity_rms_m_s"]["trial"] > r["difference_rms_m_s"]["trial"] for r in rows)
+    assert f"a force {span('force_rms_n', 'trial', 1.0, '.2f')} N from the truth" in flat
+    assert f"against {span('force_raw_rms_n', 'trial', 1.0, '.2f')} N for the raw" in flat
+    assert all(r["force_rms_n"]["trial"] > r["force_raw_rms_n"]["trial"] for r in rows)
