@@ -68,6 +68,7 @@ SOURCES = {
     "observer_families_test": FIGURES / "families_test" / "results.json",
     "observer_estimator": FIGURES / "estimator" / "estimator.json",
     "observer_sweep": FIGURES / "observer_sweep" / "sweep.json",
+    "observer_dev": FIGURES / "observer_dev" / "results.json",
     "observer_oracles": FIGURES / "oracle_noise" / "oracle_default_force_draws4.json",
 }
 #: the rows of the observer run's table, in order
@@ -819,6 +820,66 @@ def _observer_estimator() -> str:
     return "\n".join(lines)
 
 
+def observer_dev_figures() -> dict[str, dict[str, Any]]:
+    """Per task of the committed ``observer_dev`` run: the trial-30 RMS (mean of 3 seeds) [m] of
+    ZN-PID, the best fuzzy-loop and force-loop learners (from the suite, force-loop and
+    families runs) and the observer rows, whether the task is repeatable, and the observer
+    learners that diverged on a seed (the suite's rule)."""
+    from agents.bench.aggregate import diverged
+
+    t30 = _trial30(("suite", "force_dev", "tf_dev", "families_dev", "observer_dev"))
+    meta = _load("observer_dev")["meta"]["tasks"]
+    div: dict[str, set[str]] = {}
+    for row in _load("observer_dev")["runs"]:
+        if diverged(np.array(row["rms_per_trial_m"])):
+            div.setdefault(row["task"], set()).add(row["method"])
+    out = {}
+    for t in meta:
+        r = t30[t]
+
+        def best(names: tuple[str, ...], r: dict[str, float] = r) -> float | None:
+            have = [r[m] for m in names if m in r]
+            return min(have) if have else None
+
+        out[t] = {
+            "repeatable": bool(meta[t]["repeatable"]),
+            "zn": r.get("zn-pid"),
+            "fuzzy": best(("q-ilc", "wilc-ga")),
+            "force": best(("q-ilc-force", "wilc-force", "wilc-tf")),
+            "alone": r["observer-pd"],
+            "q-ilc@observer-pd": r["q-ilc@observer-pd"],
+            "wilc-tf@observer-pd": r["wilc-tf@observer-pd"],
+            "diverged": sorted(div.get(t, ())),
+        }
+    return out
+
+
+def _observer_dev() -> str:
+    lines = [
+        "| task | ZN-PID | best fuzzy-loop learner | best force-loop learner | observer-pd | "
+        "q-ilc@observer-pd | wilc-tf@observer-pd | best observer / ZN-PID | best observer / best "
+        "force | diverged |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+
+    def mm(x: float | None) -> str:
+        return "–" if x is None else f"{1e3 * x:.3f}"
+
+    def ratio(a: float, b: float | None, fmt: str) -> str:
+        return "–" if b is None else f"{a / b:{fmt}}"
+
+    for t, r in observer_dev_figures().items():
+        best = min(r["q-ilc@observer-pd"], r["wilc-tf@observer-pd"])
+        rep = "" if r["repeatable"] else " (non-rep.)"
+        lines.append(
+            f"| {t}{rep} | {mm(r['zn'])} | {mm(r['fuzzy'])} | {mm(r['force'])} | "
+            f"{mm(r['alone'])} | {mm(r['q-ilc@observer-pd'])} | {mm(r['wilc-tf@observer-pd'])} | "
+            f"{ratio(best, r['zn'], '.3f')} | {ratio(best, r['force'], '.2f')} | "
+            f"{', '.join(r['diverged']) or 'none'} |"
+        )
+    return "\n".join(lines)
+
+
 def _observer_sweep() -> str:
     lines = [
         "| task | case | RMS [mm] | non-repeatable [mm] | command above 50 Hz |",
@@ -876,6 +937,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,
     "observer_sweep": _observer_sweep,
+    "observer_dev": _observer_dev,
     "observer_oracles": _observer_oracles,
 }
 

@@ -56,8 +56,12 @@ FINGERPRINTS = {
     "shape-trapezoid": ("88b1475a311bb21c", "88b1475a311bb21c"),
     "stribeck-50mm-s": ("71084310bf5fd95d", "71084310bf5fd95d"),
     "stribeck-5mm-s": ("8b415f11163bae94", "8b415f11163bae94"),
+    "stroke-cap-end": ("b9716da9519309eb", "b9716da9519309eb"),
+    "stroke-rod-end": ("48e8e0888e42a398", "48e8e0888e42a398"),
     "supply-4bar": ("765b3887c30ce019", "765b3887c30ce019"),
     "supply-8bar": ("5d89967691b130cd", "5d89967691b130cd"),
+    "valve-lag-5ms": ("9e939a1823426aa5", "9e939a1823426aa5"),
+    "valve-lag-8ms": ("0c98a7991bd30b98", "0c98a7991bd30b98"),
 }
 #: the info entry each limit checks
 VALUE_OF = {

@@ -1283,3 +1283,28 @@ def test_observer_estimator_claims_match_the_check() -> None:
     assert f"a force {span('force_rms_n', 'trial', 1.0, '.2f')} N from the truth" in flat
     assert f"against {span('force_raw_rms_n', 'trial', 1.0, '.2f')} N for the raw" in flat
     assert all(r["force_rms_n"]["trial"] > r["force_raw_rms_n"]["trial"] for r in rows)
+
+
+def test_observer_family_test_claims_match_the_test_run() -> None:
+    from benchmarks.readme import FAMILY_FUZZY, FAMILY_OBSERVER, family_figures
+
+    f = family_figures("observer_families_test")
+    flat = " ".join(OBSERVER.between("observer_families").split())
+    zn, fz = {}, {}
+    for t in ("valve-lag-5ms", "stroke-rod-end"):
+        r = f[t]
+        best_m = min(FAMILY_OBSERVER, key=lambda m: r[m])
+        assert best_m == "wilc-tf@observer-pd"  # "on both"
+        zn[t] = r[best_m] / r["zn-pid"]
+        fz[t] = r[best_m] / min(r[m] for m in FAMILY_FUZZY)
+    assert f"at {zn['valve-lag-5ms']:.3f} of ZN-PID on `valve-lag-5ms`" in flat
+    assert f"and {zn['stroke-rod-end']:.3f} on `stroke-rod-end`" in flat
+    assert f"({fz['valve-lag-5ms']:.2f}, {fz['stroke-rod-end']:.2f} of it)" in flat
+    k = f["valve-lag-5ms"]["diverged"]["q-ilc@observer-pd"]
+    assert f"diverges on {k} of {f['valve-lag-5ms']['seeds']} seeds of `valve-lag-5ms`" in flat
+    r = f["stroke-rod-end"]
+    assert (
+        f"better still: {1e3 * r['wilc-tf']:.3f} against {1e3 * r['wilc-tf@observer-pd']:.3f} mm"
+        in flat
+    )
+    assert r["wilc-tf"] < r["wilc-tf@observer-pd"]
