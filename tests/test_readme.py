@@ -1308,3 +1308,33 @@ def test_observer_family_test_claims_match_the_test_run() -> None:
         in flat
     )
     assert r["wilc-tf"] < r["wilc-tf@observer-pd"]
+
+
+def test_observer_dev_claims_match_the_dev_run() -> None:
+    from benchmarks.readme import observer_dev_figures
+
+    f = observer_dev_figures()
+    flat = " ".join(OBSERVER.between("observer_dev").split())
+    obs = ("q-ilc@observer-pd", "wilc-tf@observer-pd")
+    rep = {t: r for t, r in f.items() if r["repeatable"] and r["zn"] is not None}
+    ratio = {t: min(r[m] for m in obs) / r["zn"] for t, r in rep.items()}
+    under = [t for t, x in ratio.items() if x <= 0.05]
+    assert f"on {len(under)} of the {len(rep)} repeatable dev tasks" in flat
+    assert "(" + ", ".join(f"`{t}`" for t in sorted(under, key=ratio.get)) + ")" in flat
+    worst = max(ratio, key=ratio.get)
+    assert f"The worst is `{worst}` at {ratio[worst]:.3f}" in flat
+    new = ("valve-lag-8ms", "stroke-cap-end")
+    force = {
+        t: min(r[m] for m in obs) / r["force"]
+        for t, r in rep.items()
+        if r["force"] is not None and t not in new
+    }
+    assert min(force.values()) > 1.0  # "better on every dev task of the original suite"
+    assert f"at {min(force.values()):.2f}–{max(force.values()):.2f}× the best" in flat
+    for t in new:
+        assert f"{min(f[t][m] for m in obs) / f[t]['force']:.2f}× on `{t}`" in flat
+    div = sorted(t for t, r in f.items() if "q-ilc@observer-pd" in r["diverged"])
+    assert ", ".join(f"`{t}`" for t in div[:-1]) + f" and `{div[-1]}`" in flat
+    assert not any("wilc-tf@observer-pd" in r["diverged"] for r in f.values())
+    assert "mismatch-payload" not in div and not f["mismatch-payload"]["diverged"]
+    assert f"does not diverge: {ratio['mismatch-payload']:.3f} of ZN-PID" in flat
