@@ -21,6 +21,7 @@ proportional force loop of gain ω_f/ĝ has the bandwidth ω_f.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -29,7 +30,7 @@ from agents.controllers.pid import PID
 from agents.core.rig import Rig, as_rig
 from pneumatic_gym.config import TrialConfig
 
-__all__ = ["ForceActuator", "force_loop"]
+__all__ = ["ForceActuator", "actuator_factory", "force_loop"]
 
 
 class ForceActuator:
@@ -127,6 +128,27 @@ class ForceActuator:
         return np.clip(u, -1.0, 1.0)
 
 
+def actuator_factory(
+    task: Rig | TrialConfig, model: IdentifiedPlant, **kwargs: Any
+) -> Callable[[int], ForceActuator]:
+    """``inner(B)``: a fresh :class:`ForceActuator` of ``task`` and ``model`` (its state is per
+    trial and batch-first, so one object serves any B; the factory form is what a loop gives).
+
+    Args:
+        task: the trial.
+        model: the identified plant.
+        kwargs: :class:`ForceActuator`'s keywords (``wf``, ``tau_f``, …).
+
+    Returns:
+        The factory.
+    """
+
+    def inner(b: int) -> ForceActuator:
+        return ForceActuator(task, model, **kwargs)
+
+    return inner
+
+
 def force_loop(
     task: Rig | TrialConfig,
     model: IdentifiedPlant,
@@ -171,15 +193,13 @@ def force_loop(
             u_max=f_max,
         )
 
-    def inner(b: int) -> ForceActuator:
-        return ForceActuator(
-            task,
-            model,
-            wf=wf,
-            tau_f=tau_f,
-            friction_eps=friction_eps,
-            dead_band_width=dead_band_width,
-            predict=predict,
-        )
-
+    inner = actuator_factory(
+        task,
+        model,
+        wf=wf,
+        tau_f=tau_f,
+        friction_eps=friction_eps,
+        dead_band_width=dead_band_width,
+        predict=predict,
+    )
     return outer, inner

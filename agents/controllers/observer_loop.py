@@ -23,7 +23,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from agents.controllers.estimator import KalmanDesign, KalmanFilter, kalman_design
-from agents.controllers.force_loop import ForceActuator
+from agents.controllers.force_loop import ForceActuator, actuator_factory
 from agents.controllers.identify import IdentifiedPlant
 from agents.core.rig import Rig, as_rig
 from pneumatic_gym.config import TrialConfig
@@ -224,16 +224,14 @@ def observer_loop(
             friction_model=friction_model,
         )
 
-    def inner(b: int) -> ForceActuator:
-        return ForceActuator(
-            task,
-            model,
-            wf=wf,
-            tau_f=tau_f,
-            friction_eps=friction_eps,
-            dead_band_width=dead_band_width,
-            predict=predict,
-            schedule=schedule,
-        )
-
+    inner = actuator_factory(
+        task,
+        model,
+        wf=wf,
+        tau_f=tau_f,
+        friction_eps=friction_eps,
+        dead_band_width=dead_band_width,
+        predict=predict,
+        schedule=schedule,
+    )
     return outer, inner

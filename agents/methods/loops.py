@@ -210,6 +210,40 @@ def force_model_for(
     return model, zn.env_steps + model.env_steps
 
 
+def _newton_loop(
+    name: str,
+    label: str,
+    task: Rig,
+    outer: Any,
+    inner: Any,
+    info: dict[str, Any],
+    model: IdentifiedPlant,
+) -> Loop:
+    """A model-based loop whose learned profile is a force [N]: ``outer(B)`` and ``inner(B)``
+    the feedback law and the force loop, the profile bounded by the supply's largest force."""
+    f_max = task.datasheet.force_max
+
+    def alone() -> FixedFeedforward:
+        agent = FixedFeedforward(
+            outer(1), np.zeros((1, task.n_steps)), actuator=inner(1), u_max=f_max
+        )
+        agent.name = label
+        return agent
+
+    return Loop(
+        name,
+        label=label,
+        feedback=outer,
+        alone=alone,
+        env_steps=None,
+        actuator=inner,
+        u_max=f_max,
+        unit="N",
+        info=info,
+        tuned={"model": model},
+    )
+
+
 def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) -> Loop:
     """The force loop of ``rig``: its model identified from env runs, then the outer PD and
     the inner force loop (:func:`agents.controllers.force_loop.force_loop`).
@@ -225,26 +259,14 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
     task = as_rig(rig)
     model, _ = force_model_for(task, cfg, seed)
     outer, inner = force_loop(task, model, **cfg.loop_kwargs())
-    f_max = task.datasheet.force_max
-
-    def alone() -> FixedFeedforward:
-        agent = FixedFeedforward(
-            outer(1), np.zeros((1, task.n_steps)), actuator=inner(1), u_max=f_max
-        )
-        agent.name = "force loop"
-        return agent
-
-    return Loop(
+    return _newton_loop(
         "force-pd",
-        label="force loop",
-        feedback=outer,
-        alone=alone,
-        env_steps=None,
-        actuator=inner,
-        u_max=f_max,
-        unit="N",
-        info={"model": model.to_dict(), "loop": cfg.loop_kwargs(), "model_based": True},
-        tuned={"model": model},
+        "force loop",
+        task,
+        outer,
+        inner,
+        {"model": model.to_dict(), "loop": cfg.loop_kwargs(), "model_based": True},
+        model,
     )
 
 
@@ -289,33 +311,14 @@ def build_observer_loop(rig: Rig | TrialConfig, cfg: ObserverLoopConfig, seed: i
     wn, wf = kw["wn"], kw["wf"]
     if kw["adapt"]:
         wn, wf = adapted_bandwidths(model, task.dt, wn=wn, wf=wf, tau_f=kw["tau_f"])
-    f_max = task.datasheet.force_max
-
-    def alone() -> FixedFeedforward:
-        agent = FixedFeedforward(
-            outer(1), np.zeros((1, task.n_steps)), actuator=inner(1), u_max=f_max
-        )
-        agent.name = "observer loop"
-        return agent
-
-    return Loop(
-        "observer-pd",
-        label="observer loop",
-        feedback=outer,
-        alone=alone,
-        env_steps=None,
-        actuator=inner,
-        u_max=f_max,
-        unit="N",
-        info={
-            "model": model.to_dict(),
-            "loop": kw,
-            "bandwidths": {"wn": wn, "wf": wf},
-            "dead_volume_m3": None if schedule is None else schedule.dead_volume,
-            "model_based": True,
-        },
-        tuned={"model": model},
-    )
+    info = {
+        "model": model.to_dict(),
+        "loop": kw,
+        "bandwidths": {"wn": wn, "wf": wf},
+        "dead_volume_m3": None if schedule is None else schedule.dead_volume,
+        "model_based": True,
+    }
+    return _newton_loop("observer-pd", "observer loop", task, outer, inner, info, model)
 
 
 def observer_pd(ctx: Context, cfg: ObserverLoopConfig) -> Loop:
