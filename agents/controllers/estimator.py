@@ -10,11 +10,12 @@ sampled with a zero-order hold on F (``scipy.linalg.expm`` of the augmented matr
 enters as a known input with the pressure sensors' noise (datasheet) as process noise; the
 position sensor's noise (datasheet) is the measurement noise. The steady-state gain comes from the
 discrete algebraic Riccati equation (``scipy.linalg.solve_discrete_are``): the plant's model
-matrices are constant, so the time-varying filter converges to it within a few dozen samples
-and a constant gain costs nothing per step. d is the disturbance observer: when the seals hold
-the piston it takes the force they hold, when it slides it tracks the friction as fast as q_d
-allows. q_d sets the filter's bandwidth: a larger q_d follows the friction faster at the
-reversals and hands more of the position noise to v̂ and d̂.
+matrices are constant, so the time-varying filter converges to it (a test iterates the
+covariance to the same gain), and a constant gain costs nothing per step. d is the
+disturbance observer: when the seals hold the piston it takes the force they hold, when it
+slides it tracks the friction as fast as q_d allows. q_d sets the filter's bandwidth: a larger
+q_d follows the friction faster at the reversals and hands more of the position noise to v̂
+and d̂.
 
 Everything is batch-first (B independent plants) and costs a 3 × 3 matrix product per step.
 """
