@@ -259,64 +259,22 @@ def oracle_feedforward(
     y_ref = quiet.reference_array[1:]
     c = np.zeros(m) if start is None else linalg.lstsq(basis, np.asarray(start, float))[0]
     t0 = time.perf_counter()
-    steps = 0
 
-    def rms_of(y: np.ndarray) -> np.ndarray:
-        return np.sqrt(np.mean((y_ref - y[:, 1:]) ** 2, axis=1))
-
-    lam, history, stopped = 1e-3, [], f"max_iter = {max_iter}"
-    current = None
-    for it in range(max_iter):
-        u0 = basis @ c
-        y0, s = run_feedforward(quiet, loop, u0[None], actuator=actuator)
-        steps += s
-        r = y_ref - y0[0, 1:]
-        current = float(np.sqrt(np.mean(r**2)))
-        if not history:
-            history.append((0, current, lam))
-        y, s = run_feedforward(
+    def linearize(u0: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+        y0, s0 = run_feedforward(quiet, loop, u0[None], actuator=actuator)
+        y, s1 = run_feedforward(
             jac_task, loop, np.vstack([u0[None], u0[None] + delta * basis.T]), actuator=actuator
         )
-        steps += s
-        jac = (y[1:, 1:] - y[0, 1:]).T / delta  # N x M
-        jtj = jac.T @ jac
-        jtr = jac.T @ r
-        # Marquardt scaling, floored: a column the plant does not respond to (stuck piston)
-        # is damped like an average one instead of not at all
-        d = np.diag(jtj) + 0.01 * max(float(np.trace(jtj)) / m, 1e-30)
-        accepted = False
-        while lam < 1e8 and not accepted:
-            # three damped steps around λ, and the (barely damped) Gauss-Newton step at full,
-            # half and quarter length: the nonsmooth plant often rewards a shorter GN step
-            # more than a more damped one
-            cands, lams = _lm_candidates(jtj, jtr, d, lam)
-            yc, s = run_feedforward(
-                quiet, loop, np.stack([basis @ (c + dc) for dc in cands]), actuator=actuator
-            )
-            steps += s
-            rc = rms_of(yc)
-            best = int(np.argmin(rc))
-            if rc[best] < current:
-                c = c + cands[best]
-                lam = float(lams[best])
-                gain = (current - rc[best]) / current
-                current = float(rc[best])
-                history.append((it + 1, current, lam))
-                accepted = True
-                if progress is not None:
-                    progress(f"iteration {it + 1}: RMS {1e3 * current:.4f} mm (λ {lam:.1e})")
-                if gain < tol:
-                    stopped = f"relative improvement {gain:.2%} < {tol:.2%}"
-            else:
-                lam *= 10.0
-        if not accepted:
-            stopped = "λ > 1e8: no step lowers the RMS"
-            break
-        if stopped.startswith("relative"):
-            break
-    return OracleResult(
-        basis @ c, c, float(current), history, steps, time.perf_counter() - t0, stopped
+        return y_ref - y0[0, 1:], (y[1:, 1:] - y[0, 1:]).T / delta, s0 + s1  # jac: N x M
+
+    def rms_of(profiles: np.ndarray) -> tuple[np.ndarray, int]:
+        yc, s = run_feedforward(quiet, loop, profiles, actuator=actuator)
+        return np.sqrt(np.mean((y_ref - yc[:, 1:]) ** 2, axis=1)), s
+
+    c, current, history, steps, stopped = _levenberg_marquardt(
+        basis, c, linearize, rms_of, max_iter, tol, progress, ""
     )
+    return OracleResult(basis @ c, c, current, history, steps, time.perf_counter() - t0, stopped)
 
 
 def _lm_candidates(
@@ -328,6 +286,64 @@ def _lm_candidates(
     gn = linalg.solve(jtj + 1e-6 * np.diag(d), jtr, assume_a="pos")
     cands += [gn, 0.5 * gn, 0.25 * gn]
     return cands, np.concatenate([lams, [lam, lam, lam]])
+
+
+def _levenberg_marquardt(
+    basis: np.ndarray,
+    c: np.ndarray,
+    linearize: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, int]],
+    rms_of: Callable[[np.ndarray], tuple[np.ndarray, int]],
+    max_iter: int,
+    tol: float,
+    progress: Callable[[str], None] | None,
+    what: str,
+) -> tuple[np.ndarray, float, list[tuple[int, float, float]], int, str]:
+    """The module docstring's iteration from coefficients ``c`` on ``basis``:
+    ``linearize(u)`` gives the residual r, the Jacobian J and the env steps at the feedforward
+    u, ``rms_of(profiles)`` the RMS of each row of float[P, N] and the env steps. Returns
+    (c, its RMS [m], the history, env steps, why it stopped); ``what`` goes into the progress
+    lines after "RMS"."""
+    lam, history, stopped = 1e-3, [], f"max_iter = {max_iter}"
+    current, steps = float("nan"), 0
+    for it in range(max_iter):
+        r, jac, s = linearize(basis @ c)
+        steps += s
+        current = float(np.sqrt(np.mean(r**2)))
+        if not history:
+            history.append((0, current, lam))
+        jtj = jac.T @ jac
+        jtr = jac.T @ r
+        # Marquardt scaling, floored: a column the plant does not respond to (stuck piston)
+        # is damped like an average one instead of not at all
+        d = np.diag(jtj) + 0.01 * max(float(np.trace(jtj)) / basis.shape[1], 1e-30)
+        accepted = False
+        while lam < 1e8 and not accepted:
+            # three damped steps around λ, and the (barely damped) Gauss-Newton step at full,
+            # half and quarter length: the nonsmooth plant often rewards a shorter GN step
+            # more than a more damped one
+            cands, lams = _lm_candidates(jtj, jtr, d, lam)
+            rc, s = rms_of(np.stack([basis @ (c + dc) for dc in cands]))
+            steps += s
+            best = int(np.argmin(rc))
+            if rc[best] < current:
+                c = c + cands[best]
+                lam = float(lams[best])
+                gain = (current - rc[best]) / current
+                current = float(rc[best])
+                history.append((it + 1, current, lam))
+                accepted = True
+                if progress is not None:
+                    progress(f"iteration {it + 1}: RMS{what} {1e3 * current:.4f} mm (λ {lam:.1e})")
+                if gain < tol:
+                    stopped = f"relative improvement {gain:.2%} < {tol:.2%}"
+            else:
+                lam *= 10.0
+        if not accepted:
+            stopped = "λ > 1e8: no step lowers the RMS"
+            break
+        if stopped.startswith("relative"):
+            break
+    return c, current, history, steps, stopped
 
 
 def _noise_aware(
@@ -352,7 +368,6 @@ def _noise_aware(
     seeds = trial_seeds(draw_seed, 1, draws, 0x0A15E)
     c = np.zeros(m) if start is None else linalg.lstsq(basis, np.asarray(start, float))[0]
     t0 = time.perf_counter()
-    steps = 0
 
     def run(profiles: np.ndarray) -> tuple[np.ndarray, int]:
         """True errors float[P, K, N] of P profiles float[P, N], each on the K draws."""
@@ -362,48 +377,18 @@ def _noise_aware(
         )
         return (y_ref - y[:, 1:]).reshape(p, draws, n), s
 
-    lam, history, stopped = 1e-3, [], f"max_iter = {max_iter}"
-    current = float("nan")
-    for it in range(max_iter):
-        u0 = basis @ c
+    def linearize(u0: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
         err, s = run(np.vstack([u0[None], u0[None] + delta * basis.T]))
-        steps += s
-        r = err[0].ravel()  # K·N pooled residual
-        current = float(np.sqrt(np.mean(r**2)))
-        if not history:
-            history.append((0, current, lam))
-        jac = (err[0][None] - err[1:]).reshape(m, -1).T / delta  # (K·N) × M, d y / d c
-        jtj = jac.T @ jac
-        jtr = jac.T @ r
-        d = np.diag(jtj) + 0.01 * max(float(np.trace(jtj)) / m, 1e-30)
-        accepted = False
-        while lam < 1e8 and not accepted:
-            cands, lams = _lm_candidates(jtj, jtr, d, lam)
-            ec, s = run(np.stack([basis @ (c + dc) for dc in cands]))
-            steps += s
-            rc = np.sqrt(np.mean(ec**2, axis=(1, 2)))
-            best = int(np.argmin(rc))
-            if rc[best] < current:
-                c = c + cands[best]
-                lam = float(lams[best])
-                gain = (current - rc[best]) / current
-                current = float(rc[best])
-                history.append((it + 1, current, lam))
-                accepted = True
-                if progress is not None:
-                    progress(
-                        f"iteration {it + 1}: RMS over {draws} draws {1e3 * current:.4f} mm "
-                        f"(λ {lam:.1e})"
-                    )
-                if gain < tol:
-                    stopped = f"relative improvement {gain:.2%} < {tol:.2%}"
-            else:
-                lam *= 10.0
-        if not accepted:
-            stopped = "λ > 1e8: no step lowers the RMS"
-            break
-        if stopped.startswith("relative"):
-            break
+        # the K·N pooled residual and its (K·N) × M Jacobian d y / d c
+        return err[0].ravel(), (err[0][None] - err[1:]).reshape(m, -1).T / delta, s
+
+    def rms_of(profiles: np.ndarray) -> tuple[np.ndarray, int]:
+        ec, s = run(profiles)
+        return np.sqrt(np.mean(ec**2, axis=(1, 2))), s
+
+    c, current, history, steps, stopped = _levenberg_marquardt(
+        basis, c, linearize, rms_of, max_iter, tol, progress, f" over {draws} draws"
+    )
     return OracleResult(
         basis @ c, c, current, history, steps, time.perf_counter() - t0, stopped, draws
     )
