@@ -28,6 +28,7 @@ import numpy as np
 from agents import methods
 from agents.controllers.configs import ForceLoopConfig
 from agents.controllers.observer_loop import ObserverPD
+from agents.controllers.pid import PID
 from agents.core.agent import run_trials, trial_seeds
 from agents.core.diagnosis import reversal_windows
 from agents.core.rig import Datasheet
@@ -78,14 +79,11 @@ class _ForceTap:
 
 
 def _filtered_difference(y: np.ndarray, dt: float, tau: float) -> np.ndarray:
-    """The PID's derivative filter (:class:`~agents.controllers.pid.PID`) on y float[N+1]."""
-    a = tau / (tau + dt)
-    out = np.zeros(y.size - 1)
-    d = 0.0
-    for k in range(1, y.size):
-        d = a * d + (1.0 - a) * (y[k] - y[k - 1]) / dt
-        out[k - 1] = d
-    return np.concatenate([[0.0], out[:-1]])  # at samples 0…N−1, as the loop used them
+    """The force loop's velocity signal at samples 0…N−1 of y float[N+1]: its outer PID's
+    filtered difference (:class:`~agents.controllers.pid.PID`, a pure derivative term)."""
+    pid = PID(0.0, 0.0, 1.0, dt=dt, derivative_tau=tau, u_max=np.inf)
+    pid.reset(1)
+    return np.array([pid(y[k : k + 1])[0] for k in range(y.size - 1)])
 
 
 def estimator_accuracy(
