@@ -170,6 +170,22 @@ def test_the_noise_aware_oracle_lowers_the_pooled_error_under_noise() -> None:
     assert len(rms) >= 2 and rms[-1] < 0.7 * rms[0]
 
 
+def test_the_resampled_oracle_takes_new_draws_every_iteration() -> None:
+    """Its first iteration is the fixed-draw search's (the same K draws); after it the draws
+    differ, so the two searches part; without draws it is refused before any run."""
+    task = TrialConfig(duration=0.4)
+    zn = methods.zn_for(task, ZNConfig(), 0)
+    loop = fuzzy_loop(zn, PAPER_CHROMOSOME, task.dt)
+    fixed = oracle_feedforward(task, loop, spacing=20, max_iter=3, tol=1e-6, draws=2)
+    fresh = oracle_feedforward(task, loop, spacing=20, max_iter=3, tol=1e-6, draws=2, resample=True)
+    assert fresh.history[:2] == fixed.history[:2]
+    assert [h[1] for h in fresh.history[2:]] != [h[1] for h in fixed.history[2:]]
+    # its pooled RMS still falls: each step is judged on the draws its Jacobian was taken on
+    assert fresh.history[-1][1] < 0.8 * fresh.history[0][1]
+    with pytest.raises(ValueError, match="resample needs draws"):
+        oracle_feedforward(task, loop, resample=True)
+
+
 def test_the_oracle_command_runs_on_a_registered_loop_from_a_learners_profile(tmp_path) -> None:
     """``pneumatic-servo oracle --loop observer-pd --start …`` writes its result with the
     loop's tuning steps (counted by the rig) and the draws it used."""
@@ -202,6 +218,14 @@ def test_the_oracle_command_runs_on_a_registered_loop_from_a_learners_profile(tm
     out = json.loads((tmp_path / "oracle_default_observer-pd_draws2.json").read_text())
     assert out["draws"] == 2 and out["loop_tuning_steps"] > 0
     assert out["search_env_steps"] > 0 and len(out["replayed_rms_m"]) == 1
+    assert out["resample"] is False
+
+
+def test_the_oracle_command_refuses_resample_without_draws(capsys) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["oracle", "--task", "default", "--resample"])
+    assert exc.value.code == 2
+    assert "--resample needs --draws" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("name", ["default", "valve-lag-8ms"])

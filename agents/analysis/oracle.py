@@ -36,6 +36,13 @@ on: the noise-free objective can pick a feedforward that relies on the piston sl
 where the noise-free plant slides, which the noise then breaks (a learner can end below such an
 oracle's replayed figure); the noise-aware one cannot be beaten that way by much.
 
+With a few fixed draws and hundreds of coefficients, the search can instead fit those draws'
+noise (measured on the default task: docs/observer.md). ``resample=True`` gives every
+iteration K new draws (its Jacobian and its trial steps share them), so no coefficient can
+follow one draw's noise for more than one step: the sample-average search resampled per
+iteration, a stochastic-approximation device. Its reported search RMS is the last
+iteration's, on that iteration's draws; the replayed RMS is the one to compare.
+
 **Reported**: the search's RMS (noise-free, or pooled over its draws), and the RMS with the
 task's noise replayed (the feedforward run with the task's sensor noise on fresh evaluation
 seeds). Tasks with per-trial randomized
@@ -205,6 +212,7 @@ def oracle_feedforward(
     actuator: Callable[[int], Actuator] | None = None,
     draws: int = 0,
     draw_seed: int = 0,
+    resample: bool = False,
 ) -> OracleResult:
     """The oracle feedforward of ``task`` for the feedback law ``loop`` (see the module
     docstring): ``spacing`` samples between knots, ``delta`` the finite-difference step of a
@@ -226,6 +234,8 @@ def oracle_feedforward(
         draws: 0: the noise-free search; K ≥ 1: the noise-aware search over K fixed draws of
             the task's sensor noise (see the module docstring).
         draw_seed: the seed of the K draws (apart from the evaluation's seeds).
+        resample: with ``draws``: every iteration takes K new draws (the module docstring's
+            resampled search); False: the same K draws throughout.
 
     Returns:
         The :class:`OracleResult`.
@@ -239,9 +249,22 @@ def oracle_feedforward(
         raise ValueError(f"jacobian must be 'smooth' or 'true', got {jacobian!r}")
     if not (isinstance(draws, int | np.integer) and draws >= 0):
         raise ValueError(f"draws must be an integer ≥ 0, got {draws!r}")
+    if resample and not draws:
+        raise ValueError("resample needs draws ≥ 1 (the noise-free search has no draws)")
     if draws:
         return _noise_aware(
-            task, loop, spacing, delta, max_iter, tol, start, progress, actuator, draws, draw_seed
+            task,
+            loop,
+            spacing,
+            delta,
+            max_iter,
+            tol,
+            start,
+            progress,
+            actuator,
+            draws,
+            draw_seed,
+            resample,
         )
     quiet = task.replace(
         sensor=dataclasses.replace(task.sensor, noise_std=0.0, pressure_noise_std=0.0)
@@ -358,14 +381,16 @@ def _noise_aware(
     actuator: Callable[[int], Actuator] | None,
     draws: int,
     draw_seed: int,
+    resample: bool,
 ) -> OracleResult:
-    """:func:`oracle_feedforward`'s search on the pooled error of ``draws`` fixed noise draws
-    (the same iteration; every run repeats the draws with their seeds)."""
+    """:func:`oracle_feedforward`'s search on the pooled error of ``draws`` noise draws: every
+    run of an iteration repeats its draws with their seeds; with ``resample`` every iteration
+    takes ``draws`` new ones."""
     n = task.n_steps
     basis = hat_basis(n, spacing)
     m = basis.shape[1]
     y_ref = task.reference_array[1:]
-    seeds = trial_seeds(draw_seed, 1, draws, 0x0A15E)
+    draw = {"seeds": trial_seeds(draw_seed, 1, draws, 0x0A15E), "iteration": 0}
     c = np.zeros(m) if start is None else linalg.lstsq(basis, np.asarray(start, float))[0]
     t0 = time.perf_counter()
 
@@ -373,11 +398,14 @@ def _noise_aware(
         """True errors float[P, K, N] of P profiles float[P, N], each on the K draws."""
         p = profiles.shape[0]
         y, s = _run_seeded(
-            task, loop, np.repeat(profiles, draws, axis=0), np.tile(seeds, p), actuator
+            task, loop, np.repeat(profiles, draws, axis=0), np.tile(draw["seeds"], p), actuator
         )
         return (y_ref - y[:, 1:]).reshape(p, draws, n), s
 
     def linearize(u0: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+        if resample and draw["iteration"]:  # the iteration's own draws (the first keeps K)
+            draw["seeds"] = trial_seeds(draw_seed, 1, draws, 0x0A15E, draw["iteration"])
+        draw["iteration"] += 1
         err, s = run(np.vstack([u0[None], u0[None] + delta * basis.T]))
         # the K·N pooled residual and its (K·N) × M Jacobian d y / d c
         return err[0].ravel(), (err[0][None] - err[1:]).reshape(m, -1).T / delta, s

@@ -135,6 +135,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         "noise (default: the noise-free search)",
     )
     p_or.add_argument(
+        "--resample",
+        action="store_true",
+        help="with --draws: every iteration takes new draws, so the search cannot fit one "
+        "draw's noise (default: the same draws throughout)",
+    )
+    p_or.add_argument(
         "--delta", type=positive_float, default=0.01, help="finite-difference step (0.01)"
     )
     p_or.add_argument(
@@ -183,6 +189,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             check_task(suite.get(args.task).config)
         except ValueError as exc:
             p_or.error(f"--task {args.task}: {exc}")
+        if args.resample and not args.draws:
+            p_or.error("--resample needs --draws K (the noise-free search has no draws)")
         if args.start is not None and not start_matches(args.start, args.loop):
             p_or.error(f"--start {args.start} learns on another loop than --loop {args.loop}")
         return oracle_cmd(args)

@@ -65,7 +65,8 @@ def oracle_cmd(args: argparse.Namespace) -> int:
             :func:`loop_of`), ``spacing`` (samples per knot), ``iterations``, ``tol``
             (relative improvement to stop), ``delta`` (the finite-difference step, in the
             loop's units), ``trials`` (replayed with the task's noise), ``draws`` (None: the
-            noise-free search; K: the noise-aware search over K noise draws), ``start`` (a row whose
+            noise-free search; K: the noise-aware search over K noise draws), ``resample`` (new
+            draws every iteration), ``start`` (a row whose
             learned profile starts the search, or None) with ``start_trials``, ``seed`` and
             ``out`` (a folder).
 
@@ -115,6 +116,7 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         actuator=actuator,
         draws=args.draws or 0,
         draw_seed=args.seed,
+        resample=bool(getattr(args, "resample", False)),
     )
     replayed = replay(task.config, loop, res.u_ff, args.trials, args.seed, actuator=actuator)
     out = {
@@ -126,6 +128,7 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         "delta": args.delta,
         "tol": args.tol,
         "draws": args.draws or 0,
+        "resample": bool(getattr(args, "resample", False)),
         "start": args.start,
         "start_trials": args.start_trials if args.start else None,
         "basis": int(res.coefficients.size),
@@ -141,6 +144,7 @@ def oracle_cmd(args: argparse.Namespace) -> int:
     }
     args.out.mkdir(parents=True, exist_ok=True)
     suffix = f"_draws{args.draws}" if args.draws else ""
+    suffix += "_resampled" if getattr(args, "resample", False) else ""
     stem = Stem(args.out, f"oracle_{task.name}_{args.loop}{suffix}")
     write_json(stem.with_suffix(".json"), out)
     np.save(stem.with_suffix(".npy"), res.u_ff)
