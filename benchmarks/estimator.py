@@ -4,6 +4,9 @@ after its trials (:func:`agents.bench.estimator.estimator_accuracy`, model acces
 back), beside the force loop's velocity signal (the filtered difference of the position).
 
     python -m benchmarks.estimator --out benchmarks/figures/estimator/estimator.json
+
+Any observer-loop setting can be changed for the check, e.g. ``--observer-friction-model true``
+(``--help`` lists them); the JSON records what was changed.
 """
 
 from __future__ import annotations
@@ -13,7 +16,9 @@ import sys
 from pathlib import Path
 
 from agents.bench.estimator import estimator_accuracy
+from agents.controllers.configs import ObserverLoopConfig
 from agents.core.io import write_json
+from agents.core.settings import SettingError, add_options, collect
 from pneumatic_gym import tasks as suite
 
 ROWS = ("observer-pd", "q-ilc@observer-pd")
@@ -33,10 +38,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
     ap.add_argument("--trials", type=int, default=30, help="trials before the checked one (30)")
     ap.add_argument("--seeds", type=int, default=3, help="seeds 0..n-1 (3)")
+    groups = {"observer-pd": ObserverLoopConfig}
+    add_options(ap, groups, scoped=False)
     args = ap.parse_args(argv)
+    try:
+        collect(args, groups, list(groups))  # every given value checked before any run
+    except SettingError as exc:
+        ap.error(str(exc))
+    settings = {k.split(":", 1)[1]: v for k, v in vars(args).items() if k.startswith("setting:")}
     task = suite.get("default")
     rows = [
-        estimator_accuracy(m, task, trials=args.trials, seed=s)
+        estimator_accuracy(m, task, trials=args.trials, seed=s, settings=settings or None)
         for m in ROWS
         for s in range(args.seeds)
     ]
@@ -54,7 +66,9 @@ def main(argv: list[str] | None = None) -> int:
         )
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        write_json(args.out, {"argv": argv, "trials": args.trials, "rows": rows})
+        write_json(
+            args.out, {"argv": argv, "trials": args.trials, "settings": settings, "rows": rows}
+        )
     return 0
 
 

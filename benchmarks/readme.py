@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from agents.core.io import write_text
+from pneumatic_gym import tasks as suite
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -70,6 +71,24 @@ SOURCES = {
     "observer_sweep": FIGURES / "observer_sweep" / "sweep.json",
     "observer_dev": FIGURES / "observer_dev" / "results.json",
     "observer_oracles": FIGURES / "oracle_noise" / "oracle_default_force_draws4.json",
+    "observer_test": FIGURES / "observer_test" / "results.json",
+    "observer_suite_oracles": FIGURES
+    / "oracle_suite"
+    / "oracle_default_force_draws4_resampled.json",
+}
+#: per split of the observer loop's suite table: (the runs whose trial-30 figures it reads, later
+#: ones overriding earlier ones; the runs whose tasks are its rows)
+OBSERVER_SPLITS = {
+    "dev": (("suite", "force_dev", "tf_dev", "families_dev", "observer_dev"), ("observer_dev",)),
+    "test": (
+        ("suite", "force_test", "families_test", "observer_test"),
+        ("observer_test", "families_test"),
+    ),
+}
+#: the learners of each loop in the suite tables, and the oracle loop they are measured against
+SUITE_LEARNERS = {
+    "force": ("q-ilc-force", "wilc-force", "wilc-tf"),
+    "observer-pd": ("q-ilc@observer-pd", "wilc-tf@observer-pd"),
 }
 #: the rows of the observer run's table, in order
 OBSERVER_ROWS = (
@@ -820,21 +839,40 @@ def _observer_estimator() -> str:
     return "\n".join(lines)
 
 
-def observer_dev_figures() -> dict[str, dict[str, Any]]:
-    """Per task of the committed ``observer_dev`` run: the trial-30 RMS (mean of 3 seeds) [m] of
-    ZN-PID, the best fuzzy-loop and force-loop learners (from the suite, force-loop and
-    families runs) and the observer rows, whether the task is repeatable, and the observer
+def suite_oracles() -> dict[tuple[str, str], float]:
+    """{(task, oracle loop): replayed mean RMS [m]} of the committed ``oracle_suite`` files (the
+    noise-aware, resampled oracle; ``python -m benchmarks.oracle_suite``)."""
+    out = {}
+    for path in sorted((FIGURES / "oracle_suite").glob("oracle_*_draws4_resampled.json")):
+        o = _load_path(path)
+        out[(o["task"], o["loop"])] = float(o["replayed_mean_rms_m"])
+    return out
+
+
+def observer_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
+    """Per task of the committed observer runs of ``split`` (:data:`OBSERVER_SPLITS`): the
+    trial-30 RMS (mean of 3 seeds) [m] of ZN-PID, the best fuzzy-loop and force-loop learners
+    and the observer rows, every suite learner's figure ("learners"), each loop's noise-aware
+    oracle ("oracles", None where not run), whether the task is repeatable, and the observer
     learners that diverged on a seed (the suite's rule)."""
     from agents.bench.aggregate import diverged
 
-    t30 = _trial30(("suite", "force_dev", "tf_dev", "families_dev", "observer_dev"))
-    meta = _load("observer_dev")["meta"]["tasks"]
+    runs, own = OBSERVER_SPLITS[split]
+    t30 = _trial30(runs)
+    meta: dict[str, Any] = {}
     div: dict[str, set[str]] = {}
-    for row in _load("observer_dev")["runs"]:
-        if diverged(np.array(row["rms_per_trial_m"])):
-            div.setdefault(row["task"], set()).add(row["method"])
+    for name in own:
+        res = _load_path(FIGURES / name / "results.json")
+        meta.update(res["meta"]["tasks"])
+        for row in res["runs"]:
+            if row["method"] in SUITE_LEARNERS["observer-pd"] and diverged(
+                np.array(row["rms_per_trial_m"])
+            ):
+                div.setdefault(row["task"], set()).add(row["method"])
+    oracles = suite_oracles()
+    order = list(suite.TASKS)
     out = {}
-    for t in meta:
+    for t in sorted(meta, key=order.index):
         r = t30[t]
 
         def best(names: tuple[str, ...], r: dict[str, float] = r) -> float | None:
@@ -845,37 +883,66 @@ def observer_dev_figures() -> dict[str, dict[str, Any]]:
             "repeatable": bool(meta[t]["repeatable"]),
             "zn": r.get("zn-pid"),
             "fuzzy": best(("q-ilc", "wilc-ga")),
-            "force": best(("q-ilc-force", "wilc-force", "wilc-tf")),
+            "force": best(SUITE_LEARNERS["force"]),
             "alone": r["observer-pd"],
             "q-ilc@observer-pd": r["q-ilc@observer-pd"],
             "wilc-tf@observer-pd": r["wilc-tf@observer-pd"],
+            "learners": {
+                loop: {m: r[m] for m in names if m in r} for loop, names in SUITE_LEARNERS.items()
+            },
+            "oracles": {loop: oracles.get((t, loop)) for loop in SUITE_LEARNERS},
             "diverged": sorted(div.get(t, ())),
         }
     return out
 
 
-def _observer_dev() -> str:
+def _observer_dev(split: str = "dev") -> str:
     lines = [
         "| task | ZN-PID | best fuzzy-loop learner | best force-loop learner | observer-pd | "
         "q-ilc@observer-pd | wilc-tf@observer-pd | best observer / ZN-PID | best observer / best "
-        "force | diverged |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+        "force | force oracle | worst force learner / oracle | observer oracle | worst "
+        "observer learner / oracle | diverged |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
 
     def mm(x: float | None) -> str:
         return "–" if x is None else f"{1e3 * x:.3f}"
 
-    def ratio(a: float, b: float | None, fmt: str) -> str:
-        return "–" if b is None else f"{a / b:{fmt}}"
+    def ratio(a: float | None, b: float | None, fmt: str) -> str:
+        return "–" if a is None or b is None else f"{a / b:{fmt}}"
 
-    for t, r in observer_dev_figures().items():
+    for t, r in observer_dev_figures(split).items():
         best = min(r["q-ilc@observer-pd"], r["wilc-tf@observer-pd"])
         rep = "" if r["repeatable"] else " (non-rep.)"
+        cells = []
+        for loop in SUITE_LEARNERS:
+            o, mine = r["oracles"][loop], r["learners"][loop]
+            worst = max(mine.values()) if mine else None
+            cells += [mm(o), ratio(worst, o, ".2f")]
         lines.append(
             f"| {t}{rep} | {mm(r['zn'])} | {mm(r['fuzzy'])} | {mm(r['force'])} | "
             f"{mm(r['alone'])} | {mm(r['q-ilc@observer-pd'])} | {mm(r['wilc-tf@observer-pd'])} | "
             f"{ratio(best, r['zn'], '.3f')} | {ratio(best, r['force'], '.2f')} | "
-            f"{', '.join(r['diverged']) or 'none'} |"
+            + " | ".join(cells)
+            + f" | {', '.join(r['diverged']) or 'none'} |"
+        )
+    return "\n".join(lines)
+
+
+def _suite_oracles() -> str:
+    lines = [
+        "| task | split | loop | started from | its RMS on the first draws [mm] | search, last "
+        "iteration's draws [mm] | replayed on fresh seeds [mm] | iterations | env steps |",
+        "|---|---|---|---|---:|---:|---:|---:|---:|",
+    ]
+    order = list(suite.TASKS)
+    files = [_load_path(p) for p in (FIGURES / "oracle_suite").glob("oracle_*_resampled.json")]
+    for o in sorted(files, key=lambda o: (order.index(o["task"]), o["loop"])):
+        lines.append(
+            f"| {o['task']} | {suite.get(o['task']).split} | {o['loop']} | {o['start']} | "
+            f"{1e3 * o['history'][0][1]:.3f} | {1e3 * o['search_rms_m']:.3f} | "
+            f"{1e3 * o['replayed_mean_rms_m']:.3f} | {o['history'][-1][0]} | "
+            f"{o['search_env_steps']:,} |"
         )
     return "\n".join(lines)
 
@@ -939,6 +1006,8 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "observer_sweep": _observer_sweep,
     "observer_dev": _observer_dev,
     "observer_oracles": _observer_oracles,
+    "observer_test": lambda: _observer_dev("test"),
+    "observer_suite_oracles": _suite_oracles,
 }
 
 

@@ -189,3 +189,19 @@ def test_reproduce_compares_rows_bit_for_bit_as_prefixes() -> None:
     assert not out["c"]["found"]
     moved = compare({"runs": [row("a", [3.0, 2.0], steps=11)]}, committed)
     assert not moved[0]["equal"]  # the same curve with another budget is not the same row
+
+
+def test_estimator_check_refuses_a_bad_setting_before_any_run(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """``benchmarks.estimator --observer-…`` names the option it refuses, with argparse's
+    exit status, and an option of another loop is not one of its options at all."""
+    from benchmarks.estimator import main as estimator
+
+    with pytest.raises(SystemExit) as exc:
+        estimator(["--observer-wn", "-3"])
+    assert exc.value.code == 2
+    assert "--observer-wn" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        estimator(["--force-wn", "80"])
+    assert exc.value.code == 2
