@@ -1338,3 +1338,37 @@ def test_observer_dev_claims_match_the_dev_run() -> None:
     assert not any("wilc-tf@observer-pd" in r["diverged"] for r in f.values())
     assert "mismatch-payload" not in div and not f["mismatch-payload"]["diverged"]
     assert f"does not diverge: {ratio['mismatch-payload']:.3f} of ZN-PID" in flat
+
+
+def test_observer_test_claims_match_the_test_run() -> None:
+    from benchmarks.readme import observer_dev_figures
+
+    f = observer_dev_figures("test")
+    dev = observer_dev_figures("dev")
+    flat = " ".join(OBSERVER.between("observer_test").split())
+    obs = ("q-ilc@observer-pd", "wilc-tf@observer-pd")
+
+    def ratios(figs: dict) -> dict[str, float]:
+        rep = {t: r for t, r in figs.items() if r["repeatable"] and r["zn"] is not None}
+        return {t: min(r[m] for m in obs) / r["zn"] for t, r in rep.items()}
+
+    ratio, dev_ratio = ratios(f), ratios(dev)
+    under = [t for t, x in ratio.items() if x <= 0.05]
+    assert f"on {len(under)} of the {len(ratio)} repeatable test tasks" in flat
+    assert "(" + ", ".join(f"`{t}`" for t in sorted(under, key=ratio.get)) + ")" in flat
+    worst = max(ratio, key=ratio.get)
+    assert f"The worst is `{worst}` at {ratio[worst]:.3f}" in flat
+    dev_under = sum(x <= 0.05 for x in dev_ratio.values())
+    assert f"On the dev split it was {dev_under} of {len(dev_ratio)}" in flat
+    force = {
+        t: min(f[t][m] for m in obs) / f[t]["force"] for t in ratio if f[t]["force"] is not None
+    }
+    ahead = sorted((t for t, x in force.items() if x < 1.0), key=force.get)
+    assert ahead == ["valve-lag-5ms", "shape-trapezoid"]
+    assert all(f"`{t}` ({force[t]:.2f}×)" in flat for t in ahead)
+    behind = [x for t, x in force.items() if x >= 1.0]
+    assert f"On the other {len(behind)} it is at {min(behind):.2f}–{max(behind):.2f}×" in flat
+    div = sorted(t for t, r in f.items() if r["diverged"])
+    assert div == ["valve-lag-5ms"] and f["valve-lag-5ms"]["diverged"] == ["q-ilc@observer-pd"]
+    assert not f["mismatch-friction"]["diverged"]
+    assert f"1.5× its friction: {ratio['mismatch-friction']:.3f} of ZN-PID" in flat
