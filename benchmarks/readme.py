@@ -68,6 +68,7 @@ SOURCES = {
     "observer_families_dev": FIGURES / "families_dev" / "results.json",
     "observer_families_test": FIGURES / "families_test" / "results.json",
     "observer_estimator": FIGURES / "estimator" / "estimator.json",
+    "observer_estimator_friction_model": FIGURES / "estimator" / "estimator_friction_model.json",
     "observer_sweep": FIGURES / "observer_sweep" / "sweep.json",
     "observer_dev": FIGURES / "observer_dev" / "results.json",
     "observer_oracles": FIGURES / "oracle_noise" / "oracle_default_force_draws4.json",
@@ -820,8 +821,8 @@ def _families(name: str) -> str:
     return "\n".join(lines)
 
 
-def _observer_estimator() -> str:
-    res = _load("observer_estimator")
+def _observer_estimator(name: str = "observer_estimator") -> str:
+    res = _load(name)
     lines = [
         "| row | seed | RMS, that trial [mm] | v̂ error [mm/s] | at reversals [mm/s] | filtered "
         "difference [mm/s] | at reversals [mm/s] | inner loop's force error [N] | raw measured "
@@ -1003,6 +1004,9 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "observer_families_dev": lambda: _families("observer_families_dev"),
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,
+    "observer_estimator_friction_model": lambda: _observer_estimator(
+        "observer_estimator_friction_model"
+    ),
     "observer_sweep": _observer_sweep,
     "observer_dev": _observer_dev,
     "observer_oracles": _observer_oracles,

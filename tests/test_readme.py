@@ -1285,6 +1285,46 @@ def test_observer_estimator_claims_match_the_check() -> None:
     assert all(r["force_rms_n"]["trial"] > r["force_raw_rms_n"]["trial"] for r in rows)
 
 
+def test_observer_estimator_friction_model_claims_match_the_check() -> None:
+    fig = ROOT / "benchmarks/figures/estimator"
+    res = json.loads((fig / "estimator_friction_model.json").read_text())
+    base = json.loads((fig / "estimator.json").read_text())
+    assert res["settings"] == {"observer_friction_model": True}
+    rows, plain = res["rows"], base["rows"]
+    flat = " ".join(OBSERVER.between("observer_estimator_friction_model").split())
+
+    def span(rs: list, key: str, part: str = "trial", scale: float = 1e3) -> str:
+        v = [scale * r[key][part] if part else scale * r[key] for r in rs]
+        return f"{min(v):.{2 if part else 3}f}–{max(v):.{2 if part else 3}f}"
+
+    assert (
+        f"{span(rows, 'velocity_rms_m_s')} mm/s against "
+        f"{span(rows, 'difference_rms_m_s')} mm/s for the filtered difference" in flat
+    )
+    assert (
+        f"{span(rows, 'velocity_rms_m_s', 'reversals')} against "
+        f"{span(rows, 'difference_rms_m_s', 'reversals')} mm/s at the reversals" in flat
+    )
+    assert all(r["velocity_rms_m_s"]["trial"] < r["difference_rms_m_s"]["trial"] for r in rows)
+    assert f"Without it the filter's error was {span(plain, 'velocity_rms_m_s')} mm/s" in flat
+    alone = [r for r in rows if r["method"] == "observer-pd"]
+    alone0 = [r for r in plain if r["method"] == "observer-pd"]
+    assert (
+        f"at {span(alone, 'rms_true_m', '')} mm, as without the model "
+        f"({span(alone0, 'rms_true_m', '')})" in flat
+    )
+    q = sorted((r for r in rows if r["method"] == "q-ilc@observer-pd"), key=lambda r: r["seed"])
+    q0 = sorted((r for r in plain if r["method"] == "q-ilc@observer-pd"), key=lambda r: r["seed"])
+
+    def seeds(rs: list) -> str:
+        v = [f"{1e3 * r['rms_true_m']:.3f}" for r in rs]
+        return f"{v[0]}, {v[1]} and {v[2]}"
+
+    assert f"{seeds(q)} mm against {seeds(q0)}" in flat
+    up = [a["rms_true_m"] > b["rms_true_m"] for a, b in zip(q, q0, strict=True)]
+    assert any(up) and not all(up)  # "both ways"
+
+
 def test_observer_family_test_claims_match_the_test_run() -> None:
     from benchmarks.readme import FAMILY_FUZZY, FAMILY_OBSERVER, family_figures
 
