@@ -3,8 +3,10 @@ the observer loop: ``pneumatic-servo oracle`` with one fixed setting (below), st
 loop's Q-ILC profile after 30 trials. Each (task, loop) writes its own JSON and ``.npy`` into
 ``--out``; one already there is kept and not run again, so an interrupted run resumes.
 
-The setting was chosen on the default (dev) task: K = 4 draws, new ones every iteration
-(``--resample``), knots every 20 samples, at most 6 iterations. The suite tables compare every
+The setting was chosen on dev tasks: K = 4 draws, new ones every iteration (``--resample``),
+knots every 10 samples (on the default task, ``freq-2hz`` and ``payload-6kg`` the force loop's
+oracle replays lower with them than with knots every 20: ``benchmarks/figures/oracle_spacing``),
+at most 6 iterations. The suite tables compare every
 learner with its own loop's figure here, replayed with the task's noise on fresh seeds.
 
     python -m benchmarks.oracle_suite --out benchmarks/figures/oracle_suite
@@ -25,7 +27,7 @@ from pneumatic_gym import tasks as suite
 LOOPS = {"force": "q-ilc-force", "observer-pd": "q-ilc@observer-pd"}
 #: the fixed setting of every run (``pneumatic-servo oracle`` options)
 SETTING = (
-    "--draws", "4", "--resample", "--spacing", "20", "--iterations", "6",
+    "--draws", "4", "--resample", "--spacing", "10", "--iterations", "6",
     "--tol", "0.002", "--delta", "0.5", "--trials", "8", "--seed", "0",
 )  # fmt: skip
 STEM = "oracle_{task}_{loop}_draws4_resampled"
@@ -67,12 +69,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, required=True, help="folder of the per-task files")
     ap.add_argument("--split", choices=("dev", "test", "all"), default="all")
     ap.add_argument("--loops", default=",".join(LOOPS), help="comma-separated oracle loops")
+    ap.add_argument(
+        "--tasks", default=None, help="comma-separated tasks of --split (default: all of them)"
+    )
     args = ap.parse_args(argv)
     loops = [x for x in args.loops.split(",") if x]
     for loop in loops:
         if loop not in LOOPS:
             ap.error(f"--loops: {loop!r} is not one of {', '.join(LOOPS)}")
     tasks = repeatable_tasks(args.split)
+    if args.tasks is not None:
+        chosen = [x for x in args.tasks.split(",") if x]
+        for name in chosen:
+            if name not in tasks:
+                ap.error(f"--tasks: {name!r} is not a repeatable {args.split} task")
+        tasks = [t for t in tasks if t in chosen]
     for name in tasks:
         for loop in loops:
             path = args.out / (STEM.format(task=name, loop=loop) + ".json")
