@@ -73,6 +73,9 @@ SOURCES = {
     "observer_dev": FIGURES / "observer_dev" / "results.json",
     "observer_oracles": FIGURES / "oracle_noise" / "oracle_default_force_draws4.json",
     "observer_test": FIGURES / "observer_test" / "results.json",
+    "observer_oracle_spacing": FIGURES
+    / "oracle_spacing"
+    / "oracle_default_force_draws4_resampled_spacing10.json",
     "observer_suite_oracles": FIGURES
     / "oracle_suite"
     / "oracle_default_force_draws4_resampled.json",
@@ -930,6 +933,26 @@ def _observer_dev(split: str = "dev") -> str:
     return "\n".join(lines)
 
 
+def oracle_spacing_figures() -> dict[str, dict[int, float]]:
+    """{task: {knot spacing [samples]: replayed mean RMS [m]}} of the committed design-time
+    comparison of the resampled oracle's knot spacing (``benchmarks/figures/oracle_spacing``)."""
+    out: dict[str, dict[int, float]] = {}
+    for path in sorted((FIGURES / "oracle_spacing").glob("oracle_*.json")):
+        o = _load_path(path)
+        out.setdefault(o["task"], {})[int(o["spacing"])] = float(o["replayed_mean_rms_m"])
+    return out
+
+
+def _oracle_spacing() -> str:
+    lines = [
+        "| task (dev) | loop | knots every 20 samples: replayed [mm] | every 10 samples [mm] |",
+        "|---|---|---:|---:|",
+    ]
+    for t, r in oracle_spacing_figures().items():
+        lines.append(f"| {t} | force | {1e3 * r[20]:.4f} | {1e3 * r[10]:.4f} |")
+    return "\n".join(lines)
+
+
 def _suite_oracles() -> str:
     lines = [
         "| task | split | loop | started from | its RMS on the first draws [mm] | search, last "
@@ -1012,6 +1035,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "observer_oracles": _observer_oracles,
     "observer_test": lambda: _observer_dev("test"),
     "observer_suite_oracles": _suite_oracles,
+    "observer_oracle_spacing": _oracle_spacing,
 }
 
 
