@@ -857,18 +857,23 @@ def observer_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
     """Per task of the committed observer runs of ``split`` (:data:`OBSERVER_SPLITS`): the
     trial-30 RMS (mean of 3 seeds) [m] of ZN-PID, the best fuzzy-loop and force-loop learners
     and the observer rows, every suite learner's figure ("learners"), each loop's noise-aware
-    oracle ("oracles", None where not run), whether the task is repeatable, and the observer
-    learners that diverged on a seed (the suite's rule)."""
+    oracle ("oracles", None where not run), whether the task is repeatable, the worst command
+    RMS above 50 Hz of the observer rows ("hf"), and the observer learners that diverged on a
+    seed (the suite's rule)."""
     from agents.bench.aggregate import diverged
 
     runs, own = OBSERVER_SPLITS[split]
     t30 = _trial30(runs)
     meta: dict[str, Any] = {}
     div: dict[str, set[str]] = {}
+    hf: dict[str, float] = {}
     for name in own:
         res = _load_path(FIGURES / name / "results.json")
         meta.update(res["meta"]["tasks"])
         for row in res["runs"]:
+            if row["method"] == "observer-pd" or row["method"] in SUITE_LEARNERS["observer-pd"]:
+                u = row["diagnostics"]["u_rms_above_high"]
+                hf[row["task"]] = max(hf.get(row["task"], 0.0), u)
             if row["method"] in SUITE_LEARNERS["observer-pd"] and diverged(
                 np.array(row["rms_per_trial_m"])
             ):
@@ -895,6 +900,7 @@ def observer_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
                 loop: {m: r[m] for m in names if m in r} for loop, names in SUITE_LEARNERS.items()
             },
             "oracles": {loop: oracles.get((t, loop)) for loop in SUITE_LEARNERS},
+            "hf": hf[t],
             "diverged": sorted(div.get(t, ())),
         }
     return out
@@ -905,8 +911,8 @@ def _observer_dev(split: str = "dev") -> str:
         "| task | ZN-PID | best fuzzy-loop learner | best force-loop learner | observer-pd | "
         "q-ilc@observer-pd | wilc-tf@observer-pd | best observer / ZN-PID | best observer / best "
         "force | force oracle | worst force learner / oracle | observer oracle | worst "
-        "observer learner / oracle | diverged |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+        "observer learner / oracle | observer rows above 50 Hz | diverged |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
 
     def mm(x: float | None) -> str:
@@ -928,7 +934,7 @@ def _observer_dev(split: str = "dev") -> str:
             f"{mm(r['alone'])} | {mm(r['q-ilc@observer-pd'])} | {mm(r['wilc-tf@observer-pd'])} | "
             f"{ratio(best, r['zn'], '.3f')} | {ratio(best, r['force'], '.2f')} | "
             + " | ".join(cells)
-            + f" | {', '.join(r['diverged']) or 'none'} |"
+            + f" | {r['hf']:.3f} | {', '.join(r['diverged']) or 'none'} |"
         )
     return "\n".join(lines)
 

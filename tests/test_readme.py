@@ -9,6 +9,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from pneumatic_gym import tasks as suite
 
@@ -1429,3 +1430,24 @@ def test_observer_oracle_spacing_claims_match_the_runs() -> None:
     q = observer_dev_figures("dev")["freq-2hz"]["learners"]["force"]["q-ilc-force"]
     assert q < f["freq-2hz"][20]
     assert f"`q-ilc-force` ({1e3 * q:.3f} mm at trial 30) was below that oracle" in flat
+
+
+@pytest.mark.parametrize("split", ["dev", "test"])
+def test_observer_suite_command_claims_match_the_runs(split: str) -> None:
+    """The tasks where the observer rows' command is above 0.05 above 50 Hz, and the force
+    loop's rows above it on the same tasks, as the page says."""
+    from benchmarks.readme import FIGURES, observer_dev_figures
+
+    f = observer_dev_figures(split)
+    flat = " ".join(OBSERVER.between(f"observer_{split}").split())
+    over = sorted((t for t, r in f.items() if r["hf"] > 0.05), key=lambda t: -f[t]["hf"])
+    assert f"above the 0.05 line on {len(over)} {split} tasks" in flat
+    assert all(f"`{t}` ({f[t]['hf']:.3f})" in flat for t in over)
+    runs = ("force_dev", "tf_dev") if split == "dev" else ("force_test",)
+    force: dict[str, float] = {}
+    for name in runs:
+        for row in json.loads((FIGURES / name / "results.json").read_text())["runs"]:
+            if row["method"] in ("q-ilc-force", "wilc-force", "wilc-tf"):
+                u = row["diagnostics"]["u_rms_above_high"]
+                force[row["task"]] = max(force.get(row["task"], 0.0), u)
+    assert all(force[t] > 0.05 for t in over)
