@@ -1,13 +1,14 @@
 """The noise-aware oracle of every repeatable suite task, dev and test, on the force loop and
 the observer loop: ``pneumatic-servo oracle`` with one fixed setting (below), started from the
-loop's Q-ILC profile after 30 trials. Each (task, loop) writes its own JSON and ``.npy`` into
-``--out``; one already there is kept and not run again, so an interrupted run resumes.
+loop's Q-ILC profile after 30 trials, run twice, with knots every 10 and every 20 samples.
+Each (task, loop, spacing) writes its own JSON and ``.npy`` into ``--out``/``spacing<S>``; one
+already there is kept and not run again, so an interrupted run resumes.
 
-The setting was chosen on dev tasks: K = 4 draws, new ones every iteration (``--resample``),
-knots every 10 samples (on the default task, ``freq-2hz`` and ``payload-6kg`` the force loop's
-oracle replays lower with them than with knots every 20: ``benchmarks/figures/oracle_spacing``),
-at most 6 iterations. The suite tables compare every
-learner with its own loop's figure here, replayed with the task's noise on fresh seeds.
+The setting: K = 4 draws, new ones every iteration (``--resample``), at most 6 iterations.
+Each search's feedforward is one a user could apply, so the lower of the two replayed figures
+is the oracle: the suite tables compare every learner with its own loop's. Neither spacing
+wins everywhere (on the default task knots every 10 samples replay lower on the force loop,
+every 20 on the observer loop), which is why both run.
 
     python -m benchmarks.oracle_suite --out benchmarks/figures/oracle_suite
 """
@@ -25,9 +26,11 @@ from pneumatic_gym import tasks as suite
 
 #: the oracle's ``--loop`` name → the learner whose profile starts it
 LOOPS = {"force": "q-ilc-force", "observer-pd": "q-ilc@observer-pd"}
-#: the fixed setting of every run (``pneumatic-servo oracle`` options)
+#: the knot spacings [samples] every (task, loop) is searched with
+SPACINGS = (10, 20)
+#: the fixed setting of every run (``pneumatic-servo oracle`` options), beside ``--spacing``
 SETTING = (
-    "--draws", "4", "--resample", "--spacing", "10", "--iterations", "6",
+    "--draws", "4", "--resample", "--iterations", "6",
     "--tol", "0.002", "--delta", "0.5", "--trials", "8", "--seed", "0",
 )  # fmt: skip
 STEM = "oracle_{task}_{loop}_draws4_resampled"
@@ -56,7 +59,7 @@ def repeatable_tasks(split: str) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run every missing (task, loop) oracle of ``--split``, then print the table.
+    """Run every missing (task, loop, spacing) oracle of ``--split``, then print the table.
 
     Args:
         argv: the command line (None: ``sys.argv``).
@@ -72,11 +75,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--tasks", default=None, help="comma-separated tasks of --split (default: all of them)"
     )
+    ap.add_argument(
+        "--spacings",
+        default=",".join(map(str, SPACINGS)),
+        help="comma-separated knot spacings [samples] (default: 10,20)",
+    )
     args = ap.parse_args(argv)
     loops = [x for x in args.loops.split(",") if x]
     for loop in loops:
         if loop not in LOOPS:
             ap.error(f"--loops: {loop!r} is not one of {', '.join(LOOPS)}")
+    try:
+        spacings = [int(x) for x in args.spacings.split(",") if x]
+    except ValueError:
+        ap.error(f"--spacings: not integers: {args.spacings!r}")
+    if not spacings or any(x not in SPACINGS for x in spacings):
+        ap.error(f"--spacings: each one of {', '.join(map(str, SPACINGS))}")
     tasks = repeatable_tasks(args.split)
     if args.tasks is not None:
         chosen = [x for x in args.tasks.split(",") if x]
@@ -84,26 +98,28 @@ def main(argv: list[str] | None = None) -> int:
             if name not in tasks:
                 ap.error(f"--tasks: {name!r} is not a repeatable {args.split} task")
         tasks = [t for t in tasks if t in chosen]
+    for spacing in spacings:
+        folder = args.out / f"spacing{spacing}"
+        for name in tasks:
+            for loop in loops:
+                if (folder / (STEM.format(task=name, loop=loop) + ".json")).exists():
+                    continue
+                print(f"== {name}, {loop}, knots every {spacing} samples", flush=True)
+                run = ["oracle", "--task", name, "--loop", loop, "--start", LOOPS[loop]]
+                cli([*run, "--spacing", str(spacing), *SETTING, "--out", str(folder)])
+    print(
+        "| task | loop | " + " | ".join(f"knots every {x}: replayed [mm]" for x in spacings) + " |"
+    )
     for name in tasks:
         for loop in loops:
-            path = args.out / (STEM.format(task=name, loop=loop) + ".json")
-            if path.exists():
-                continue
-            print(f"== {name}, {loop}", flush=True)
-            run = ["oracle", "--task", name, "--loop", loop, "--start", LOOPS[loop]]
-            cli([*run, *SETTING, "--out", str(args.out)])
-    print("| task | loop | replayed [mm] | search [mm] | iterations | env steps |")
-    for name in tasks:
-        for loop in loops:
-            path = args.out / (STEM.format(task=name, loop=loop) + ".json")
-            if not path.exists():
-                continue
-            d = json.loads(path.read_text())
-            print(
-                f"| {name} | {loop} | {1e3 * d['replayed_mean_rms_m']:.3f} | "
-                f"{1e3 * d['search_rms_m']:.3f} | {len(d['history']) - 1} | "
-                f"{d['search_env_steps']:,} |"
-            )
+            cells = []
+            for spacing in spacings:
+                path = (
+                    args.out / f"spacing{spacing}" / (STEM.format(task=name, loop=loop) + ".json")
+                )
+                rms = json.loads(path.read_text())["replayed_mean_rms_m"] if path.exists() else None
+                cells.append("–" if rms is None else f"{1e3 * rms:.3f}")
+            print(f"| {name} | {loop} | " + " | ".join(cells) + " |")
     return 0
 
 

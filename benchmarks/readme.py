@@ -73,11 +73,9 @@ SOURCES = {
     "observer_dev": FIGURES / "observer_dev" / "results.json",
     "observer_oracles": FIGURES / "oracle_noise" / "oracle_default_force_draws4.json",
     "observer_test": FIGURES / "observer_test" / "results.json",
-    "observer_oracle_spacing": FIGURES
-    / "oracle_spacing"
-    / "oracle_default_force_draws4_resampled_spacing10.json",
     "observer_suite_oracles": FIGURES
     / "oracle_suite"
+    / "spacing10"
     / "oracle_default_force_draws4_resampled.json",
 }
 #: per split of the observer loop's suite table: (the runs whose trial-30 figures it reads, later
@@ -843,14 +841,24 @@ def _observer_estimator(name: str = "observer_estimator") -> str:
     return "\n".join(lines)
 
 
-def suite_oracles() -> dict[tuple[str, str], float]:
-    """{(task, oracle loop): replayed mean RMS [m]} of the committed ``oracle_suite`` files (the
-    noise-aware, resampled oracle; ``python -m benchmarks.oracle_suite``)."""
-    out = {}
-    for path in sorted((FIGURES / "oracle_suite").glob("oracle_*_draws4_resampled.json")):
+def suite_oracle_runs() -> dict[tuple[str, str], dict[int, Any]]:
+    """{(task, oracle loop): {knot spacing [samples]: the oracle's JSON}} of the committed
+    ``oracle_suite`` files (the noise-aware, resampled oracle;
+    ``python -m benchmarks.oracle_suite``)."""
+    out: dict[tuple[str, str], dict[int, Any]] = {}
+    for path in sorted((FIGURES / "oracle_suite").glob("spacing*/oracle_*_resampled.json")):
         o = _load_path(path)
-        out[(o["task"], o["loop"])] = float(o["replayed_mean_rms_m"])
+        out.setdefault((o["task"], o["loop"]), {})[int(o["spacing"])] = o
     return out
+
+
+def suite_oracles() -> dict[tuple[str, str], float]:
+    """{(task, oracle loop): the oracle [m]}: the lower replayed mean RMS of its searches
+    (:func:`suite_oracle_runs`; each search's feedforward is one a user could apply)."""
+    return {
+        k: min(float(o["replayed_mean_rms_m"]) for o in v.values())
+        for k, v in suite_oracle_runs().items()
+    }
 
 
 def observer_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
@@ -939,40 +947,26 @@ def _observer_dev(split: str = "dev") -> str:
     return "\n".join(lines)
 
 
-def oracle_spacing_figures() -> dict[str, dict[int, float]]:
-    """{task: {knot spacing [samples]: replayed mean RMS [m]}} of the committed design-time
-    comparison of the resampled oracle's knot spacing (``benchmarks/figures/oracle_spacing``)."""
-    out: dict[str, dict[int, float]] = {}
-    for path in sorted((FIGURES / "oracle_spacing").glob("oracle_*.json")):
-        o = _load_path(path)
-        out.setdefault(o["task"], {})[int(o["spacing"])] = float(o["replayed_mean_rms_m"])
-    return out
-
-
-def _oracle_spacing() -> str:
-    lines = [
-        "| task (dev) | loop | knots every 20 samples: replayed [mm] | every 10 samples [mm] |",
-        "|---|---|---:|---:|",
-    ]
-    for t, r in oracle_spacing_figures().items():
-        lines.append(f"| {t} | force | {1e3 * r[20]:.4f} | {1e3 * r[10]:.4f} |")
-    return "\n".join(lines)
-
-
 def _suite_oracles() -> str:
     lines = [
-        "| task | split | loop | started from | its RMS on the first draws [mm] | search, last "
-        "iteration's draws [mm] | replayed on fresh seeds [mm] | iterations | env steps |",
-        "|---|---|---|---|---:|---:|---:|---:|---:|",
+        "| task | split | loop | started from: its RMS [mm] | knots every 10: replayed [mm] | "
+        "knots every 20: replayed [mm] | the oracle [mm] | env steps |",
+        "|---|---|---|---|---:|---:|---:|---:|",
     ]
     order = list(suite.TASKS)
-    files = [_load_path(p) for p in (FIGURES / "oracle_suite").glob("oracle_*_resampled.json")]
-    for o in sorted(files, key=lambda o: (order.index(o["task"]), o["loop"])):
+    runs = suite_oracle_runs()
+    for (t, loop), by in sorted(runs.items(), key=lambda kv: (order.index(kv[0][0]), kv[0][1])):
+        first = next(iter(by.values()))
+
+        def rep(s: int, by: dict[int, Any] = by) -> str:
+            return f"{1e3 * by[s]['replayed_mean_rms_m']:.3f}" if s in by else "–"
+
+        best = min(float(o["replayed_mean_rms_m"]) for o in by.values())
+        steps = sum(int(o["search_env_steps"]) for o in by.values())
         lines.append(
-            f"| {o['task']} | {suite.get(o['task']).split} | {o['loop']} | {o['start']} | "
-            f"{1e3 * o['history'][0][1]:.3f} | {1e3 * o['search_rms_m']:.3f} | "
-            f"{1e3 * o['replayed_mean_rms_m']:.3f} | {o['history'][-1][0]} | "
-            f"{o['search_env_steps']:,} |"
+            f"| {t} | {suite.get(t).split} | {loop} | {first['start']}: "
+            f"{1e3 * first['history'][0][1]:.3f} | {rep(10)} | {rep(20)} | {1e3 * best:.3f} | "
+            f"{steps:,} |"
         )
     return "\n".join(lines)
 
@@ -1041,7 +1035,43 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "observer_oracles": _observer_oracles,
     "observer_test": lambda: _observer_dev("test"),
     "observer_suite_oracles": _suite_oracles,
-    "observer_oracle_spacing": _oracle_spacing,
+}
+
+
+BLOCKS: dict[str, Callable[[], str]] = {
+    "convergence": _convergence,
+    "speed": _speed,
+    "bench": _bench,
+    "suite": _suite,
+    "stribeck": _stribeck,
+    "robustness": _robustness,
+    "oracle": _oracle,
+    "diagnostics": _diagnostics,
+    "precision": _precision,
+    "safe_rl": _safe_rl,
+    "force_suite": _force_suite,
+    "force_test": lambda: _force_suite(("suite", "force_test"), "force_test"),
+    "force_loop": _force_loop,
+    "lifted": _lifted,
+    "observer_lifted": lambda: _lifted("observer_lifted"),
+    "force_oracles": _force_oracles,
+    "rl": _rl,
+    "generalization": _generalization,
+    "ppo_search": lambda: _ppo_search("ppo_search"),
+    "ppo_search_residual_force": lambda: _ppo_search("ppo_search_residual_force"),
+    "headline": _headline,
+    "observer": _observer,
+    "observer_families_dev": lambda: _families("observer_families_dev"),
+    "observer_families_test": lambda: _families("observer_families_test"),
+    "observer_estimator": _observer_estimator,
+    "observer_estimator_friction_model": lambda: _observer_estimator(
+        "observer_estimator_friction_model"
+    ),
+    "observer_sweep": _observer_sweep,
+    "observer_dev": _observer_dev,
+    "observer_oracles": _observer_oracles,
+    "observer_test": lambda: _observer_dev("test"),
+    "observer_suite_oracles": _suite_oracles,
 }
 
 

@@ -11,8 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pneumatic_gym import tasks as suite
-
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -1415,21 +1413,6 @@ def test_observer_test_claims_match_the_test_run() -> None:
     assert div == ["valve-lag-5ms"] and f["valve-lag-5ms"]["diverged"] == ["q-ilc@observer-pd"]
     assert not f["mismatch-friction"]["diverged"]
     assert f"1.5× its friction: {ratio['mismatch-friction']:.3f} of ZN-PID" in flat
-
-
-def test_observer_oracle_spacing_claims_match_the_runs() -> None:
-    from benchmarks.readme import observer_dev_figures, oracle_spacing_figures
-
-    f = oracle_spacing_figures()
-    flat = " ".join(OBSERVER.between("observer_oracle_spacing").split())
-    assert sorted(f) == ["default", "freq-2hz", "payload-6kg"]
-    assert all(suite.get(t).split == "dev" for t in f)
-    assert all(r[10] < r[20] for r in f.values())  # "lower on all three tasks"
-    for r in f.values():
-        assert f"{1e3 * r[10]:.4f} against {1e3 * r[20]:.4f} mm" in flat
-    q = observer_dev_figures("dev")["freq-2hz"]["learners"]["force"]["q-ilc-force"]
-    assert q < f["freq-2hz"][20]
-    assert f"`q-ilc-force` ({1e3 * q:.3f} mm at trial 30) was below that oracle" in flat
 
 
 @pytest.mark.parametrize("split", ["dev", "test"])
