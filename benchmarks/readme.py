@@ -1038,43 +1038,6 @@ BLOCKS: dict[str, Callable[[], str]] = {
 }
 
 
-BLOCKS: dict[str, Callable[[], str]] = {
-    "convergence": _convergence,
-    "speed": _speed,
-    "bench": _bench,
-    "suite": _suite,
-    "stribeck": _stribeck,
-    "robustness": _robustness,
-    "oracle": _oracle,
-    "diagnostics": _diagnostics,
-    "precision": _precision,
-    "safe_rl": _safe_rl,
-    "force_suite": _force_suite,
-    "force_test": lambda: _force_suite(("suite", "force_test"), "force_test"),
-    "force_loop": _force_loop,
-    "lifted": _lifted,
-    "observer_lifted": lambda: _lifted("observer_lifted"),
-    "force_oracles": _force_oracles,
-    "rl": _rl,
-    "generalization": _generalization,
-    "ppo_search": lambda: _ppo_search("ppo_search"),
-    "ppo_search_residual_force": lambda: _ppo_search("ppo_search_residual_force"),
-    "headline": _headline,
-    "observer": _observer,
-    "observer_families_dev": lambda: _families("observer_families_dev"),
-    "observer_families_test": lambda: _families("observer_families_test"),
-    "observer_estimator": _observer_estimator,
-    "observer_estimator_friction_model": lambda: _observer_estimator(
-        "observer_estimator_friction_model"
-    ),
-    "observer_sweep": _observer_sweep,
-    "observer_dev": _observer_dev,
-    "observer_oracles": _observer_oracles,
-    "observer_test": lambda: _observer_dev("test"),
-    "observer_suite_oracles": _suite_oracles,
-}
-
-
 def _pattern(name: str) -> re.Pattern[str]:
     return re.compile(
         rf"(<!-- generated: {re.escape(name)} -->\n)(.*?)(<!-- end: {re.escape(name)} -->)",
