@@ -81,7 +81,10 @@ SOURCES = {
 #: per split of the observer loop's suite table: (the runs whose trial-30 figures it reads, later
 #: ones overriding earlier ones; the runs whose tasks are its rows)
 OBSERVER_SPLITS = {
-    "dev": (("suite", "force_dev", "tf_dev", "families_dev", "observer_dev"), ("observer_dev",)),
+    "dev": (
+        ("suite", "force_dev", "tf_dev", "families_dev", "stribeck_dev", "observer_dev"),
+        ("observer_dev",),
+    ),
     "test": (
         ("suite", "force_test", "families_test", "observer_test"),
         ("observer_test", "families_test"),
