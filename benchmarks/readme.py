@@ -952,7 +952,7 @@ def _observer_dev(split: str = "dev") -> str:
 
 def _suite_oracles() -> str:
     lines = [
-        "| task | split | loop | started from: its RMS [mm] | knots every 10: replayed [mm] | "
+        "| task | split | loop | started from | knots every 10: replayed [mm] | "
         "knots every 20: replayed [mm] | the oracle [mm] | env steps |",
         "|---|---|---|---|---:|---:|---:|---:|",
     ]
@@ -967,8 +967,8 @@ def _suite_oracles() -> str:
         best = min(float(o["replayed_mean_rms_m"]) for o in by.values())
         steps = sum(int(o["search_env_steps"]) for o in by.values())
         lines.append(
-            f"| {t} | {suite.get(t).split} | {loop} | {first['start']}: "
-            f"{1e3 * first['history'][0][1]:.3f} | {rep(10)} | {rep(20)} | {1e3 * best:.3f} | "
+            f"| {t} | {suite.get(t).split} | {loop} | {first['start']} | "
+            f"{rep(10)} | {rep(20)} | {1e3 * best:.3f} | "
             f"{steps:,} |"
         )
     return "\n".join(lines)

@@ -1434,3 +1434,52 @@ def test_observer_suite_command_claims_match_the_runs(split: str) -> None:
                 u = row["diagnostics"]["u_rms_above_high"]
                 force[row["task"]] = max(force.get(row["task"], 0.0), u)
     assert all(force[t] > 0.05 for t in over)
+
+
+def _oracle_ratios(split: str) -> dict[str, dict[str, dict[str, float]]]:
+    """{loop: {task: {learner: trial-30 RMS / its loop's oracle}}} of the repeatable tasks of
+    ``split`` that have both figures."""
+    from benchmarks.readme import SUITE_LEARNERS, observer_dev_figures
+
+    f = observer_dev_figures(split)
+    out: dict[str, dict[str, dict[str, float]]] = {loop: {} for loop in SUITE_LEARNERS}
+    for t, r in f.items():
+        for loop in SUITE_LEARNERS:
+            o, mine = r["oracles"][loop], r["learners"][loop]
+            if r["repeatable"] and o is not None and mine:
+                out[loop][t] = {m: v / o for m, v in mine.items()}
+    return out
+
+
+@pytest.mark.parametrize("split", ["dev", "test"])
+def test_observer_suite_oracle_claims_match_the_runs(split: str) -> None:
+    """The 1.5× counts, the learners below their loop's oracle and the loops' oracles against
+    each other, as the page says for each split."""
+    from benchmarks.readme import suite_oracles
+
+    flat = " ".join(OBSERVER.between("observer_suite_oracles").split())
+    ratios = _oracle_ratios(split)
+    for loop, label in (("force", "force loop"), ("observer-pd", "observer loop")):
+        by = ratios[loop]
+        every = sum(max(r.values()) <= 1.5 for r in by.values())
+        best = sum(min(r.values()) <= 1.5 for r in by.values())
+        assert f"{split}: the {label} on {every} of {len(by)}, its best learner on {best}" in flat
+        below = sorted(
+            f"`{m}` on `{t}` ({x:.2f}×)" for t, r in by.items() for m, x in r.items() if x < 1.0
+        )
+        for item in below:
+            assert item in flat
+    o = suite_oracles()
+    both = sorted({t for t, _ in o if (t, "force") in o and (t, "observer-pd") in o})
+    lower = [t for t in both if o[(t, "observer-pd")] < o[(t, "force")]]
+    assert f"below the force loop's on {len(lower)} of the {len(both)} tasks" in flat
+    gap = sorted(lower, key=lambda t: o[(t, "observer-pd")] / o[(t, "force")])[:3]
+    for i, t in enumerate(gap):
+        unit = " mm" if i == 0 else ""
+        assert (
+            f"`{t}` ({1e3 * o[(t, 'observer-pd')]:.3f} against {1e3 * o[(t, 'force')]:.3f}{unit})"
+            in flat
+        )
+    d = ("default", "observer-pd"), ("default", "force")
+    assert o[d[0]] > o[d[1]]
+    assert f"it is not ({1e3 * o[d[0]]:.3f} against {1e3 * o[d[1]]:.3f} mm)" in flat
