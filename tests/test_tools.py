@@ -205,3 +205,14 @@ def test_estimator_check_refuses_a_bad_setting_before_any_run(
     with pytest.raises(SystemExit) as exc:
         estimator(["--force-wn", "80"])
     assert exc.value.code == 2
+
+
+def test_rl_throughput_refuses_a_budget_below_one_rollout(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from benchmarks.rl_throughput import main as throughput
+
+    with pytest.raises(SystemExit) as exc:
+        throughput(["--steps", "100"])
+    assert exc.value.code == 2
+    assert "--steps must be ≥ 2048" in capsys.readouterr().err
