@@ -45,6 +45,7 @@ PAGES = (
 SOURCES = {
     "convergence": FIGURES / "convergence" / "convergence.json",
     "speed": FIGURES / "speed" / "speed.json",
+    "rl_throughput": FIGURES / "speed" / "rl_throughput.json",
     "bench": FIGURES / "full" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
     "stribeck": FIGURES / "stribeck" / "results.json",
@@ -1004,9 +1005,27 @@ def _observer_oracles() -> str:
     return "\n".join(lines)
 
 
+def _rl_throughput() -> str:
+    res = _load("rl_throughput")
+    med = res["median"]
+    lines = [
+        "| case | env steps/s, median | runs | against plain SB3 on this env | against plain "
+        "SB3 on Pendulum-v1 |",
+        "|---|---:|---|---:|---:|",
+    ]
+    for case, rs in res["runs"].items():
+        each = ", ".join(f"{r['steps_per_s']:.0f}" for r in rs)
+        lines.append(
+            f"| {case} | {med[case]:.0f} | {each} | {med[case] / med['sb3-servo']:.2f} | "
+            f"{med[case] / med['sb3-pendulum']:.2f} |"
+        )
+    return "\n".join(lines)
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "convergence": _convergence,
     "speed": _speed,
+    "rl_throughput": _rl_throughput,
     "bench": _bench,
     "suite": _suite,
     "stribeck": _stribeck,

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import statistics
 import subprocess
 import sys
@@ -67,6 +68,22 @@ print(json.dumps(out))
 """
 
 
+def scrub(text: str) -> str:
+    """A profile's text with every file's folder dropped: a path inside an installed package or
+    the standard library from its package on, one inside the repository from its root on (the
+    machine's own folders stay out of committed results).
+
+    Args:
+        text: pstats' output.
+
+    Returns:
+        The same text with shorter paths.
+    """
+    root = re.escape(str(Path.cwd()) + "/")
+    text = re.sub(root, "", text)
+    return re.sub(r"/[^\s:()]*/(?:site-packages|python3\.\d+)/", "", text)
+
+
 def run_case(case: str, steps: int, seed: int, profile: bool = False) -> dict[str, object]:
     """One training of ``case`` in a fresh process.
 
@@ -90,6 +107,8 @@ def run_case(case: str, steps: int, seed: int, profile: bool = False) -> dict[st
         )
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     out["steps_per_s"] = out["env_steps"] / out["wall_s"]
+    if "profile" in out:
+        out["profile"] = scrub(out["profile"])
     return out
 
 

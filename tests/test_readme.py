@@ -1483,3 +1483,20 @@ def test_observer_suite_oracle_claims_match_the_runs(split: str) -> None:
     d = ("default", "observer-pd"), ("default", "force")
     assert o[d[0]] > o[d[1]]
     assert f"it is not ({1e3 * o[d[0]]:.3f} against {1e3 * o[d[1]]:.3f} mm)" in flat
+
+
+def test_rl_throughput_claims_match_the_run() -> None:
+    res = json.loads((ROOT / "benchmarks/figures/speed/rl_throughput.json").read_text())
+    med = res["median"]
+    flat = " ".join(RL.between("rl_throughput").split())
+    p, s, pend, ne = med["project"], med["sb3-servo"], med["sb3-pendulum"], med["project-no-eval"]
+    assert p < s  # "slower than plain SB3 on the same env"
+    assert f"{p:.0f} against {s:.0f} env steps/s ({p / s:.2f}×)" in flat
+    assert f"and {p / pend:.2f}× plain SB3 on `Pendulum-v1`" in flat
+    assert f"it is at {ne:.0f} ({ne / s:.2f}×)" in flat
+    servo = [r["steps_per_s"] for r in res["runs"]["sb3-servo"]]
+    assert f"from {min(servo):.0f} to {max(servo):.0f}" in flat
+    profile = res["runs"]["project-no-eval"][0]["profile"]
+    rows = [ln for ln in profile.splitlines() if re.match(r"\s*\d+(/\d+)?\s+\d+\.\d+", ln)]
+    assert "linear" in rows[0] and any("distributions" in ln for ln in rows[:5])
+    assert not any("pneumatic_gym" in ln for ln in rows)
