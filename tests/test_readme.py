@@ -1469,6 +1469,14 @@ def test_observer_suite_oracle_claims_match_the_runs(split: str) -> None:
         )
         for item in below:
             assert item in flat
+    n_below = sum(
+        x < 1.0
+        for sp in ("dev", "test")
+        for by in _oracle_ratios(sp).values()
+        for r in by.values()
+        for x in r.values()
+    )
+    assert n_below == 1 and "That happens once" in flat
     o = suite_oracles()
     both = sorted({t for t, _ in o if (t, "force") in o and (t, "observer-pd") in o})
     lower = [t for t in both if o[(t, "observer-pd")] < o[(t, "force")]]
