@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
         chosen = [x for x in args.tasks.split(",") if x]
         for name in chosen:
             if name not in tasks:
-                ap.error(f"--tasks: {name!r} is not a repeatable {args.split} task")
+                ap.error(f"--tasks: {name!r} is not a repeatable task of --split {args.split}")
         tasks = [t for t in tasks if t in chosen]
     for spacing in spacings:
         folder = args.out / f"spacing{spacing}"

@@ -216,3 +216,54 @@ def test_rl_throughput_refuses_a_budget_below_one_rollout(
         throughput(["--steps", "100"])
     assert exc.value.code == 2
     assert "--steps must be ≥ 2048" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("args", "why"),
+    [
+        (["--loops", "fuzzy-pd"], "--loops: 'fuzzy-pd' is not one of"),
+        (["--tasks", "nonrep-drift"], "'nonrep-drift' is not a repeatable task of --split all"),
+        (["--split", "dev", "--tasks", "freq-1hz"], "is not a repeatable task of --split dev"),
+        (["--spacings", "5"], "--spacings: each one of 10, 20"),
+        (["--spacings", "ten"], "--spacings: not integers"),
+    ],
+)
+def test_oracle_suite_refuses_bad_input_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], why: str
+) -> None:
+    from benchmarks.oracle_suite import main as oracle_suite
+
+    with pytest.raises(SystemExit) as exc:
+        oracle_suite(["--out", str(tmp_path / "o"), *args])
+    assert exc.value.code == 2
+    assert why in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_oracle_suite_lists_every_repeatable_task_of_a_split() -> None:
+    from benchmarks.oracle_suite import repeatable_tasks
+    from pneumatic_gym import tasks as suite
+
+    dev, test = repeatable_tasks("dev"), repeatable_tasks("test")
+    assert set(dev) | set(test) == set(repeatable_tasks("all"))
+    assert all(suite.get(t).split == "dev" for t in dev)
+    assert all(suite.get(t).split == "test" for t in test)
+    # a task that changes from trial to trial has no single oracle
+    assert not {t for t in suite.TASKS if t.startswith("nonrep-")} & set(dev + test)
+    assert "default" in dev and "noise-free" in dev and "mismatch-friction" in test
+
+
+def test_rl_throughput_scrub_drops_the_machines_folders() -> None:
+    from benchmarks.rl_throughput import scrub
+
+    text = (
+        f"  1 0.1 {Path.cwd()}/agents/rl/io.py:131(record)\n"
+        "  2 0.2 /opt/x/lib/python3.11/site-packages/torch/nn/modules/module.py:1(train)\n"
+        "  3 0.3 /usr/lib/python3.11/functools.py:35(update_wrapper)\n"
+        "  4 0.4 {built-in method torch.tanh}\n"
+    )
+    out = scrub(text)
+    assert "agents/rl/io.py:131(record)" in out and str(Path.cwd()) not in out
+    assert " torch/nn/modules/module.py:1(train)" in out and "/opt" not in out
+    assert " functools.py:35(update_wrapper)" in out and "/usr" not in out
+    assert "{built-in method torch.tanh}" in out
