@@ -18,7 +18,7 @@ from pathlib import Path
 from agents.bench.estimator import estimator_accuracy
 from agents.controllers.configs import ObserverLoopConfig
 from agents.core.io import write_json
-from agents.core.settings import SettingError, add_options, collect
+from agents.core.settings import SettingError, add_options, collect, given
 from pneumatic_gym import tasks as suite
 
 ROWS = ("observer-pd", "q-ilc@observer-pd")
@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
         collect(args, groups, list(groups))  # every given value checked before any run
     except SettingError as exc:
         ap.error(str(exc))
-    settings = {k.split(":", 1)[1]: v for k, v in vars(args).items() if k.startswith("setting:")}
+    settings = given(args)
     task = suite.get("default")
     rows = [
         estimator_accuracy(m, task, trials=args.trials, seed=s, settings=settings or None)

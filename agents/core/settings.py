@@ -29,6 +29,7 @@ __all__ = [
     "add_options",
     "collect",
     "describe",
+    "given",
     "setting",
     "validate",
 ]
@@ -292,6 +293,19 @@ def _default(cls: type, name: str) -> Any:
     raise KeyError(name)
 
 
+def given(ns: argparse.Namespace) -> dict[str, Any]:
+    """The settings given on the command line in their shared form ``--field`` (see
+    :func:`add_options`): field name → parsed value, only those given.
+
+    Args:
+        ns: the parsed command line.
+
+    Returns:
+        The given values, unvalidated (:func:`collect` validates them).
+    """
+    return {k.split(":", 1)[1]: v for k, v in vars(ns).items() if k.startswith("setting:")}
+
+
 def collect(
     ns: argparse.Namespace,
     groups: Mapping[str, type],
@@ -317,19 +331,17 @@ def collect(
     Raises:
         SettingError: an option of no selected group, or a value a group refuses.
     """
-    given: dict[str, Any] = {}
+    shared = given(ns)
     scoped: dict[tuple[str, str], Any] = {}
     for key, value in vars(ns).items():
-        if key.startswith("setting:"):
-            given[key.split(":", 1)[1]] = value
-        elif key.startswith("scoped:"):
+        if key.startswith("scoped:"):
             _, g, name = key.split(":", 2)
             scoped[(g, name)] = value
     for (g, name), _ in scoped.items():
         if g not in selected:
             raise SettingError(f"--{g}.{_flag(name)} is given but {g} is not selected")
     only = {g: set(v) for g, v in (scoped_only or {}).items()}
-    for name in given:
+    for name in shared:
         has = [g for g in selected if name in {f.name for f in _settings(groups[g])}]
         if not has:
             owners = [g for g, cls in groups.items() if name in {f.name for f in _settings(cls)}]
@@ -346,7 +358,7 @@ def collect(
     for g in selected:
         cls = groups[g]
         names = {f.name for f in _settings(cls)} - only.get(g, set())
-        kw = {n: v for n, v in given.items() if n in names}
+        kw = {n: v for n, v in shared.items() if n in names}
         kw |= {n: v for (gg, n), v in scoped.items() if gg == g}
         try:
             out[g] = cls(**kw)
