@@ -3,14 +3,19 @@ same settings, in one run: env steps per second of training, each case a fresh p
 torch on one thread, the cases run one after another and repeated (``--repeats``) so the
 machine's load is shared between them. Needs the ``rl`` extra.
 
-The cases (8 envs each, the project's searched PPO settings ``PPO_DEFAULTS``):
+The cases (the project's PPO settings, ``PPOConfig``'s defaults: its plants, rollout, minibatch,
+epochs, gSDE and network):
 
-* ``sb3-pendulum``: plain SB3 PPO on Gymnasium's ``Pendulum-v1`` (``make_vec_env``);
+* ``sb3-pendulum``: plain SB3 PPO on Gymnasium's ``Pendulum-v1`` (``make_vec_env``, as many
+  envs as the project trains);
 * ``sb3-servo``: plain SB3 PPO on ``PneumaticServo-v0`` (``make_vec_env``, one policy step per
   env step);
 * ``project``: :func:`agents.rl.ppo.train_ppo` on the default task, as the ``ppo`` row trains
-  (policy IO, action repeat, normalization, evaluation during training);
-* ``project-no-eval``: the same without the evaluations during training.
+  (policy IO, action repeat, normalization, staggered trials, evaluation during training);
+* ``project-no-eval``: the same without the evaluations during training;
+* ``baseline`` (with ``--baseline-src``): ``train_ppo`` with its defaults from another source
+  tree, e.g. a checkout of an earlier commit, so a speed-up is measured against it in the
+  same run; ``--baseline-label`` names it in the JSON.
 
 With ``--profile`` the first ``project-no-eval`` training also records the cProfile's top
 functions by own time, which says where a training step's time goes.
@@ -22,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import statistics
 import subprocess
@@ -31,6 +37,8 @@ from pathlib import Path
 from agents.core.io import write_json
 
 CASES = ("sb3-pendulum", "sb3-servo", "project", "project-no-eval")
+#: the case of ``--baseline-src`` (another source tree's ``train_ppo``)
+BASELINE = "baseline"
 
 CHILD = """
 import cProfile, io, json, pstats, sys, time
@@ -39,27 +47,31 @@ import torch
 torch.set_num_threads(1)
 from agents.rl.ppo import PPO_DEFAULTS, train_ppo
 prof = cProfile.Profile() if profile else None
-if case.startswith("project"):
+if case.startswith("project") or case == "baseline":
     every = 10**6 if case == "project-no-eval" else None
     if prof: prof.enable()
-    r = train_ppo(total_steps=steps, n_envs=8, seed=seed, eval_every_trials=every)
+    r = train_ppo(total_steps=steps, seed=seed, eval_every_trials=every)
     if prof: prof.disable()
-    out = {"env_steps": r.env_steps, "wall_s": r.wall_time, "eval_steps": r.eval_steps}
+    out = {"env_steps": r.env_steps, "wall_s": r.wall_time, "eval_steps": r.eval_steps,
+           "curve": r.curve}
 else:
     import gymnasium as gym
     import pneumatic_gym  # registers PneumaticServo-v0
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
     env_id = {"sb3-pendulum": "Pendulum-v1", "sb3-servo": "PneumaticServo-v0"}[case]
+    from agents.rl.configs import PPOConfig
     hp = dict(PPO_DEFAULTS)
+    n_envs = PPOConfig().ppo_envs
     hp["policy_kwargs"] = dict(hp["policy_kwargs"])
     act = hp["policy_kwargs"]["activation_fn"]
     hp["policy_kwargs"]["activation_fn"] = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[act]
-    model = PPO("MlpPolicy", make_vec_env(env_id, n_envs=8, seed=seed), seed=seed,
+    model = PPO("MlpPolicy", make_vec_env(env_id, n_envs=n_envs, seed=seed), seed=seed,
                 device="cpu", verbose=0, **hp)
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps)
-    out = {"env_steps": int(model.num_timesteps), "wall_s": time.perf_counter() - t0}
+    out = {"env_steps": int(model.num_timesteps), "wall_s": time.perf_counter() - t0,
+           "n_envs": n_envs}
 if prof:
     buf = io.StringIO()
     pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(25)
@@ -84,14 +96,18 @@ def scrub(text: str) -> str:
     return re.sub(r"/[^\s:()]*/(?:site-packages|python3\.\d+)/", "", text)
 
 
-def run_case(case: str, steps: int, seed: int, profile: bool = False) -> dict[str, object]:
+def run_case(
+    case: str, steps: int, seed: int, profile: bool = False, src: Path | None = None
+) -> dict[str, object]:
     """One training of ``case`` in a fresh process.
 
     Args:
-        case: one of :data:`CASES`.
+        case: one of :data:`CASES`, or :data:`BASELINE`.
         steps: training env steps.
         seed: the training seed.
         profile: also return the cProfile's top functions (the project's cases only).
+        src: the source tree the child imports the project from (first on its path; None:
+            this one).
 
     Returns:
         ``env_steps``, ``wall_s`` [s], ``steps_per_s`` (and ``eval_steps``, ``profile``).
@@ -100,7 +116,12 @@ def run_case(case: str, steps: int, seed: int, profile: bool = False) -> dict[st
         RuntimeError: the training failed.
     """
     cmd = [sys.executable, "-c", CHILD, case, str(steps), str(seed), "1" if profile else "0"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    env = None
+    if src is not None:
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(src), *_pythonpath()]))
+    proc = subprocess.run(
+        cmd, capture_output=True, text=True, check=False, env=env, cwd=src or None
+    )
     if proc.returncode != 0:
         raise RuntimeError(
             f"{case}: training failed (exit {proc.returncode}): {proc.stderr[-800:]}"
@@ -110,6 +131,11 @@ def run_case(case: str, steps: int, seed: int, profile: bool = False) -> dict[st
     if "profile" in out:
         out["profile"] = scrub(out["profile"])
     return out
+
+
+def _pythonpath() -> list[str]:
+    """This process's ``PYTHONPATH`` entries."""
+    return [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -129,31 +155,50 @@ def main(argv: list[str] | None = None) -> int:
         "--profile", action="store_true", help="profile the first project-no-eval training"
     )
     ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
+    ap.add_argument(
+        "--baseline-src",
+        type=Path,
+        default=None,
+        help="a source tree (e.g. a checkout of an earlier commit) whose train_ppo defaults are "
+        "timed as the case 'baseline'",
+    )
+    ap.add_argument(
+        "--baseline-label", default="", help="what --baseline-src is, recorded in the JSON"
+    )
     args = ap.parse_args(argv)
     if args.steps < 2048 or args.repeats < 1:
-        ap.error("--steps must be ≥ 2048 (one rollout of 8 envs) and --repeats ≥ 1")
-    runs: dict[str, list[dict[str, object]]] = {c: [] for c in CASES}
+        ap.error("--steps must be ≥ 2048 and --repeats ≥ 1")
+    src = args.baseline_src
+    if src is not None and not (src / "agents" / "rl" / "ppo.py").is_file():
+        ap.error(
+            f"--baseline-src {src} holds no agents/rl/ppo.py (not a source tree of this project)"
+        )
+    if args.out is not None and args.out.exists():
+        ap.error(f"--out {args.out} exists: choose another file or remove it")
+    cases = (*CASES, BASELINE) if src is not None else CASES
+    runs: dict[str, list[dict[str, object]]] = {c: [] for c in cases}
     for rep in range(args.repeats):
-        for case in CASES:
+        for case in cases:
             prof = args.profile and rep == 0 and case == "project-no-eval"
-            r = run_case(case, args.steps, rep, profile=prof)
+            tree = src.resolve() if case == BASELINE and src is not None else None
+            r = run_case(case, args.steps, rep, profile=prof, src=tree)
             runs[case].append(r)
             print(f"{case} #{rep}: {r['steps_per_s']:.0f} env steps/s", flush=True)
     med = {c: statistics.median(float(r["steps_per_s"]) for r in rs) for c, rs in runs.items()}
     print("| case | env steps/s (median) | against sb3-servo | against sb3-pendulum |")
     print("|---|---:|---:|---:|")
-    for c in CASES:
+    for c in cases:
         print(
             f"| {c} | {med[c]:.0f} | {med[c] / med['sb3-servo']:.2f} | "
             f"{med[c] / med['sb3-pendulum']:.2f} |"
         )
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        write_json(
-            args.out,
-            {"argv": argv, "steps": args.steps, "repeats": args.repeats, "median": med,
-             "runs": runs},
-        )  # fmt: skip
+        doc = {"argv": argv, "steps": args.steps, "repeats": args.repeats, "median": med,
+               "runs": runs}  # fmt: skip
+        if src is not None:
+            doc["baseline"] = args.baseline_label or "another source tree"
+        write_json(args.out, doc)
     return 0
 
 

@@ -256,3 +256,72 @@ def test_a_saved_policy_keeps_a_dotted_name_whole(tmp_path: Path) -> None:
     ]
     loaded = PPOAgent.load(tmp_path / "freq-0.25hz_ppo_seed1")
     np.testing.assert_array_equal(loaded.obs_mean, res.agent.obs_mean)
+
+
+@requires_sb3
+def test_staggered_plants_restart_one_by_one_and_run_whole_trials_out_of_phase() -> None:
+    from agents.rl.sb3 import PolicyVecEnv
+
+    quiet = TrialConfig(duration=0.5, sensor="noise_free")  # a zero command gives one trial
+    env = PolicyVecEnv(4, quiet, RLIOConfig(rl_memory=0.02), stagger=4)
+    np.testing.assert_array_equal(env.cuts, [0, 125, 250, 375])
+    first = env.reset()
+    ends: list[tuple[int, int, bool]] = []  # (policy step, plant, truncated)
+    trials: dict[int, list[np.ndarray]] = {i: [] for i in range(4)}
+    for t in range(1, 1126):
+        obs, _, done, infos = env.step(np.zeros((4, 1), np.float32))
+        for i in np.flatnonzero(done):
+            ends.append((t, int(i), infos[i]["TimeLimit.truncated"]))
+            assert infos[i]["terminal_observation"].shape == obs[i].shape
+            np.testing.assert_array_equal(obs[i, :10], first[0, :10])  # a fresh trial's start
+            trials[int(i)].append(env.io._prev_e[i].copy())
+    # group g's first trial is cut after g·125 samples, then every trial runs its 500 samples
+    assert ends == [
+        (125, 1, True), (250, 2, True), (375, 3, True), (500, 0, False), (625, 1, False),
+        (750, 2, False), (875, 3, False), (1000, 0, False), (1125, 1, False),
+    ]  # fmt: skip
+    # a whole trial is the same in every phase group (no noise: the same errors)
+    np.testing.assert_allclose(trials[1][1], trials[0][0], atol=1e-12)
+    np.testing.assert_allclose(trials[3][1], trials[0][1], atol=1e-12)
+    assert np.count_nonzero(trials[1][0]) <= 126  # the cut trial holds its 125 samples
+
+
+@requires_sb3
+def test_staggering_is_refused_where_plants_must_restart_together() -> None:
+    from agents.rl.safety import Lagrangian
+    from agents.rl.sb3 import PolicyVecEnv
+
+    with pytest.raises(ValueError, match="stagger = 5 must be in"):
+        PolicyVecEnv(4, TASK, RLIOConfig(), stagger=5)
+    with pytest.raises(ValueError, match="residual base"):
+        PolicyVecEnv(4, TASK, RLIOConfig(), base=lambda: PIDAgent(1, 0, 0), stagger=2)
+    with pytest.raises(ValueError, match="safe-RL cost"):
+        PolicyVecEnv(4, TASK, RLIOConfig(), cost=Lagrangian(1.0, 0.0, 0.0), stagger=2)
+    with pytest.raises(ValueError, match="multiple of rl_repeat = 3"):
+        PolicyVecEnv(4, TASK, RLIOConfig(rl_repeat=3), stagger=2)
+    with pytest.raises(ValueError, match=r"PPOConfig\.ppo_stagger must be True or False"):
+        PPOConfig(ppo_stagger=9)
+    io = PolicyIO(RLIOConfig(), TASK, PIDAgent(1, 0, 0))
+    io.begin_trial(2)
+    with pytest.raises(ValueError, match="residual base restarts all"):
+        io.restart(np.array([True, False]))
+
+
+@requires_sb3
+def test_the_evaluation_acts_as_the_models_own_deterministic_predict() -> None:
+    from agents.rl.ppo import train_ppo
+
+    res = train_ppo(TASK, PPOConfig(ppo_rollout=32, ppo_batch=64), total_steps=256, n_envs=2)
+    agent = res.agent
+    env = gym.make("PneumaticServo-v0", config=TASK)
+    obs, info = env.reset(seed=3)
+    agent.begin_trial(1, TASK.n_steps, TASK.dt)
+    batch = {k: np.asarray([v]) for k, v in info.items() if not k.startswith("_")}
+    u = agent.act(obs[None], batch)
+    z = np.clip(
+        (agent.io.features(obs[None]) - agent.obs_mean) / np.sqrt(agent.obs_var + agent.epsilon),
+        -agent.clip_obs,
+        agent.clip_obs,
+    ).astype(np.float32)
+    want, _ = agent.model.predict(z, deterministic=True)
+    np.testing.assert_allclose(u[:, 0], np.clip(want[:, 0], -1, 1), rtol=1e-6)

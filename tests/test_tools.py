@@ -218,6 +218,24 @@ def test_rl_throughput_refuses_a_budget_below_one_rollout(
     assert "--steps must be ≥ 2048" in capsys.readouterr().err
 
 
+def test_rl_throughput_refuses_a_foreign_baseline_tree_and_an_existing_out_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from benchmarks.rl_throughput import main as throughput
+
+    with pytest.raises(SystemExit) as exc:
+        throughput(["--baseline-src", str(tmp_path)])
+    assert exc.value.code == 2
+    assert "holds no agents/rl/ppo.py" in capsys.readouterr().err
+    kept = tmp_path / "done.json"
+    kept.write_text("{}")
+    with pytest.raises(SystemExit) as exc:
+        throughput(["--out", str(kept)])
+    assert exc.value.code == 2
+    assert "exists" in capsys.readouterr().err
+    assert kept.read_text() == "{}"
+
+
 @pytest.mark.parametrize(
     ("args", "why"),
     [

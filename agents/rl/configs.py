@@ -110,6 +110,10 @@ class PPOConfig(RLIOConfig):
     Attributes:
         ppo_steps: training env steps per seed, ≥ 1.
         ppo_envs: parallel envs (plants trained side by side), in [1, 4096].
+        ppo_stagger: run the training plants' trials out of phase, spread evenly over the
+            trial (:class:`~agents.rl.sb3.PolicyVecEnv` with one phase group per plant), so a
+            rollout holds samples from the whole trial; False: every plant in phase. A plain
+            policy's setting: a residual base or a safe-RL cost restarts all plants at once.
         ppo_lr: the learning rate, in (0, 1].
         ppo_rollout: rollout steps per env and update (SB3's ``n_steps``) [policy steps], ≥ 1.
         ppo_batch: the minibatch size (a rollout smaller than it is one minibatch), ≥ 1.
@@ -134,6 +138,9 @@ class PPOConfig(RLIOConfig):
 
     ppo_steps: int = setting(300_000, "PPO training env steps per seed", low=1)
     ppo_envs: int = setting(8, "PPO parallel envs", low=1, high=4096)
+    ppo_stagger: bool = setting(
+        False, "PPO: run the training plants' trials out of phase (plain policies only)"
+    )
     ppo_lr: float = setting(
         5.570043870283553e-05, "PPO learning rate", low=0.0, low_open=True, high=1.0
     )

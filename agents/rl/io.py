@@ -128,16 +128,47 @@ class PolicyIO:
         if self.base is not None:
             self.base.begin_trial(batch, self.n, self.dt)
 
-    def record(self, info: Mapping[str, np.ndarray]) -> None:
+    def restart(self, mask: np.ndarray) -> None:
+        """A new trial for the plants of ``mask`` only (the others go on): their finished trial
+        becomes their memory, as :meth:`begin_trial` does for all. Plants whose trials are out
+        of phase (staggered training) restart one by one this way; a residual base cannot (a
+        feedback law restarts all its plants at once).
+
+        Args:
+            mask: bool[B] the plants that start a new trial.
+
+        Raises:
+            ValueError: the IO has a residual base, or ``mask`` is not bool[B].
+        """
+        mask = np.asarray(mask)
+        if mask.shape != (self.batch,) or mask.dtype != np.bool_:
+            raise ValueError(f"mask must be a bool array of shape ({self.batch},)")
+        if self.base is not None:
+            raise ValueError("a residual base restarts all its plants at once: use begin_trial")
+        r = np.flatnonzero(mask)
+        self._prev_e[r], self._prev_a[r] = self._cur_e[r], self._cur_a[r]
+        self._cur_e[r], self._cur_a[r] = 0.0, 0.0
+        self._held[r], self._v[r], self._y[r], self._k[r] = 0.0, 0.0, np.nan, 0
+
+    def record(self, info: Mapping[str, np.ndarray], mask: np.ndarray | None = None) -> None:
         """Take in one step's info (``k``, ``y_ref``, ``y_meas``): error and velocity.
 
         Args:
             info: the env's info of the step: ``k`` int[B] the sample index, ``y_ref`` and
                 ``y_meas`` float[B] [m].
+            mask: bool[B] the plants whose info this is (None: all), e.g. the plants a reset
+                restarted while the others' step was already recorded.
         """
         k = np.asarray(info["k"], dtype=np.int64)
         y = np.asarray(info["y_meas"], dtype=np.float64)
-        self._cur_e[self._rows, k] = np.asarray(info["y_ref"], dtype=np.float64) - y
+        e = np.asarray(info["y_ref"], dtype=np.float64) - y
+        if mask is not None:
+            r = np.flatnonzero(mask)
+            self._cur_e[r, k[r]] = e[r]
+            self._v[r] = 0.0  # a restarted plant's first sample: no difference yet
+            self._y[r], self._k[r] = y[r], k[r]
+            return
+        self._cur_e[self._rows, k] = e
         tau = self.spec.rl_velocity_tau
         dy = np.where(np.isnan(self._y), 0.0, y - self._y) / self.dt
         self._v += (self.dt / (tau + self.dt)) * (dy - self._v)

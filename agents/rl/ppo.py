@@ -94,4 +94,5 @@ def train_ppo(
         policy_steps_per_update=int(hp["n_steps"]),
         desc="PPO",
         cost=cost,
+        stagger=(cfg.ppo_envs if n_envs is None else n_envs) if cfg.ppo_stagger else 1,
     )

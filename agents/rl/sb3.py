@@ -45,6 +45,7 @@ from pneumatic_gym.sb3 import SB3VecEnv
 
 try:  # the extra: clear message when missing
     import stable_baselines3
+    import torch
     from stable_baselines3.common.base_class import BaseAlgorithm
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
@@ -179,6 +180,7 @@ class PolicyAgent(EpisodicAgent):
                 f"trial has {n_steps} of {dt:g} s"
             )
         io.begin_trial(batch)
+        self.model.policy.set_training_mode(False)
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         io = self.io
@@ -190,8 +192,14 @@ class PolicyAgent(EpisodicAgent):
                 -self.clip_obs,
                 self.clip_obs,
             ).astype(np.float32)
-            action, _ = self.model.predict(z, deterministic=True)
-            io.set_action(action)
+            # the policy's own deterministic action, as ``model.predict`` computes it, without
+            # predict's per-call switch of every module to eval mode (done once per trial in
+            # begin_trial) and its input checks: they took most of an evaluation step's time.
+            # The action space is [-1, 1], so predict's unscaling is the identity and its clip
+            # is set_action's.
+            with torch.no_grad():
+                action = self.model.policy._predict(torch.as_tensor(z), deterministic=True)
+            io.set_action(action.numpy())
         return io.command(obs, info)[:, None]
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -332,6 +340,14 @@ class PolicyVecEnv(SB3VecEnv):
     :class:`~pneumatic_gym.sb3.SB3VecEnv`, with the features of the trial's last step as
     ``terminal_observation``.
 
+    **Staggered trials** (``stagger`` = G > 1): the plants form G phase groups whose trials are
+    out of phase by n / G samples, so that a short rollout of many plants holds samples from
+    over the whole trial, not from one window of it (with every plant in phase, a rollout of
+    32 steps of 64 plants is 2,048 samples of the same 32 ms). They start together; group g's
+    first trial is cut after g · n / G samples (rounded to whole policy steps), a time-limit
+    truncation (``TimeLimit.truncated``: SB3 bootstraps its value), after which it restarts and
+    each plant restarts on its own at its trial's end. No env step is spent outside training.
+
     Args:
         num_envs: plants.
         task: the rig (counted, the truth withheld), or a trial configuration (a rig of its
@@ -341,6 +357,13 @@ class PolicyVecEnv(SB3VecEnv):
         cost: the Lagrange multiplier of a safe-RL training (None: none): each env step's
             :func:`~agents.rl.safety.measured_cost` on the rig's ratings goes to it, and the
             reward of a policy step is the env's minus λ times the summed cost.
+        stagger: phase groups G of the plants' trials, in [1, num_envs] (1: every plant in
+            phase). G > 1 needs no residual base and no cost (they restart all plants at
+            once) and a trial of whole policy steps (its samples a multiple of ``rl_repeat``).
+
+    Raises:
+        ValueError: ``stagger`` out of range or combined with a base, a cost or a trial that is
+            not a whole number of policy steps; before any env is built.
     """
 
     def __init__(
@@ -350,24 +373,47 @@ class PolicyVecEnv(SB3VecEnv):
         spec: RLIOConfig,
         base: Callable[[], EpisodicAgent] | None = None,
         cost: Lagrangian | None = None,
+        stagger: int = 1,
     ) -> None:
         task = as_rig(task)
+        stagger = int(stagger)
+        if not 1 <= stagger <= num_envs:
+            raise ValueError(f"stagger = {stagger} must be in [1, num_envs = {num_envs}]")
+        if stagger > 1:
+            if base is not None or cost is not None:
+                raise ValueError(
+                    "stagger > 1 trains plain policies only: a residual base and a safe-RL cost "
+                    "restart all plants at once"
+                )
+            if task.n_steps % spec.rl_repeat:
+                raise ValueError(
+                    f"stagger > 1 needs a trial of whole policy steps: {task.n_steps} samples "
+                    f"are not a multiple of rl_repeat = {spec.rl_repeat}"
+                )
         super().__init__(num_envs, venv=task.vector_env(num_envs))
         self.cost, self._ratings = cost, task.datasheet.ratings
         self.io = PolicyIO(spec, task, None if base is None else base())
         self.observation_space = self.io.observation_space()
         self._obs = np.zeros((num_envs, OBS_DIM), np.float32)
         self._info: dict[str, Any] = {}
+        r = spec.rl_repeat
+        group = np.arange(num_envs) * stagger // num_envs
+        #: int64[B] the sample at which each plant's first trial is cut (0: not cut)
+        self.cuts = np.round(group * task.n_steps / stagger / r).astype(np.int64) * r
+        self._cut = np.zeros(num_envs, np.int64)
 
     def reset(self) -> np.ndarray:
         seeds = self._seeds if any(s is not None for s in self._seeds) else None
         obs, info = self.venv.reset(seed=seeds)  # type: ignore[arg-type]
         self._reset_seeds()
         self._reset_options()
-        return self._start(obs, info)
+        f = self._start(obs, info)
+        self._cut = self.cuts.copy()  # a full reset staggers the groups again
+        return f
 
     def _start(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         self.io.begin_trial(self.num_envs)
+        self._cut = np.zeros(self.num_envs, np.int64)
         self.io.record(info)
         self._obs, self._info = obs, info
         return self.io.features(obs)
@@ -391,10 +437,11 @@ class PolicyVecEnv(SB3VecEnv):
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         if self.cost is not None:
             self.cost.end_trials(done)
+        cut = (self._cut > 0) & (np.asarray(info["k"]) >= self._cut) & ~done
+        if cut.any() or (done.any() and not done.all()):
+            return self._restart_some(obs, info, done, cut, reward, infos)
         if not done.any():
             return self.io.features(obs), reward.astype(np.float32), done, infos
-        if not done.all():  # pragma: no cover - one native env: its plants end together
-            raise RuntimeError("the plants of one PolicyVecEnv ended their trials apart")
         last = self.io.features(obs)
         for i in range(self.num_envs):
             infos[i] = {
@@ -404,6 +451,35 @@ class PolicyVecEnv(SB3VecEnv):
             }
         obs0, info0 = self.venv.reset(options={"reset_mask": done})
         return self._start(obs0, info0), reward.astype(np.float32), done, infos
+
+    def _restart_some(
+        self,
+        obs: np.ndarray,
+        info: dict[str, Any],
+        done: np.ndarray,
+        cut: np.ndarray,
+        reward: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """Staggered trials: the plants ``done`` (their trial ended) and ``cut`` (their first
+        trial cut short) restart; the others go on."""
+        ended = done | cut
+        last = self.io.features(obs)
+        for i in np.flatnonzero(ended):
+            infos[i] = {
+                "terminal_observation": last[i].copy(),
+                "TimeLimit.truncated": bool(cut[i]),
+            }
+            if done[i]:
+                infos[i]["rms_meas"] = float(info["rms_meas"][i])
+        self._cut[ended] = 0
+        obs0, info0 = self.venv.reset(options={"reset_mask": ended})
+        self.io.restart(ended)
+        self.io.record(info0, ended)
+        obs = obs.copy()
+        obs[ended] = obs0[ended]
+        self._obs = obs
+        return self.io.features(obs), reward.astype(np.float32), ended, infos
 
 
 class MixtureVecEnv(VecEnv):
@@ -419,6 +495,8 @@ class MixtureVecEnv(VecEnv):
         spec: the IO settings, shared by every part.
         base: a factory of the residual's feedback law (None: no residual); called once per
             task.
+        stagger: phase groups of each part's trials (:class:`PolicyVecEnv`), in
+            [1, envs_per_task].
     """
 
     def __init__(
@@ -427,8 +505,9 @@ class MixtureVecEnv(VecEnv):
         envs_per_task: int,
         spec: RLIOConfig,
         base: Callable[[], EpisodicAgent] | None = None,
+        stagger: int = 1,
     ) -> None:
-        self.parts = [PolicyVecEnv(envs_per_task, t, spec, base) for t in tasks]
+        self.parts = [PolicyVecEnv(envs_per_task, t, spec, base, stagger=stagger) for t in tasks]
         self._cuts = np.cumsum([0] + [p.num_envs for p in self.parts])
         first = self.parts[0]
         super().__init__(int(self._cuts[-1]), first.observation_space, first.action_space)
@@ -612,6 +691,7 @@ def train_sb3(
     policy_steps_per_update: int = 1,
     desc: str | None = None,
     cost: Lagrangian | None = None,
+    stagger: int = 1,
 ) -> TrainResult:
     """Train an SB3 algorithm on ``task`` through the policy IO ``spec``.
 
@@ -650,11 +730,12 @@ def train_sb3(
         cost: a safe-RL training's Lagrange multiplier (:class:`~agents.rl.safety.Lagrangian`,
             one task only): the reward is penalized by λ times the measured cost, and λ is
             updated at every rollout's end (its ``history`` records it). None: no cost.
+        stagger: phase groups of the training plants' trials (:class:`PolicyVecEnv`), in
+            [1, n_envs]; above 1 only without ``base`` and ``cost``.
 
     Returns:
         The :class:`TrainResult`.
     """
-    import torch
 
     cls = algorithm(algo) if isinstance(algo, str) else algo
     if total_steps < 1 or n_envs < 1 or eval_every_trials < 1:
@@ -679,9 +760,9 @@ def train_sb3(
         if isinstance(act, str):
             hp["policy_kwargs"]["activation_fn"] = _ACTIVATIONS[act]
     vec: PolicyVecEnv | MixtureVecEnv = (
-        PolicyVecEnv(n_envs, task, spec, base, cost)
+        PolicyVecEnv(n_envs, task, spec, base, cost, stagger)
         if len(tasks) == 1
-        else MixtureVecEnv(tasks, n_envs, spec, base)
+        else MixtureVecEnv(tasks, n_envs, spec, base, stagger)
     )
     vec.seed(seed)
     vecnorm = VecNormalize(
