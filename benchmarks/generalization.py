@@ -113,13 +113,14 @@ def _on_test_tasks(agent_for: Any, seed: int, trials: int = 1) -> dict[str, list
 
 def _train(job: tuple[int, int, int]) -> dict[str, Any]:
     """One seed of the randomized policy: train, then evaluate on every test task."""
-    from agents.rl.configs import PPOConfig
+    from agents.rl.configs import SEARCH_LAYOUT, PPOConfig
     from agents.rl.ppo import train_ppo
     from pneumatic_gym import tasks
 
     seed, steps, eval_every, memory, trials = job
     dev = [tasks.get(n).config for n in tasks.names("dev")]
-    cfg = PPOConfig(ppo_steps=steps, ppo_eval_trials=eval_every, rl_memory=memory)
+    # the layout it was run with (one plant per task: the in-phase rollout of the search)
+    cfg = PPOConfig(**SEARCH_LAYOUT, ppo_steps=steps, ppo_eval_trials=eval_every, rl_memory=memory)
     t0 = time.perf_counter()
     res = train_ppo(tasks=dev, config=cfg, n_envs=1, seed=seed)
     out: dict[str, Any] = {

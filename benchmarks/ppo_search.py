@@ -64,7 +64,7 @@ def _objective(args: argparse.Namespace, index: int = 0) -> Any:
     import optuna
 
     from agents import methods
-    from agents.rl.configs import PPOConfig
+    from agents.rl.configs import SEARCH_LAYOUT, PPOConfig
     from agents.rl.ppo import train_ppo
     from pneumatic_gym import tasks
 
@@ -77,7 +77,9 @@ def _objective(args: argparse.Namespace, index: int = 0) -> Any:
 
     def objective(trial: optuna.Trial) -> float:
         fields = suggest(trial)
-        cfg = PPOConfig(ppo_steps=args.steps, ppo_eval_trials=args.eval_trials, **fields)
+        cfg = PPOConfig(
+            ppo_steps=args.steps, ppo_eval_trials=args.eval_trials, **(SEARCH_LAYOUT | fields)
+        )
         used = [0]
 
         def report(steps: int, rms: float) -> bool:
@@ -141,7 +143,7 @@ def _refine_job(job: tuple[dict[str, Any], int, int, str | None, int]) -> dict[s
     import copy
 
     from agents import methods
-    from agents.rl.configs import PPOConfig
+    from agents.rl.configs import SEARCH_LAYOUT, PPOConfig
     from agents.rl.ppo import train_ppo
     from pneumatic_gym import tasks
 
@@ -149,7 +151,9 @@ def _refine_job(job: tuple[dict[str, Any], int, int, str | None, int]) -> dict[s
     task = tasks.get(SEARCH_TASK).config
     built = None if residual_base is None else methods.get(residual_base).build(task, seed=0)
     base = None if built is None else built.agent
-    cfg = PPOConfig(ppo_steps=steps, ppo_eval_trials=eval_trials, **fields_of(params))
+    cfg = PPOConfig(
+        ppo_steps=steps, ppo_eval_trials=eval_trials, **(SEARCH_LAYOUT | fields_of(params))
+    )
     res = train_ppo(
         task, cfg, seed=seed, base=None if base is None else (lambda: copy.deepcopy(base))
     )

@@ -259,7 +259,9 @@ def test_rl_zoo3_trains_with_the_shipped_hyperparameters(tmp_path: Path) -> None
     # rl_zoo3 writes an OrderedDict with a Python tag: our own file in tmp_path
     saved = dict(yaml.unsafe_load((run / "PneumaticServo-v0" / "config.yml").read_text()))
     args = dict(yaml.unsafe_load((run / "PneumaticServo-v0" / "args.yml").read_text()))
+    entry = zoo_entry()
     for key in ("learning_rate", "n_steps", "batch_size", "gamma", "gae_lambda", "clip_range"):
-        assert saved[key] == PPO_DEFAULTS[key], key
+        assert saved[key] == entry[key], key
+    assert saved["n_envs"] == entry["n_envs"] == 8  # the search's in-phase layout
     assert saved["normalize"] == {**zoo_entry()["normalize"], "gamma": PPO_DEFAULTS["gamma"]}
     assert args["env_kwargs"] == {"duration": 0.5, "sensor": {"noise_std": 0.0}}

@@ -325,3 +325,19 @@ def test_the_evaluation_acts_as_the_models_own_deterministic_predict() -> None:
     ).astype(np.float32)
     want, _ = agent.model.predict(z, deterministic=True)
     np.testing.assert_allclose(u[:, 0], np.clip(want[:, 0], -1, 1), rtol=1e-6)
+
+
+def test_the_action_low_pass_is_a_first_order_filter_and_a_feature() -> None:
+    tau = 0.01
+    io = PolicyIO(RLIOConfig(rl_action_tau=tau), TASK, None)
+    assert io.dim == 11
+    agent = _Scripted(io, np.ones(TASK.n_steps))
+    hist = run_trials(gym.make("PneumaticServo-v0", config=TASK), agent, 1, seed=0, keep="all")
+    u = hist.records[0].u[0]
+    a = TASK.dt / (tau + TASK.dt)
+    k = np.arange(1, 51)
+    np.testing.assert_allclose(u[:50], 1 - (1 - a) ** k, rtol=1e-6)  # the step response
+    # the feature at step k is the filter's output after the commands before k
+    np.testing.assert_allclose([f[0, 10] for f in agent.features[1:51]], u[:50], rtol=1e-6)
+    with pytest.raises(ValueError, match="rl_action_tau"):
+        RLIOConfig(rl_action_tau=-0.1)

@@ -8,7 +8,12 @@ from typing import Any
 
 from agents.core.settings import MethodConfig, setting
 
-__all__ = ["PPOConfig", "PPOLagrangianConfig", "PPOResidualConfig", "RLIOConfig"]
+__all__ = ["SEARCH_LAYOUT", "PPOConfig", "PPOLagrangianConfig", "PPOResidualConfig", "RLIOConfig"]
+
+#: the training layout of PPO's hyperparameter search (``benchmarks/ppo_search.py``): 8 plants
+#: in phase, rollouts of 256 policy steps; what trains where plants must start their trials
+#: together (rl_zoo3's separate envs, a residual base, a safe-RL cost)
+SEARCH_LAYOUT: dict[str, Any] = {"ppo_envs": 8, "ppo_rollout": 256, "ppo_stagger": False}
 
 
 @dataclass(frozen=True)
@@ -32,6 +37,10 @@ class RLIOConfig(MethodConfig):
         rl_residual_scale: residual policies only: the valve command range [-] of the policy's
             action a in [-1, 1], added as ``rl_residual_scale`` · a to the base's command, in
             (0, 2].
+        rl_action_tau: time constant of a first-order low-pass on the policy's action before
+            it reaches the valve [s], in [0, 1] (0: none); the filter's output joins the
+            features, so the policy sees what it commands. A valve-safe action: a 10 ms filter
+            passes 16 Hz and takes 50 Hz down about 3.3-fold.
     """
 
     rl_repeat: int = setting(1, "env steps each policy action is held (action repeat)", low=1)
@@ -62,6 +71,13 @@ class RLIOConfig(MethodConfig):
         low=0.0,
         low_open=True,
         high=2.0,
+    )
+    rl_action_tau: float = setting(
+        0.0,
+        "low-pass constant of the policy's action before the valve (0: none)",
+        unit="s",
+        low=0.0,
+        high=1.0,
     )
 
     def check(self, task: Any) -> None:
@@ -220,6 +236,12 @@ class PPOConfig(RLIOConfig):
         }
 
 
+def _in_phase(cfg: PPOConfig, why: str) -> None:
+    """Refuse staggered trials for a training whose plants restart together (``why``)."""
+    if cfg.ppo_stagger:
+        raise ValueError(f"{type(cfg).__name__}.ppo_stagger must be False: {why}")
+
+
 @dataclass(frozen=True)
 class PPOResidualConfig(PPOConfig):
     """``ppo-residual``: PPO whose action is added to a feedback loop's command (residual RL).
@@ -255,6 +277,8 @@ class PPOResidualConfig(PPOConfig):
             0.05 s.
         ppo_search_steps: env steps of the search behind these defaults, ≥ 0, recorded beside
             every seed's budget, not in it; default 2,486,656.
+        ppo_envs: parallel envs, in [1, 4096]; default 8, the search's.
+        ppo_stagger: must stay False (the base restarts all its plants at once), as searched.
     """
 
     ppo_lr: float = setting(
@@ -279,12 +303,21 @@ class PPOResidualConfig(PPOConfig):
         unit="s",
         low=0.0,
     )
+    ppo_envs: int = setting(SEARCH_LAYOUT["ppo_envs"], "PPO parallel envs", low=1, high=4096)
+    ppo_stagger: bool = setting(
+        False, "PPO: run the training plants' trials out of phase (plain policies only)"
+    )
     ppo_search_steps: int = setting(
         2_486_656,
         "env steps of the design-time hyperparameter search behind these defaults (recorded "
         "beside every seed's budget, not in it)",
         low=0,
     )
+
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _in_phase(self, "the residual's base restarts all its plants at once")
 
 
 @dataclass(frozen=True)
@@ -307,12 +340,24 @@ class PPOLagrangianConfig(PPOConfig):
     The fields are :class:`PPOConfig`'s (and :class:`RLIOConfig`'s), and:
 
     Attributes:
+        ppo_envs: parallel envs, in [1, 4096]; default 8, the search's
+            (:data:`SEARCH_LAYOUT`).
+        ppo_rollout: rollout steps per env and update [policy steps], ≥ 1; default 256, the
+            search's.
+        ppo_stagger: must stay False (the cost restarts all plants' trials at once).
         ppo_cost_penalty: λ at the start of training, in [0, 1e6].
         ppo_cost_lr: the dual step size η per update and unit of mean trial cost above the
             budget, in [0, 1e6] (0: a fixed penalty λ, cost shaping).
         ppo_cost_budget: the allowed mean cost per trial, in [0, 1e6] (0: none).
     """
 
+    ppo_envs: int = setting(SEARCH_LAYOUT["ppo_envs"], "PPO parallel envs", low=1, high=4096)
+    ppo_rollout: int = setting(
+        SEARCH_LAYOUT["ppo_rollout"], "PPO rollout steps per env and update", low=1
+    )
+    ppo_stagger: bool = setting(
+        False, "PPO: run the training plants' trials out of phase (plain policies only)"
+    )
     ppo_cost_penalty: float = setting(
         2.0, "PPO-Lagrangian: the penalty λ at the start", low=0.0, high=1e6
     )
@@ -325,3 +370,7 @@ class PPOLagrangianConfig(PPOConfig):
     ppo_cost_budget: float = setting(
         0.0, "PPO-Lagrangian: the allowed mean cost per trial (0: none)", low=0.0, high=1e6
     )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _in_phase(self, "the safe-RL cost restarts all plants' trials at once")

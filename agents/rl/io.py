@@ -9,6 +9,8 @@ policy's action into the valve command, for B plants at once (leading axis = pla
   at the same phase predicts trial j);
 * a **velocity estimate** with a chosen low-pass constant in place of the env's 5 ms one;
 * **action repeat**: each policy action is held for r env steps;
+* an **action low-pass**: a first-order filter between the policy's action and the valve, its
+  output a feature (a command a valve takes);
 * **residual**: the command is a feedback law's u_fb(k) plus ``residual_scale`` · a(k).
 
 :class:`~agents.rl.sb3.PolicyVecEnv` is the SB3 ``VecEnv`` that trains through it (any SB3
@@ -89,17 +91,18 @@ class PolicyIO:
         if spec.rl_memory > 0:
             self.memory = np.concatenate([[0], self.memory])
         self.dim = OBS_DIM + self.preview.size + (self.memory.size + 1 if spec.rl_memory else 0)
+        self.dim += 1 if spec.rl_action_tau > 0 else 0
         self.batch = 0
         self._prev_e = self._cur_e = np.zeros((0, self.n + 1))
         self._prev_a = self._cur_a = np.zeros((0, self.n))
-        self._held = np.zeros(0)
+        self._held = self._lp = np.zeros(0)
         self._v = self._y = np.zeros(0)
         self._k = np.zeros(0, dtype=np.int64)
         self._rows = np.zeros(0, dtype=np.int64)
 
     # ---- spaces ---------------------------------------------------------------------------
     def observation_space(self) -> spaces.Box:
-        """The features' Box: the env's observation, then preview, then memory entries."""
+        """The features' Box: the observation, then preview, memory and action filter."""
         extra = self.dim - OBS_DIM
         low = np.concatenate([OBS_LOW, np.full(extra, -FEATURE_BOUND, np.float32)])
         high = np.concatenate([OBS_HIGH, np.full(extra, FEATURE_BOUND, np.float32)])
@@ -121,6 +124,7 @@ class PolicyIO:
         self._cur_e = np.zeros((batch, self.n + 1))
         self._cur_a = np.zeros((batch, self.n))
         self._held = np.zeros(batch)
+        self._lp = np.zeros(batch)
         self._v = np.zeros(batch)
         self._y = np.full(batch, np.nan)
         self._k = np.zeros(batch, dtype=np.int64)
@@ -148,7 +152,7 @@ class PolicyIO:
         r = np.flatnonzero(mask)
         self._prev_e[r], self._prev_a[r] = self._cur_e[r], self._cur_a[r]
         self._cur_e[r], self._cur_a[r] = 0.0, 0.0
-        self._held[r], self._v[r], self._y[r], self._k[r] = 0.0, 0.0, np.nan, 0
+        self._held[r], self._lp[r], self._v[r], self._y[r], self._k[r] = 0.0, 0.0, 0.0, np.nan, 0
 
     def record(self, info: Mapping[str, np.ndarray], mask: np.ndarray | None = None) -> None:
         """Take in one step's info (``k``, ``y_ref``, ``y_meas``): error and velocity.
@@ -194,7 +198,8 @@ class PolicyIO:
             float32[B, dim] features: the observation (its ``v_est`` replaced when
             ``rl_velocity_tau`` is not the env's), then the reference preview, then the trial
             memory and the previous trial's action at k (the preview and memory errors
-            divided by the task's error scale and clipped to ±:data:`FEATURE_BOUND`).
+            divided by the task's error scale and clipped to ±:data:`FEATURE_BOUND`), then
+            the action low-pass's output (with ``rl_action_tau`` > 0).
         """
         f = np.empty((self.batch, self.dim), np.float32)
         f[:, :OBS_DIM] = obs
@@ -220,6 +225,9 @@ class PolicyIO:
                 self._prev_e[rows, idx] / self.scale, -FEATURE_BOUND, FEATURE_BOUND
             )
             f[:, col + self.memory.size] = self._prev_a[self._rows, np.minimum(k, self.n - 1)]
+            col += self.memory.size + 1
+        if self.spec.rl_action_tau > 0:
+            f[:, col] = self._lp
         return f
 
     def set_action(self, action: np.ndarray) -> None:
@@ -238,12 +246,18 @@ class PolicyIO:
             info: the env's info of the step (for a residual base).
 
         Returns:
-            float64[B] valve commands [-]: the held action, or, on a residual base, its command
-            plus ``rl_residual_scale`` · the action, clipped to [-1, 1].
+            float64[B] valve commands [-]: the held action (through the action low-pass with
+            ``rl_action_tau`` > 0: ā ← ā + dt / (τ + dt) · (a − ā) per env step), or, on a
+            residual base, its command plus ``rl_residual_scale`` · that, clipped to [-1, 1].
         """
         k = np.minimum(self._k, self.n - 1)
         self._cur_a[self._rows, k] = self._held
+        a = self._held
+        tau = self.spec.rl_action_tau
+        if tau > 0:
+            self._lp += (self.dt / (tau + self.dt)) * (self._held - self._lp)
+            a = self._lp
         if self.base is None:
-            return self._held.copy()
+            return a.copy()
         u_fb = np.asarray(self.base.act(obs, info), dtype=np.float64).reshape(self.batch)
-        return np.clip(u_fb + self.spec.rl_residual_scale * self._held, -1.0, 1.0)
+        return np.clip(u_fb + self.spec.rl_residual_scale * a, -1.0, 1.0)

@@ -8,9 +8,11 @@ YAML file); ``python -m agents.rl.zoo`` prints the same as YAML for a file of yo
 come from :class:`~agents.rl.configs.PPOConfig`, the one place the project's PPO defaults are
 written, so the zoo trains what ``pneumatic-servo bench --methods ppo`` trains: observation and
 reward normalization (rewards here are large squared errors; without it the value loss is huge),
-8 envs × 256 steps per update, and the MLP, exploration and discount of ``PPOConfig``. The
-project's policy-IO options (trial memory, preview, action repeat: :mod:`agents.rl.io`) are
-not expressible as a zoo entry, so only the bare-env configuration is exported.
+the MLP, exploration and discount of ``PPOConfig``. The project's policy-IO options (trial
+memory, preview, action repeat: :mod:`agents.rl.io`) and its staggered trials are not
+expressible as a zoo entry: the zoo's separate envs start their episodes together, so the
+entry has the layout the search ran with, :data:`~agents.rl.configs.SEARCH_LAYOUT` (8 envs in
+phase × 256 steps per update), and only the bare-env configuration is exported.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from agents.rl.configs import PPOConfig, RLIOConfig
+from agents.rl.configs import SEARCH_LAYOUT, PPOConfig, RLIOConfig
 
 __all__ = ["hyperparams", "zoo_entry"]
 
@@ -29,19 +31,22 @@ def zoo_entry(config: PPOConfig | None = None) -> dict[str, Any]:
     memory, action repeat, velocity filter) must be the defaults: ValueError otherwise.
 
     Args:
-        config: the PPO settings (None: the default :class:`PPOConfig`); the discount is set
-            for the default sample time, 1 ms.
+        config: the PPO settings (None: the default :class:`PPOConfig` in the search's
+            layout); the discount is set for the default sample time, 1 ms.
 
     Returns:
         The entry: ``n_envs``, ``n_timesteps``, ``policy``, ``normalize`` and SB3's PPO keyword
         arguments.
 
     Raises:
-        ValueError: a policy-IO setting (``rl_*``) differs from its default.
+        ValueError: a policy-IO setting (``rl_*``) differs from its default, or the config
+            staggers its plants' trials (the zoo's envs run in phase).
     """
     import torch.nn as nn
 
-    cfg = PPOConfig() if config is None else config
+    cfg = PPOConfig(**SEARCH_LAYOUT) if config is None else config
+    if cfg.ppo_stagger:
+        raise ValueError("rl_zoo3's envs run in phase: give a config with ppo_stagger=False")
     io_default = RLIOConfig().to_dict()
     changed = [k for k, v in io_default.items() if cfg.to_dict()[k] != v]
     if changed:
