@@ -29,7 +29,7 @@ from typing import Any
 from agents.core.io import write_json
 
 #: the layouts of the committed study (the search's first)
-LAYOUTS = ("8x256", "64x256s", "128x128s", "256x128s")
+LAYOUTS = ("8x256", "64x256", "64x256s", "128x128s", "256x128s")
 _LAYOUT = re.compile(r"^(\d+)x(\d+)(s?)$")
 
 

@@ -46,6 +46,7 @@ SOURCES = {
     "convergence": FIGURES / "convergence" / "convergence.json",
     "speed": FIGURES / "speed" / "speed.json",
     "rl_throughput": FIGURES / "speed" / "rl_throughput.json",
+    "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "bench": FIGURES / "full" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
     "stribeck": FIGURES / "stribeck" / "results.json",
@@ -1022,10 +1023,50 @@ def _rl_throughput() -> str:
     return "\n".join(lines)
 
 
+#: the training env steps the layout table reads the curves at
+LAYOUT_AT = (200_000, 600_000, 1_000_000)
+
+
+def layout_point(curve: list[list[float]], at: int) -> float:
+    """The curve's value at the evaluation nearest ``at`` env steps.
+
+    Args:
+        curve: (env steps, value) pairs.
+        at: the env steps asked for.
+
+    Returns:
+        The value.
+    """
+    return min(curve, key=lambda p: abs(p[0] - at))[1]
+
+
+def _ppo_layout() -> str:
+    res = _load("ppo_layout")
+    at = " / ".join(f"{a / 1e6:g}" for a in LAYOUT_AT)
+    lines = [
+        f"| layout | plants | rollout | trials | seeds | measured RMS after {at} M steps, mean "
+        "[mm] | true RMS after training, mean (min–max) [mm] | env steps/s beside a second "
+        "training |",
+        "|---|---:|---:|---|---:|---:|---:|---:|",
+    ]
+    for name, row in res["layouts"].items():
+        envs, rollout = name.rstrip("s").split("x")
+        stagger = name.endswith("s")
+        curve = " / ".join(f"{1e3 * layout_point(row['curve_mean_m'], a):.2f}" for a in LAYOUT_AT)
+        f = row["final_true_rms_m"]
+        lines.append(
+            f"| `{name}` | {envs} | {rollout} | {'staggered' if stagger else 'in phase'} | "
+            f"{row['seeds']} | {curve} | {1e3 * f['mean']:.2f} ({1e3 * f['min']:.2f}–"
+            f"{1e3 * f['max']:.2f}) | {row['steps_per_s']:.0f} |"
+        )
+    return "\n".join(lines)
+
+
 BLOCKS: dict[str, Callable[[], str]] = {
     "convergence": _convergence,
     "speed": _speed,
     "rl_throughput": _rl_throughput,
+    "ppo_layout": _ppo_layout,
     "bench": _bench,
     "suite": _suite,
     "stribeck": _stribeck,
