@@ -121,6 +121,15 @@ class PPOConfig(RLIOConfig):
     beats them, so they stay. SB3's own defaults (lr 3e-4, γ 0.99, [64, 64] tanh, no gSDE) were
     this class's defaults before.
 
+    The search ran with 8 plants in phase and rollouts of its choice (256 policy steps,
+    :data:`SEARCH_LAYOUT`). The training layout is chosen apart, on the same task, by
+    ``python -m benchmarks.ppo_layout --out benchmarks/figures/ppo_layout`` (3 seeds, 1 M steps
+    each, docs/rl.md): 128 plants with staggered trials and rollouts of 128 policy steps
+    reached 3.42 mm measured RMS (2.45–4.03) against 9.53 mm (7.19–12.88) for the search's
+    layout, at 2.5× its env steps per second. With every plant in phase a short rollout is
+    samples from one window of the trial: 64 plants in phase × 256 ended at 15.09 mm, the same
+    staggered at 5.99 mm.
+
     The policy-IO fields (``rl_*``) are :class:`RLIOConfig`'s.
 
     Attributes:
@@ -153,14 +162,14 @@ class PPOConfig(RLIOConfig):
     """
 
     ppo_steps: int = setting(300_000, "PPO training env steps per seed", low=1)
-    ppo_envs: int = setting(8, "PPO parallel envs", low=1, high=4096)
+    ppo_envs: int = setting(128, "PPO parallel envs", low=1, high=4096)
     ppo_stagger: bool = setting(
-        False, "PPO: run the training plants' trials out of phase (plain policies only)"
+        True, "PPO: run the training plants' trials out of phase (plain policies only)"
     )
     ppo_lr: float = setting(
         5.570043870283553e-05, "PPO learning rate", low=0.0, low_open=True, high=1.0
     )
-    ppo_rollout: int = setting(256, "PPO rollout steps per env and update", low=1)
+    ppo_rollout: int = setting(128, "PPO rollout steps per env and update", low=1)
     ppo_batch: int = setting(
         1024, "PPO minibatch size (a rollout smaller than it is one minibatch)", low=1
     )
