@@ -323,7 +323,6 @@ class PPOResidualConfig(PPOConfig):
         low=0,
     )
 
-
     def __post_init__(self) -> None:
         super().__post_init__()
         _in_phase(self, "the residual's base restarts all its plants at once")
