@@ -9,7 +9,8 @@ of phase, :class:`~agents.rl.sb3.PolicyVecEnv`): ``8x256`` is the search's layou
 evaluated on a fresh deterministic trial every ``--eval-trials`` trials' worth of steps (the
 curve is the measured RMS, what the position sensor reports; the true RMS is recorded beside
 it). Each run writes its own JSON into ``--out``; one already there is kept, so a stopped study
-resumes. The speed each run records is measured beside the other worker's training (use
+resumes (a folder holds one ``--ppo-epochs``: a kept run with another is refused). The speed
+each run records is measured beside the other worker's training (use
 ``benchmarks/rl_throughput.py`` for speed).
 
     python -m benchmarks.ppo_layout --out benchmarks/figures/ppo_layout
@@ -51,7 +52,7 @@ def parse_layout(text: str) -> tuple[int, int, bool]:
     return int(m[1]), int(m[2]), m[3] == "s"
 
 
-def _run(job: tuple[str, int, int, int, Path]) -> str:
+def _run(job: tuple[str, int, int, int, int, Path]) -> str:
     """One training (in a worker process); writes its JSON and returns its path."""
     import gymnasium as gym
     import torch
@@ -62,11 +63,15 @@ def _run(job: tuple[str, int, int, int, Path]) -> str:
     from agents.rl.ppo import train_ppo
     from pneumatic_gym.config import TrialConfig
 
-    layout, seed, steps, eval_trials, path = job
+    layout, seed, steps, eval_trials, epochs, path = job
     torch.set_num_threads(1)
     envs, rollout, stagger = parse_layout(layout)
     cfg = PPOConfig(
-        ppo_envs=envs, ppo_rollout=rollout, ppo_stagger=stagger, ppo_eval_trials=eval_trials
+        ppo_envs=envs,
+        ppo_rollout=rollout,
+        ppo_stagger=stagger,
+        ppo_eval_trials=eval_trials,
+        ppo_epochs=epochs,
     )
     task = TrialConfig()
     res = train_ppo(task, cfg, total_steps=steps, seed=seed)
@@ -81,6 +86,7 @@ def _run(job: tuple[str, int, int, int, Path]) -> str:
             "rollout": rollout,
             "stagger": stagger,
             "seed": seed,
+            "epochs": epochs,
             "env_steps": res.env_steps,
             "eval_steps": res.eval_steps,
             "wall_s": res.wall_time,
@@ -148,6 +154,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", type=int, default=1_000_000, help="env steps per training")
     ap.add_argument("--eval-trials", type=int, default=50, help="evaluation interval [trials]")
     ap.add_argument("--workers", type=int, default=2, help="processes (2)")
+    ap.add_argument(
+        "--ppo-epochs",
+        type=int,
+        default=None,
+        help="PPO epochs per update in every training (default: PPOConfig's)",
+    )
     ap.add_argument("--out", type=Path, required=True, help="the study's folder")
     args = ap.parse_args(argv)
     layouts = [s.strip() for s in args.layouts.split(",") if s.strip()]
@@ -158,9 +170,20 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--layouts: {exc}")
     if args.seeds < 1 or args.steps < 1 or args.eval_trials < 1 or args.workers < 1:
         ap.error("--seeds, --steps, --eval-trials and --workers must be positive")
+    from agents.rl.configs import PPOConfig
+
+    epochs = PPOConfig().ppo_epochs if args.ppo_epochs is None else args.ppo_epochs
+    try:
+        PPOConfig(ppo_epochs=epochs)
+    except ValueError as exc:
+        ap.error(f"--ppo-epochs: {exc}")
+    for kept in args.out.glob("*_seed*.json"):
+        was = json.loads(kept.read_text()).get("epochs", 5)  # the first study's: 5
+        if was != epochs:
+            ap.error(f"--out {args.out} holds {kept.name} with {was} epochs, not {epochs}")
     args.out.mkdir(parents=True, exist_ok=True)
     jobs = [
-        (layout, s, args.steps, args.eval_trials, args.out / f"{layout}_seed{s}.json")
+        (layout, s, args.steps, args.eval_trials, epochs, args.out / f"{layout}_seed{s}.json")
         for s in range(args.seeds)
         for layout in layouts
         if not (args.out / f"{layout}_seed{s}.json").exists()
@@ -172,7 +195,13 @@ def main(argv: list[str] | None = None) -> int:
     table = summarize(args.out, layouts, args.seeds)
     write_json(
         args.out / "summary.json",
-        {"argv": argv, "steps": args.steps, "eval_trials": args.eval_trials, "layouts": table},
+        {
+            "argv": argv,
+            "steps": args.steps,
+            "eval_trials": args.eval_trials,
+            "epochs": epochs,
+            "layouts": table,
+        },
     )
     print(
         "| layout | seeds | measured RMS at the evaluations [mm] | final true RMS [mm] | steps/s |"

@@ -1508,3 +1508,33 @@ def test_rl_throughput_claims_match_the_run() -> None:
     rows = [ln for ln in profile.splitlines() if re.match(r"\s*\d+(/\d+)?\s+\d+\.\d+", ln)]
     assert "linear" in rows[0] and any("distributions" in ln for ln in rows[:5])
     assert not any("pneumatic_gym" in ln for ln in rows)
+
+
+def test_ppo_layout_claims_match_the_study() -> None:
+    from benchmarks.readme import LAYOUT_AT, layout_point
+
+    res = json.loads((ROOT / "benchmarks/figures/ppo_layout/summary.json").read_text())
+    rows = res["layouts"]
+    flat = " ".join(RL.between("ppo_layout").split())
+    final = {k: v["final_true_rms_m"] for k, v in rows.items()}
+    best = min(final, key=lambda k: final[k]["mean"])
+    assert best == "128x128s"  # the default's layout is the study's lowest
+    b, s = final["128x128s"], final["8x256"]
+    assert f"3.42 mm true RMS after 1 M steps ({1e3 * b['min']:.2f}–{1e3 * b['max']:.2f}" in flat
+    assert f"{1e3 * b['mean']:.2f} mm" in flat and f"against {1e3 * s['mean']:.2f} mm" in flat
+    v1, v0 = rows["128x128s"]["steps_per_s"], rows["8x256"]["steps_per_s"]
+    assert f"at {v1:.0f} against {v0:.0f} env steps/s ({v1 / v0:.2f}×)" in flat
+    assert f"in phase ended at {1e3 * final['64x256']['mean']:.2f} mm" in flat
+    assert f"staggered at {1e3 * final['64x256s']['mean']:.2f} mm" in flat
+    assert f"({1e3 * final['256x128s']['mean']:.2f} mm)" in flat
+    assert all(r["seeds"] == 3 for r in rows.values())
+    assert res["steps"] == 1_000_000 and LAYOUT_AT[-1] == res["steps"]
+    more = rows["256x128s"]["steps_per_s"] / v1 - 1
+    assert f"trade learning for {100 * more:.0f} % more speed" in flat
+    assert layout_point(rows["128x128s"]["curve_mean_m"], 1_000_000) < layout_point(
+        rows["8x256"]["curve_mean_m"], 1_000_000
+    )
+    from agents.rl.configs import PPOConfig
+
+    cfg = PPOConfig()
+    assert (cfg.ppo_envs, cfg.ppo_rollout, cfg.ppo_stagger) == (128, 128, True)

@@ -285,3 +285,26 @@ def test_rl_throughput_scrub_drops_the_machines_folders() -> None:
     assert " torch/nn/modules/module.py:1(train)" in out and "/opt" not in out
     assert " functools.py:35(update_wrapper)" in out and "/usr" not in out
     assert "{built-in method torch.tanh}" in out
+
+
+def test_ppo_layout_refuses_bad_layouts_and_a_folder_of_other_epochs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from benchmarks.ppo_layout import main as layout
+    from benchmarks.ppo_layout import parse_layout
+
+    assert parse_layout("128x128s") == (128, 128, True)
+    assert parse_layout("8x256") == (8, 256, False)
+    with pytest.raises(SystemExit) as exc:
+        layout(["--layouts", "8x25x", "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    assert "--layouts: layout '8x25x' is not ENVSxROLLOUT[s]" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        layout(["--layouts", "0x256", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit):
+        layout(["--ppo-epochs", "0", "--out", str(tmp_path)])
+    assert "--ppo-epochs: PPOConfig.ppo_epochs" in capsys.readouterr().err
+    (tmp_path / "8x256_seed0.json").write_text(json.dumps({"epochs": 5}))
+    with pytest.raises(SystemExit):
+        layout(["--ppo-epochs", "3", "--out", str(tmp_path)])
+    assert "with 5 epochs, not 3" in capsys.readouterr().err

@@ -125,7 +125,7 @@ class PPOConfig(RLIOConfig):
     :data:`SEARCH_LAYOUT`). The training layout is chosen apart, on the same task, by
     ``python -m benchmarks.ppo_layout --out benchmarks/figures/ppo_layout`` (3 seeds, 1 M steps
     each, docs/rl.md): 128 plants with staggered trials and rollouts of 128 policy steps
-    reached 3.42 mm measured RMS (2.45–4.03) against 9.53 mm (7.19–12.88) for the search's
+    ended at 3.42 mm true RMS (2.45–4.03) against 9.53 mm (7.19–12.88) for the search's
     layout, at 2.5× its env steps per second. With every plant in phase a short rollout is
     samples from one window of the trial: 64 plants in phase × 256 ended at 15.09 mm, the same
     staggered at 5.99 mm.
