@@ -7,7 +7,9 @@ The cases (the project's PPO settings, ``PPOConfig``'s defaults: its plants, rol
 epochs, gSDE and network):
 
 * ``sb3-pendulum``: plain SB3 PPO on Gymnasium's ``Pendulum-v1`` (``make_vec_env``, as many
-  envs as the project trains);
+  envs and the same rollout as the project trains);
+* ``sb3-pendulum-search``: the same in the layout of PPO's search
+  (:data:`~agents.rl.configs.SEARCH_LAYOUT`: 8 envs, rollout 256);
 * ``sb3-servo``: plain SB3 PPO on ``PneumaticServo-v0`` (``make_vec_env``, one policy step per
   env step);
 * ``project``: :func:`agents.rl.ppo.train_ppo` on the default task, as the ``ppo`` row trains
@@ -36,7 +38,7 @@ from pathlib import Path
 
 from agents.core.io import write_json
 
-CASES = ("sb3-pendulum", "sb3-servo", "project", "project-no-eval")
+CASES = ("sb3-pendulum", "sb3-pendulum-search", "sb3-servo", "project", "project-no-eval")
 #: the case of ``--baseline-src`` (another source tree's ``train_ppo``)
 BASELINE = "baseline"
 
@@ -59,10 +61,12 @@ else:
     import pneumatic_gym  # registers PneumaticServo-v0
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
-    env_id = {"sb3-pendulum": "Pendulum-v1", "sb3-servo": "PneumaticServo-v0"}[case]
-    from agents.rl.configs import PPOConfig
+    env_id = "PneumaticServo-v0" if case == "sb3-servo" else "Pendulum-v1"
+    from agents.rl.configs import SEARCH_LAYOUT, PPOConfig
     hp = dict(PPO_DEFAULTS)
     n_envs = PPOConfig().ppo_envs
+    if case == "sb3-pendulum-search":  # the search's layout: 8 envs x 256
+        n_envs, hp["n_steps"] = SEARCH_LAYOUT["ppo_envs"], SEARCH_LAYOUT["ppo_rollout"]
     hp["policy_kwargs"] = dict(hp["policy_kwargs"])
     act = hp["policy_kwargs"]["activation_fn"]
     hp["policy_kwargs"]["activation_fn"] = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[act]
@@ -71,7 +75,7 @@ else:
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps)
     out = {"env_steps": int(model.num_timesteps), "wall_s": time.perf_counter() - t0,
-           "n_envs": n_envs}
+           "n_envs": n_envs, "n_steps": hp["n_steps"]}
 if prof:
     buf = io.StringIO()
     pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(25)
@@ -94,6 +98,34 @@ def scrub(text: str) -> str:
     root = re.escape(str(Path.cwd()) + "/")
     text = re.sub(root, "", text)
     return re.sub(r"/[^\s:()]*/(?:site-packages|python3\.\d+)/", "", text)
+
+
+#: an untimed child that compiles the env's kernels into a tree's on-disk cache first, so no
+#: case's timing holds numba's compilation
+WARM = """
+from agents.rl.ppo import train_ppo
+train_ppo(total_steps=256, n_envs=2, seed=0, eval_every_trials=10**6)
+"""
+
+
+def warm(src: Path | None = None) -> None:
+    """Run :data:`WARM` once with the project imported from ``src`` (None: this tree).
+
+    Args:
+        src: the source tree (as for :func:`run_case`).
+
+    Raises:
+        RuntimeError: the warm-up failed.
+    """
+    env = None
+    if src is not None:
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(src), *_pythonpath()]))
+    proc = subprocess.run(
+        [sys.executable, "-c", WARM], capture_output=True, text=True, check=False, env=env,
+        cwd=src or None,
+    )  # fmt: skip
+    if proc.returncode != 0:
+        raise RuntimeError(f"warm-up failed (exit {proc.returncode}): {proc.stderr[-800:]}")
 
 
 def run_case(
@@ -176,6 +208,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.out is not None and args.out.exists():
         ap.error(f"--out {args.out} exists: choose another file or remove it")
     cases = (*CASES, BASELINE) if src is not None else CASES
+    warm()
+    if src is not None:
+        warm(src.resolve())
     runs: dict[str, list[dict[str, object]]] = {c: [] for c in cases}
     for rep in range(args.repeats):
         for case in cases:
