@@ -111,6 +111,7 @@ OBSERVER_ROWS = (
 #: the RL rows of the README: (label, committed run, method)
 RL_ROWS = (
     ("PPO, tuned", "rl_ppo", "ppo"),
+    ("PPO, tuned, 128 staggered plants", "rl_ppo_staggered", "ppo"),
     ("residual PPO on the force loop", "rl_residual", "ppo-residual"),
     ("residual PPO on the force loop + trial memory", "rl_memory", "ppo-residual"),
     ("residual PPO on the fuzzy PD", "rl_residual_fuzzy", "ppo-residual"),
@@ -606,7 +607,7 @@ FAMILIES = (
 )
 #: the committed multi-seed runs of the default task a headline row may come from: a row comes
 #: from the one with the most seeds that has it at :data:`HEADLINE_TRIAL` (ties: the earlier)
-HEADLINE_RUNS = ("rl_residual", "suite", "precision", "rl_ppo")
+HEADLINE_RUNS = ("rl_residual", "suite", "precision", "rl_ppo_staggered", "rl_ppo")
 #: the trial whose RMS the headline compares
 HEADLINE_TRIAL = 30
 #: the committed suite runs of the test split (each row's ratio is to its own run's ZN-PID)

@@ -476,7 +476,7 @@ def test_readme_force_test_split_claims() -> None:
 
 
 def test_docs_rl_search_tables_and_ppo_defaults_match_the_committed_searches() -> None:
-    from agents.rl.configs import PPOConfig, PPOResidualConfig
+    from agents.rl.configs import SEARCH_LAYOUT, PPOConfig, PPOResidualConfig
     from benchmarks import ledger
     from benchmarks.ppo_search import fields_of, report
 
@@ -491,7 +491,13 @@ def test_docs_rl_search_tables_and_ppo_defaults_match_the_committed_searches() -
             else fields_of(search["best"]["params"])
         )
         cfg = cls()
+        # plain PPO's training layout is the layout study's (test_ppo_layout_claims_...); the
+        # search's own rollout is the search layout's
+        layout = {"ppo_rollout"} if cls is PPOConfig else set()
         for k, v in chosen.items():
+            if k in layout:
+                assert SEARCH_LAYOUT[k] == v, (name, k)
+                continue
             assert getattr(cfg, k) == (tuple(v) if isinstance(v, list) else v), (name, k)
         # the search's own total plus what it did not count (its evaluation trials, the
         # residual's base builds): the design-time ledger's recount of the same records
@@ -510,6 +516,7 @@ def rl_figures() -> dict[str, str]:
     rows = {r["label"]: r for r in rl_rows()}
     res = rows["residual PPO on the force loop"]
     ppo = rows["PPO, tuned"]
+    stag = rows["PPO, tuned, 128 staggered plants"]
     mem = rows["residual PPO on the force loop + trial memory"]
     fz = rows["residual PPO on the fuzzy PD"]
     runs = {
@@ -532,6 +539,10 @@ def rl_figures() -> dict[str, str]:
     qf = t30("rl_residual", "q-ilc-force")
     r = 1e3 * np.array(res["rms30_m"])
     p = 1e3 * np.array(ppo["rms30_m"])
+    q = 1e3 * np.array(stag["rms30_m"])
+    from benchmarks.readme import curve_at
+
+    at1m = [1e3 * np.mean([curve_at(c, 1_000_000) for c in r["curves"]]) for r in (stag, ppo)]
     mem_t1 = np.mean([x["rms_per_trial_m"][0] for x in runs["rl_memory"]])
     return {
         "RES_M": f"{r.mean():.3f}",
@@ -547,6 +558,12 @@ def rl_figures() -> dict[str, str]:
         "PPO_LO": f"{p.min():.3f}",
         "PPO_HI": f"{p.max():.3f}",
         "PPO_U": f"{ppo['u_high']:.3f}",
+        "STAG_M": f"{q.mean():.3f}",
+        "STAG_LO": f"{q.min():.3f}",
+        "STAG_HI": f"{q.max():.3f}",
+        "STAG_U": f"{stag['u_high']:.3f}",
+        "STAG_1M": f"{at1m[0]:.2f} against {at1m[1]:.2f} mm at 1 M",
+        "STAG_BELOW": str(bool(q.max() < p.mean())),
         "MEM_M": f"{1e3 * np.mean(mem['rms30_m']):.3f}",
         "MEM_T1": f"{1e3 * mem_t1:.3f}",
         "FZ_BASE": f"{1e3 * fz['base_rms30_m']:.3f}",
@@ -585,7 +602,7 @@ def _claims_block(name: str) -> str:
 
 
 def test_readme_rl_claims_match_the_rl_runs() -> None:
-    from benchmarks.readme import RL_ROWS
+    from benchmarks.readme import RL_ROWS, curve_at
 
     f = rl_figures()
     block = " ".join(_claims_block("rl").split())
@@ -605,14 +622,18 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         ),
         ("PPO", f"ends at {f['PPO_M']} mm ({f['PPO_LO']}–{f['PPO_HI']}, 3 seeds)"),
         ("PPOU", f"bang-bang ({f['PPO_U']} RMS above 50 Hz)"),
+        ("STAG", f"ends at {f['STAG_M']} mm ({f['STAG_LO']}–{f['STAG_HI']}, 3 seeds)"),
+        ("STAG1M", f["STAG_1M"]),
+        ("STAGU", f"still bang-bang ({f['STAG_U']} above 50 Hz)"),
         ("MEM", f"{f['MEM_M']} mm (3 seeds) against {f['RES_M']} mm without"),
         ("MEMT1", f"trial-30 level ({f['MEM_T1']} mm, mean of seeds)"),
         ("FZ", f"goes from {f['FZ_BASE']} mm"),
         ("FZ2", f"to {f['FZ_M']} mm, not below the grid PID"),
     ):
         assert text in block, key
+    assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 4
+    assert len(rows) == 5
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -620,6 +641,11 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
     assert res["seeds"] >= 5 and all(x < min(res["grid_rms30_m"]) for x in res["rms30_m"])
     assert all(x < res["base_rms30_m"] for x in res["rms30_m"])
     assert not all(x < min(res["grid_rms30_m"]) for x in by["PPO, tuned"]["rms30_m"])
+    stag = by["PPO, tuned, 128 staggered plants"]
+    assert not all(x < min(res["grid_rms30_m"]) for x in stag["rms30_m"])
+    assert all(
+        curve_at(c, b) is not None for c in stag["curves"] for b in (500_000, 4_000_000)
+    )
     assert all(r["seeds"] >= 3 for r in by.values())
 
 
@@ -735,7 +761,7 @@ FAMILIES = {
     "RL": ("ppo", "ppo-residual"),
 }
 #: the default-task runs a headline row may come from, in the README's tie order
-DEFAULT_RUNS = ("rl_residual", "suite", "precision", "rl_ppo")
+DEFAULT_RUNS = ("rl_residual", "suite", "precision", "rl_ppo_staggered", "rl_ppo")
 
 
 def test_readme_is_short_and_starts_with_the_quick_start() -> None:
