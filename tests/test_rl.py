@@ -341,3 +341,20 @@ def test_the_action_low_pass_is_a_first_order_filter_and_a_feature() -> None:
     np.testing.assert_allclose([f[0, 10] for f in agent.features[1:51]], u[:50], rtol=1e-6)
     with pytest.raises(ValueError, match="rl_action_tau"):
         RLIOConfig(rl_action_tau=-0.1)
+
+
+@requires_sb3
+def test_the_effort_term_charges_the_commands_squared_change() -> None:
+    from agents.rl.sb3 import PolicyVecEnv
+
+    quiet = TrialConfig(duration=0.5, sensor="noise_free")
+    costly = PolicyVecEnv(1, quiet, RLIOConfig(rl_du_cost=2.0))
+    plain = PolicyVecEnv(1, quiet, RLIOConfig())
+    costly.reset(), plain.reset()
+    gaps = []
+    for a in (0.5, -0.5, -0.5, 0.25):
+        act = np.full((1, 1), a, np.float32)
+        gaps.append(float(plain.step(act)[1][0] - costly.step(act)[1][0]))
+    np.testing.assert_allclose(gaps, [2 * 0.25, 2 * 1.0, 0.0, 2 * 0.5625], rtol=1e-5)
+    with pytest.raises(ValueError, match="rl_du_cost"):
+        RLIOConfig(rl_du_cost=-1.0)

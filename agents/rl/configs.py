@@ -37,6 +37,10 @@ class RLIOConfig(MethodConfig):
         rl_residual_scale: residual policies only: the valve command range [-] of the policy's
             action a in [-1, 1], added as ``rl_residual_scale`` · a to the base's command, in
             (0, 2].
+        rl_du_cost: weight c of the valve command's squared change per env step in the
+            training reward, r − c · (u_k − u_{k−1})², in [0, 1e6] (0: none): an effort term
+            against chatter (the command, base included, is what the valve must follow);
+            evaluations report the error alone.
         rl_action_tau: time constant of a first-order low-pass on the policy's action before
             it reaches the valve [s], in [0, 1] (0: none); the filter's output joins the
             features, so the policy sees what it commands. A valve-safe action: a 10 ms filter
@@ -71,6 +75,12 @@ class RLIOConfig(MethodConfig):
         low=0.0,
         low_open=True,
         high=2.0,
+    )
+    rl_du_cost: float = setting(
+        0.0,
+        "training reward's weight of the command's squared change per env step (0: none)",
+        low=0.0,
+        high=1e6,
     )
     rl_action_tau: float = setting(
         0.0,

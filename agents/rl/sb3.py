@@ -396,6 +396,7 @@ class PolicyVecEnv(SB3VecEnv):
         self.observation_space = self.io.observation_space()
         self._obs = np.zeros((num_envs, OBS_DIM), np.float32)
         self._info: dict[str, Any] = {}
+        self._u_last = np.zeros(num_envs)  # the command of the last env step (0 at k = 0)
         r = spec.rl_repeat
         group = np.arange(num_envs) * stagger // num_envs
         #: int64[B] the sample at which each plant's first trial is cut (0: not cut)
@@ -414,6 +415,7 @@ class PolicyVecEnv(SB3VecEnv):
     def _start(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         self.io.begin_trial(self.num_envs)
         self._cut = np.zeros(self.num_envs, np.int64)
+        self._u_last = np.zeros(self.num_envs)
         self.io.record(info)
         self._obs, self._info = obs, info
         return self.io.features(obs)
@@ -421,10 +423,14 @@ class PolicyVecEnv(SB3VecEnv):
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         self.io.set_action(self._actions)
         reward = np.zeros(self.num_envs, np.float64)
+        du_cost = self.io.spec.rl_du_cost
         for _ in range(self.io.spec.rl_repeat):
             u = self.io.command(self._obs, self._info)
             obs, rew, term, trunc, info = self.venv.step(u[:, None])
             reward += rew
+            if du_cost > 0:  # the effort term: the command's change since the last step
+                reward -= du_cost * (u - self._u_last) ** 2
+            self._u_last = u
             self.io.record(info)
             if self.cost is not None:
                 c = measured_cost(info, self.io.velocity, self._ratings)
@@ -473,6 +479,7 @@ class PolicyVecEnv(SB3VecEnv):
             if done[i]:
                 infos[i]["rms_meas"] = float(info["rms_meas"][i])
         self._cut[ended] = 0
+        self._u_last[ended] = 0.0
         obs0, info0 = self.venv.reset(options={"reset_mask": ended})
         self.io.restart(ended)
         self.io.record(info0, ended)
