@@ -55,6 +55,7 @@ SEARCH = "benchmarks/figures/ppo_search/search.json"
 SEARCH_RES = "benchmarks/figures/ppo_search_residual_force/search.json"
 SEARCH_RES_MEAS = "benchmarks/figures/ppo_search_residual_force_meas/search.json"
 SEARCH_MEAS = "benchmarks/figures/ppo_search_meas/search.json"
+LAYOUT = "benchmarks/figures/ppo_layout/summary.json"
 SAFE_RL = "benchmarks/figures/safe_rl/results.json"
 SAFE_RL_SHAPED = "benchmarks/figures/safe_rl_shaped/results.json"
 FORCE_LOOP = "benchmarks/figures/force_loop/force_loop.json"
@@ -936,8 +937,9 @@ METHODS: list[dict[str, Any]] = [
         ],
         "defaults": [
             (
-                "ppo_steps 300 k, 8 envs, an evaluation every 25 trials' worth of steps (the "
-                "evaluations are counted in the row's budget)",
+                "ppo_steps 300 k, an evaluation every 25 trials' worth of steps (the "
+                "evaluations are counted in the row's budget; the plants and rollout: the "
+                "layout study below)",
                 "hand-chosen, no sweep recorded",
             ),
             ("clip 0.2, entropy coefficient 0", "stable-baselines3's defaults, not searched"),
@@ -1037,6 +1039,33 @@ METHODS: list[dict[str, Any]] = [
                         6_689_600,
                         SEARCH_MEAS,
                         "refine.env_steps",
+                    ),
+                ],
+            },
+            {
+                "kind": "sweep",
+                "name": "training layout study",
+                "what": "plants, rollout and staggered trials with the searched settings "
+                "otherwise: 5 layouts × 3 seeds × 1 M steps",
+                "chose": "ppo_envs 128, ppo_rollout 128, ppo_stagger on: 3.42 mm true RMS after "
+                "1 M steps against 9.53 mm for the search's 8 plants in phase",
+                "command": "python -m benchmarks.ppo_layout --layouts "
+                "8x256,64x256,64x256s,128x128s,256x128s --seeds 3 --steps 1000000 "
+                "--eval-trials 50 --workers 2 --out benchmarks/figures/ppo_layout",
+                "command_source": {
+                    "file": LAYOUT,
+                    "path": "argv",
+                    "prefix": "python -m benchmarks.ppo_layout",
+                },
+                "tasks": ["default"],
+                "figures": [
+                    rec("training, 15 runs", 15_194_112, LAYOUT, "env_steps.training"),
+                    rec("their evaluation trials", 420_000, LAYOUT, "env_steps.evaluation"),
+                    rec(
+                        "the report's fresh trials of each trained policy (3 each)",
+                        180_000,
+                        LAYOUT,
+                        "env_steps.report",
                     ),
                 ],
             },

@@ -138,6 +138,34 @@ def summarize(out: Path, layouts: list[str], seeds: int) -> dict[str, Any]:
     return table
 
 
+def spent(out: Path, layouts: list[str], seeds: int) -> dict[str, int]:
+    """The study's env steps: its trainings', their evaluation trials' (on the rigs) and the
+    report's fresh trials of the trained policies (3 default-task trials per run).
+
+    Args:
+        out: the study's folder.
+        layouts: the layouts.
+        seeds: the seeds per layout.
+
+    Returns:
+        ``training``, ``evaluation``, ``report`` and ``total``.
+    """
+    from pneumatic_gym.config import TrialConfig
+
+    runs = [
+        json.loads(p.read_text())
+        for layout in layouts
+        for s in range(seeds)
+        if (p := out / f"{layout}_seed{s}.json").exists()
+    ]
+    res = {
+        "training": sum(int(r["env_steps"]) for r in runs),
+        "evaluation": sum(int(r["eval_steps"]) for r in runs),
+        "report": sum(len(r["final_true_rms_m"]) for r in runs) * TrialConfig().n_steps,
+    }
+    return res | {"total": sum(res.values())}
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the study (resumable), print its table and write ``summary.json``.
 
@@ -201,6 +229,7 @@ def main(argv: list[str] | None = None) -> int:
             "eval_trials": args.eval_trials,
             "epochs": epochs,
             "layouts": table,
+            "env_steps": spent(args.out, layouts, args.seeds),
         },
     )
     print(

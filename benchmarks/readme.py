@@ -47,6 +47,7 @@ SOURCES = {
     "speed": FIGURES / "speed" / "speed.json",
     "rl_throughput": FIGURES / "speed" / "rl_throughput.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
+    "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "bench": FIGURES / "full" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
     "stribeck": FIGURES / "stribeck" / "results.json",
@@ -115,6 +116,14 @@ RL_ROWS = (
     ("residual PPO on the force loop", "rl_residual", "ppo-residual"),
     ("residual PPO on the force loop + trial memory", "rl_memory", "ppo-residual"),
     ("residual PPO on the fuzzy PD", "rl_residual_fuzzy", "ppo-residual"),
+)
+#: the valve-safe residual's runs on the default task: (committed run, what it changes)
+VALVE_RUNS = (
+    ("rl_residual", "none (the residual row)"),
+    ("rl_residual_tau10ms", "`--rl-action-tau 0.01`"),
+    ("rl_residual_tau20ms", "`--rl-action-tau 0.02`"),
+    ("rl_residual_du002", "`--rl-du-cost 0.02`"),
+    ("rl_residual_du01", "`--rl-du-cost 0.1`"),
 )
 #: the feedback law each RL row is judged against (its base; plain PPO: none)
 RL_BASE = {"rl_residual": "force-pd", "rl_memory": "force-pd", "rl_residual_fuzzy": "fuzzy-pd"}
@@ -582,6 +591,49 @@ def _rl() -> str:
             f"| {r['label']} | {r['seeds']} | {v.mean():.3f} ({v.min():.3f}–{v.max():.3f}) | "
             f"{base} | {'yes' if below else 'no'} | {' / '.join(at)} | {reach_s} | "
             f"{r['u_high']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def valve_rows() -> list[dict[str, Any]]:
+    """The valve-safe residual's runs (:data:`VALVE_RUNS`) that are committed: per run the
+    residual's RMS at trial 30 and its command above 50 Hz per seed, its training steps, and
+    its base's RMS in the same run."""
+    out = []
+    for run, what in VALVE_RUNS:
+        path = FIGURES / run / "results.json"
+        if not path.exists():
+            continue
+        rows = _load_path(path)["runs"]
+        mine = sorted((r for r in rows if r["method"] == "ppo-residual"), key=lambda r: r["seed"])
+        base = [r for r in rows if r["method"] == "force-pd"]
+        out.append(
+            {
+                "run": run,
+                "what": what,
+                "seeds": len(mine),
+                "train_steps": mine[0]["info"]["curve"][-1][0],
+                "rms30_m": [r["rms_per_trial_m"][29] for r in mine],
+                "u_high": [r["diagnostics"]["u_rms_above_high"] for r in mine],
+                "base_rms30_m": float(np.mean([r["rms_per_trial_m"][29] for r in base])),
+                "base_u_high": float(np.mean([r["diagnostics"]["u_rms_above_high"] for r in base])),
+            }
+        )
+    return out
+
+
+def _rl_valve() -> str:
+    lines = [
+        "| run | change to the residual row | seeds | training steps | RMS at trial 30 [mm], "
+        "mean (min–max) | u > 50 Hz, mean (max) | its base alone: RMS [mm] / u > 50 Hz |",
+        "|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in valve_rows():
+        v, u = 1e3 * np.array(r["rms30_m"]), np.array(r["u_high"])
+        lines.append(
+            f"| `{r['run']}` | {r['what']} | {r['seeds']} | {r['train_steps'] / 1e6:.2f} M | "
+            f"{v.mean():.3f} ({v.min():.3f}–{v.max():.3f}) | {u.mean():.3f} ({u.max():.3f}) | "
+            f"{1e3 * r['base_rms30_m']:.3f} / {r['base_u_high']:.3f} |"
         )
     return "\n".join(lines)
 
@@ -1068,6 +1120,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "speed": _speed,
     "rl_throughput": _rl_throughput,
     "ppo_layout": _ppo_layout,
+    "rl_valve": _rl_valve,
     "bench": _bench,
     "suite": _suite,
     "stribeck": _stribeck,
