@@ -1263,6 +1263,55 @@ METHODS: list[dict[str, Any]] = [
                     ),
                 ],
             },
+            {
+                "kind": "check",
+                "name": "a valve-safe residual: action low-pass and effort term",
+                "what": "the residual row's settings with --rl-action-tau 0.01 or 0.02, or "
+                "--rl-du-cost 0.02, 0.1 or 0.5: 2 seeds × 1 M steps each, beside force-pd",
+                "chose": "nothing: the command stayed at 0.070-0.077 above 50 Hz (a valve "
+                "takes 0.05) and the error rose to 0.140-0.151 mm against 0.128 mm",
+                "command": "pneumatic-servo bench --task default --methods force-pd,ppo-residual "
+                "OPTION --ppo-steps 1000000 --trials 30 --seeds 2 --workers 2 --out "
+                "benchmarks/figures --name RUN --no-progress",
+                "tasks": ["default"],
+                "figures": [
+                    rec(
+                        "--rl-action-tau 0.01: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_tau10ms/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--rl-action-tau 0.02: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_tau20ms/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--rl-du-cost 0.02: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_du002/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--rl-du-cost 0.1: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_du01/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--rl-du-cost 0.5: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_du05/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                ],
+            },
         ],
     },
     {

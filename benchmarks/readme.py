@@ -124,6 +124,7 @@ VALVE_RUNS = (
     ("rl_residual_tau20ms", "`--rl-action-tau 0.02`"),
     ("rl_residual_du002", "`--rl-du-cost 0.02`"),
     ("rl_residual_du01", "`--rl-du-cost 0.1`"),
+    ("rl_residual_du05", "`--rl-du-cost 0.5`"),
 )
 #: the feedback law each RL row is judged against (its base; plain PPO: none)
 RL_BASE = {"rl_residual": "force-pd", "rl_memory": "force-pd", "rl_residual_fuzzy": "fuzzy-pd"}
@@ -1059,19 +1060,32 @@ def _observer_oracles() -> str:
     return "\n".join(lines)
 
 
+#: what each throughput case trains (benchmarks/rl_throughput.py)
+THROUGHPUT_CASES = {
+    "sb3-pendulum": "plain SB3 PPO, `Pendulum-v1`, the project's plants and rollout",
+    "sb3-pendulum-search": "plain SB3 PPO, `Pendulum-v1`, 8 envs × 256 (the search's layout)",
+    "sb3-servo": "plain SB3 PPO, `PneumaticServo-v0`, the project's plants and rollout",
+    "project": "`train_ppo` as the `ppo` row trains, evaluations included",
+    "project-no-eval": "the same without the evaluations during training",
+    "baseline": "`train_ppo` of the source tree before this layout (8 plants in phase × 256)",
+}
+
+
 def _rl_throughput() -> str:
     res = _load("rl_throughput")
     med = res["median"]
+    ref = [c for c in ("baseline", "sb3-pendulum", "sb3-pendulum-search") if c in med]
     lines = [
-        "| case | env steps/s, median | runs | against plain SB3 on this env | against plain "
-        "SB3 on Pendulum-v1 |",
-        "|---|---:|---|---:|---:|",
+        "| case | what it trains | env steps/s, median | runs | "
+        + " | ".join(f"against `{c}`" for c in ref)
+        + " |",
+        "|---|---|---:|---|" + "---:|" * len(ref),
     ]
     for case, rs in res["runs"].items():
         each = ", ".join(f"{r['steps_per_s']:.0f}" for r in rs)
+        ratios = " | ".join(f"{med[case] / med[c]:.2f}" for c in ref)
         lines.append(
-            f"| {case} | {med[case]:.0f} | {each} | {med[case] / med['sb3-servo']:.2f} | "
-            f"{med[case] / med['sb3-pendulum']:.2f} |"
+            f"| `{case}` | {THROUGHPUT_CASES.get(case, '')} | {med[case]:.0f} | {each} | {ratios} |"
         )
     return "\n".join(lines)
 

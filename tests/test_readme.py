@@ -643,9 +643,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
     assert not all(x < min(res["grid_rms30_m"]) for x in by["PPO, tuned"]["rms30_m"])
     stag = by["PPO, tuned, 128 staggered plants"]
     assert not all(x < min(res["grid_rms30_m"]) for x in stag["rms30_m"])
-    assert all(
-        curve_at(c, b) is not None for c in stag["curves"] for b in (500_000, 4_000_000)
-    )
+    assert all(curve_at(c, b) is not None for c in stag["curves"] for b in (500_000, 4_000_000))
     assert all(r["seeds"] >= 3 for r in by.values())
 
 
@@ -1523,17 +1521,30 @@ def test_rl_throughput_claims_match_the_run() -> None:
     res = json.loads((ROOT / "benchmarks/figures/speed/rl_throughput.json").read_text())
     med = res["median"]
     flat = " ".join(RL.between("rl_throughput").split())
-    p, s, pend, ne = med["project"], med["sb3-servo"], med["sb3-pendulum"], med["project-no-eval"]
-    assert p < s  # "slower than plain SB3 on the same env"
-    assert f"{p:.0f} against {s:.0f} env steps/s ({p / s:.2f}×)" in flat
-    assert f"and {p / pend:.2f}× plain SB3 on `Pendulum-v1`" in flat
-    assert f"it is at {ne:.0f} ({ne / s:.2f}×)" in flat
-    servo = [r["steps_per_s"] for r in res["runs"]["sb3-servo"]]
-    assert f"from {min(servo):.0f} to {max(servo):.0f}" in flat
+    p, b, ne = med["project"], med["baseline"], med["project-no-eval"]
+    pend, search, servo = med["sb3-pendulum"], med["sb3-pendulum-search"], med["sb3-servo"]
+    assert f"{p / b:.2f}× as fast as before per process** ({p:.0f} against {b:.0f} env" in flat
+    assert p / b < 3  # "short of the 3× asked"
+    assert f"at {ne:.0f} ({ne / b:.2f}×)" in flat
+    assert f"at the same settings: {p / pend:.2f}×** ({pend:.0f} env steps/s" in flat
+    assert p / pend < 2 and f"it is at {p / search:.2f}×" in flat
+    assert f"runs at {servo:.0f} (the project {p / servo:.2f}×)" in flat
+    runs = [r["steps_per_s"] for r in res["runs"]["project"]]
+    assert f"(`project` from {min(runs):.0f} to {max(runs):.0f})" in flat
+    assert res["runs"]["sb3-pendulum"][0]["n_envs"] == 128  # the project's layout
+    assert res["runs"]["sb3-pendulum-search"][0]["n_envs"] == 8
+    assert res["baseline"].startswith("322699a")
     profile = res["runs"]["project-no-eval"][0]["profile"]
     rows = [ln for ln in profile.splitlines() if re.match(r"\s*\d+(/\d+)?\s+\d+\.\d+", ln)]
-    assert "linear" in rows[0] and any("distributions" in ln for ln in rows[:5])
-    assert not any("pneumatic_gym" in ln for ln in rows)
+    assert "run_backward" in rows[0]
+    assert any("distributions" in ln for ln in rows[:10])
+    train = next(ln for ln in rows if "ppo.py" in ln and "(train)" in ln)
+    act = next(ln for ln in rows if "sb3.py" in ln and "(act)" in ln)
+    total = float(re.search(r"in (\d+\.\d+) seconds", profile)[1])
+    assert f"{float(train.split()[3]):.1f} of the {total:.1f} s profiled" in flat
+    assert f"(batch 1, {float(act.split()[3]):.1f} s)" in flat
+    assert act.split()[0] == "8000" and "8,000 evaluation steps" in flat
+    assert not any("pneumatic_gym/" in ln and "/work" in ln for ln in rows)
 
 
 def test_ppo_layout_claims_match_the_study() -> None:
@@ -1564,3 +1575,41 @@ def test_ppo_layout_claims_match_the_study() -> None:
 
     cfg = PPOConfig()
     assert (cfg.ppo_envs, cfg.ppo_rollout, cfg.ppo_stagger) == (128, 128, True)
+
+
+def test_rl_valve_claims_match_the_runs() -> None:
+    from benchmarks.readme import VALVE_RUNS, valve_rows
+
+    rows = {r["run"]: r for r in valve_rows()}
+    assert set(rows) == {run for run, _ in VALVE_RUNS}  # every design run is committed
+    flat = " ".join(RL.between("rl_valve").split())
+
+    def u(run: str) -> str:
+        return f"{np.mean(rows[run]['u_high']):.3f}"
+
+    assert f"leaves {u('rl_residual_tau10ms')} at 10 ms and at 20 ms" in flat
+    assert u("rl_residual_tau10ms") == u("rl_residual_tau20ms")
+    du = f"{u('rl_residual_du002')}, {u('rl_residual_du01')} and {u('rl_residual_du05')}"
+    assert f"effort term leaves {du}" in flat
+    assert f"the residual row has {u('rl_residual')}" in flat
+    designs = [r for name, r in rows.items() if name != "rl_residual"]
+    assert all(np.mean(r["u_high"]) > 0.05 for r in designs)  # none meets the valve's 0.05
+    base = {f"{r['base_u_high']:.3f}" for r in designs}
+    assert base == {"0.044"} and "its base alone 0.044" in flat
+    t30 = [1e3 * np.mean(r["rms30_m"]) for r in designs]
+    assert f"{min(t30):.3f}–{max(t30):.3f} mm at trial 30 after 1 M steps" in flat
+    res = rows["rl_residual"]
+    assert f"against the residual row's {1e3 * np.mean(res['rms30_m']):.3f} mm" in flat
+    assert min(t30) > 1e3 * np.mean(res["rms30_m"])  # "both cost accuracy"
+    assert all(r["seeds"] == 2 and abs(r["train_steps"] - 1e6) < 2e4 for r in designs)
+    spent = sum(
+        r["total_steps"]
+        for name in rows
+        if name != "rl_residual"
+        for r in json.loads((ROOT / f"benchmarks/figures/{name}/results.json").read_text())["runs"]
+    )
+    assert f"took {spent:,} env steps on the default task" in flat
+    from agents.rl.configs import PPOResidualConfig
+
+    cfg = PPOResidualConfig()
+    assert cfg.rl_action_tau == 0 and cfg.rl_du_cost == 0
