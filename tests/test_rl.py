@@ -308,11 +308,20 @@ def test_staggering_is_refused_where_plants_must_restart_together() -> None:
 
 
 @requires_sb3
-def test_the_evaluation_acts_as_the_models_own_deterministic_predict() -> None:
+@pytest.mark.parametrize("algo", ["ppo-gsde", "ppo-gaussian", "sac"])
+def test_the_evaluation_acts_as_the_models_own_deterministic_predict(algo: str) -> None:
     from agents.rl.ppo import train_ppo
+    from agents.rl.sb3 import PolicyAgent, PolicyVecEnv
 
-    res = train_ppo(TASK, PPOConfig(ppo_rollout=32, ppo_batch=64), total_steps=256, n_envs=2)
-    agent = res.agent
+    if algo == "sac":  # any other policy: its own _predict
+        from stable_baselines3 import SAC
+
+        vec = PolicyVecEnv(2, TASK, RLIOConfig())
+        model = SAC("MlpPolicy", vec, learning_starts=50, seed=0).learn(100)
+        agent = PolicyAgent(model, np.zeros(10), np.ones(10), io=PolicyIO(RLIOConfig(), TASK, None))
+    else:
+        cfg = PPOConfig(ppo_rollout=32, ppo_batch=64, ppo_sde=algo == "ppo-gsde")
+        agent = train_ppo(TASK, cfg, total_steps=256, n_envs=2).agent
     env = gym.make("PneumaticServo-v0", config=TASK)
     obs, info = env.reset(seed=3)
     agent.begin_trial(1, TASK.n_steps, TASK.dt)

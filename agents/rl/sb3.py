@@ -48,6 +48,11 @@ try:  # the extra: clear message when missing
     import torch
     from stable_baselines3.common.base_class import BaseAlgorithm
     from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.distributions import (
+        DiagGaussianDistribution,
+        StateDependentNoiseDistribution,
+    )
+    from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
     from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 except ImportError as exc:  # pragma: no cover - exercised only without the extra
     raise ImportError(
@@ -192,15 +197,28 @@ class PolicyAgent(EpisodicAgent):
                 -self.clip_obs,
                 self.clip_obs,
             ).astype(np.float32)
-            # the policy's own deterministic action, as ``model.predict`` computes it, without
-            # predict's per-call switch of every module to eval mode (done once per trial in
-            # begin_trial) and its input checks: they took most of an evaluation step's time.
-            # The action space is [-1, 1], so predict's unscaling is the identity and its clip
-            # is set_action's.
-            with torch.no_grad():
-                action = self.model.policy._predict(torch.as_tensor(z), deterministic=True)
-            io.set_action(action.numpy())
+            io.set_action(self._deterministic(z))
         return io.command(obs, info)[:, None]
+
+    def _deterministic(self, z: np.ndarray) -> np.ndarray:
+        """The policy's deterministic action for normalized features z (float32[B, D]), as
+        ``model.predict(z, deterministic=True)`` computes it, without predict's per-call switch
+        of every module to eval mode (done once per trial in :meth:`begin_trial`) and its input
+        checks. An actor-critic policy with a Gaussian or gSDE head and no squashing gives its
+        mean directly (the distribution objects predict builds only to take their mode took
+        most of an evaluation step); any other policy goes through its own ``_predict``. The
+        action space is [-1, 1], so predict's unscaling is the identity and its clip is
+        :meth:`PolicyIO.set_action`'s.
+        """
+        policy = self.model.policy
+        obs = torch.as_tensor(z)
+        with torch.no_grad():
+            if _gaussian_mean(policy):
+                features = BasePolicy.extract_features(policy, obs, policy.pi_features_extractor)
+                action = policy.action_net(policy.mlp_extractor.forward_actor(features))
+            else:
+                action = policy._predict(obs, deterministic=True)
+        return action.numpy()
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """``path``.zip (SB3 format) and ``path``.norm.npz (normalization statistics, the IO
@@ -315,6 +333,17 @@ class PolicyAgent(EpisodicAgent):
                 f"observation space {model.observation_space.shape}"
             )
         return cls(model, mean, var, clip_obs, eps, io)
+
+
+def _gaussian_mean(policy: Any) -> bool:
+    """Whether ``policy``'s deterministic action is its action net's output (an actor-critic
+    policy with a diagonal-Gaussian or unsquashed gSDE head)."""
+    if not isinstance(policy, ActorCriticPolicy) or policy.squash_output:
+        return False
+    dist = policy.action_dist
+    if isinstance(dist, StateDependentNoiseDistribution):
+        return dist.bijector is None
+    return isinstance(dist, DiagGaussianDistribution)
 
 
 def _stem(path: str | os.PathLike[str]) -> Path:
