@@ -1528,7 +1528,7 @@ def test_rl_throughput_claims_match_the_run() -> None:
     assert f"at {ne:.0f} ({ne / b:.2f}×)" in flat
     assert f"at the same settings: {p / pend:.2f}×** ({pend:.0f} env steps/s" in flat
     assert p / pend < 2 and f"it is at {p / search:.2f}×" in flat
-    assert f"runs at {servo:.0f} (the project {p / servo:.2f}×)" in flat
+    assert f"settings, runs at {servo:.0f} (the project {p / servo:.2f}×)" in flat
     runs = [r["steps_per_s"] for r in res["runs"]["project"]]
     assert f"(`project` from {min(runs):.0f} to {max(runs):.0f})" in flat
     assert res["runs"]["sb3-pendulum"][0]["n_envs"] == 128  # the project's layout
@@ -1537,12 +1537,13 @@ def test_rl_throughput_claims_match_the_run() -> None:
     profile = res["runs"]["project-no-eval"][0]["profile"]
     rows = [ln for ln in profile.splitlines() if re.match(r"\s*\d+(/\d+)?\s+\d+\.\d+", ln)]
     assert "run_backward" in rows[0]
-    assert any("distributions" in ln for ln in rows[:10])
     train = next(ln for ln in rows if "ppo.py" in ln and "(train)" in ln)
     act = next(ln for ln in rows if "sb3.py" in ln and "(act)" in ln)
+    mean = next(ln for ln in rows if "sb3.py" in ln and "(_deterministic)" in ln)
     total = float(re.search(r"in (\d+\.\d+) seconds", profile)[1])
     assert f"{float(train.split()[3]):.1f} of the {total:.1f} s profiled" in flat
-    assert f"(batch 1, {float(act.split()[3]):.1f} s)" in flat
+    assert f"(batch 1) take {float(act.split()[3]):.1f} s" in flat
+    assert f"mean action {float(mean.split()[3]):.1f} s of it" in flat
     assert act.split()[0] == "8000" and "8,000 evaluation steps" in flat
     assert not any("pneumatic_gym/" in ln and "/work" in ln for ln in rows)
 
