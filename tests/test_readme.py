@@ -1576,6 +1576,9 @@ def test_ppo_layout_claims_match_the_study() -> None:
 
     cfg = PPOConfig()
     assert (cfg.ppo_envs, cfg.ppo_rollout, cfg.ppo_stagger) == (128, 128, True)
+    f = rl_figures()
+    assert f"(Results: {f['STAG_M']} against {f['PPO_M']} mm)" in flat
+    assert float(f["STAG_M"]) < float(f["PPO_M"])  # "it held"
 
 
 def test_rl_valve_claims_match_the_runs() -> None:
