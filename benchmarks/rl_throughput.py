@@ -108,6 +108,37 @@ train_ppo(total_steps=256, n_envs=2, seed=0, eval_every_trials=10**6)
 """
 
 
+def _child(code: str, args: list[str], src: Path | None, what: str) -> str:
+    """Run ``python -c code *args`` with the project imported from ``src`` (None: this tree)
+    and return its standard output.
+
+    Args:
+        code: the child's program.
+        args: its arguments.
+        src: the source tree the child imports the project from (first on its path, and its
+            working directory; None: this one).
+        what: the child's name in the error.
+
+    Raises:
+        RuntimeError: the child failed.
+    """
+    env = None
+    if src is not None:
+        extra = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(src), *extra]))
+    proc = subprocess.run(
+        [sys.executable, "-c", code, *args],
+        capture_output=True,
+        text=True,
+        check=False,
+        env=env,
+        cwd=src or None,
+    )
+    if proc.returncode != 0:
+        raise RuntimeError(f"{what} failed (exit {proc.returncode}): {proc.stderr[-800:]}")
+    return proc.stdout
+
+
 def warm(src: Path | None = None) -> None:
     """Run :data:`WARM` once with the project imported from ``src`` (None: this tree).
 
@@ -117,15 +148,7 @@ def warm(src: Path | None = None) -> None:
     Raises:
         RuntimeError: the warm-up failed.
     """
-    env = None
-    if src is not None:
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(src), *_pythonpath()]))
-    proc = subprocess.run(
-        [sys.executable, "-c", WARM], capture_output=True, text=True, check=False, env=env,
-        cwd=src or None,
-    )  # fmt: skip
-    if proc.returncode != 0:
-        raise RuntimeError(f"warm-up failed (exit {proc.returncode}): {proc.stderr[-800:]}")
+    _child(WARM, [], src, "warm-up")
 
 
 def run_case(
@@ -147,27 +170,13 @@ def run_case(
     Raises:
         RuntimeError: the training failed.
     """
-    cmd = [sys.executable, "-c", CHILD, case, str(steps), str(seed), "1" if profile else "0"]
-    env = None
-    if src is not None:
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(src), *_pythonpath()]))
-    proc = subprocess.run(
-        cmd, capture_output=True, text=True, check=False, env=env, cwd=src or None
-    )
-    if proc.returncode != 0:
-        raise RuntimeError(
-            f"{case}: training failed (exit {proc.returncode}): {proc.stderr[-800:]}"
-        )
-    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    args = [case, str(steps), str(seed), "1" if profile else "0"]
+    stdout = _child(CHILD, args, src, f"{case}: training")
+    out = json.loads(stdout.strip().splitlines()[-1])
     out["steps_per_s"] = out["env_steps"] / out["wall_s"]
     if "profile" in out:
         out["profile"] = scrub(out["profile"])
     return out
-
-
-def _pythonpath() -> list[str]:
-    """This process's ``PYTHONPATH`` entries."""
-    return [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
 
 
 def main(argv: list[str] | None = None) -> int:
