@@ -14,11 +14,11 @@ AGENTS = ROOT / "agents"
 #: bottom to top: each layer may import the ones before it
 LAYERS = ("core", "controllers", "ilc", "rl", "analysis", "methods", "bench", "cli")
 #: the only modules a function may import locally: optional extras, the modules of the package
-#: that need the rl extra to import (agents.rl.sb3 and agents.rl.ppo: stable-baselines3), and
+#: that need the rl extra to import (agents.rl.sb3, .ppo and .sac: stable-baselines3), and
 #: plotting
 #: (matplotlib is loaded when a figure is drawn, not when the package is)
 LOCAL_OK = ("torch", "stable_baselines3", "ray", "optuna", "tensorboard", "matplotlib", "rl_zoo3")
-LOCAL_OK_MODULES = ("agents.rl.ppo", "agents.rl.sb3")
+LOCAL_OK_MODULES = ("agents.rl.ppo", "agents.rl.sac", "agents.rl.sb3")
 
 
 def _modules() -> list[Path]:

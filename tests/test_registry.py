@@ -48,6 +48,12 @@ SMALL = {
     "ppo_rollout": 256,
     "ppo_batch": 256,
     "ppo_search_steps": 777,
+    "sac_steps": 1024,
+    "sac_envs": 2,
+    "sac_learning_starts": 256,
+    "sac_buffer": 10_000,
+    "sac_search_steps": 777,
+    "sac_stagger": False,  # SHORT's 512 samples are no whole number of SAC's 5-sample steps
     "oracle_iterations": 1,
     "oracle_spacing": 64,
 }
@@ -94,8 +100,9 @@ def test_every_row_builds_runs_two_trials_counts_and_round_trips(name: str) -> N
         built = row.build(task, cfg, seed=0)
     # the budget is the steps the envs took; a design-time search is recorded beside it
     assert built.tuning_steps == taken.steps
-    if hasattr(cfg, "ppo_search_steps"):
-        assert built.info["search_steps"] == cfg.ppo_search_steps == 777
+    for search in ("ppo_search_steps", "sac_search_steps"):
+        if hasattr(cfg, search):
+            assert built.info["search_steps"] == getattr(cfg, search) == 777
     if row.loop is not None:  # the loop's tuning is in the row's budget
         part = registry.config_part(cfg, row.loop.config_cls)
         alone = registry.get(row.loop.name).build(SHORT, part, seed=0)  # memoized: charged

@@ -367,3 +367,43 @@ def test_the_effort_term_charges_the_commands_squared_change() -> None:
     np.testing.assert_allclose(gaps, [2 * 0.25, 2 * 1.0, 0.0, 2 * 0.5625], rtol=1e-5)
     with pytest.raises(ValueError, match="rl_du_cost"):
         RLIOConfig(rl_du_cost=-1.0)
+
+
+def test_sac_settings_map_to_sb3_and_a_residual_refuses_staggering() -> None:
+    from agents.rl.configs import SACConfig, SACResidualConfig
+
+    hp = SACConfig(sac_horizon=0.1, sac_gradient_steps=8, sac_ent_init=0.1).sb3_kwargs(1e-3)
+    assert hp["gamma"] == pytest.approx(0.95)  # rl_repeat 5 by default: 5 ms per policy step
+    assert hp["gradient_steps"] == 8 and hp["ent_coef"] == "auto_0.1"
+    assert hp["policy_kwargs"] == {"net_arch": [256, 256], "activation_fn": "relu"}
+    assert not SACResidualConfig().sac_stagger and SACResidualConfig().rl_preview == 0.05
+    with pytest.raises(ValueError, match="sac_stagger must be False"):
+        SACResidualConfig(sac_stagger=True)
+    with pytest.raises(ValueError, match="sac_gradient_steps"):
+        SACConfig(sac_gradient_steps=0)
+    with pytest.raises(ValueError, match="sac_stagger needs a trial of whole policy steps"):
+        SACConfig().check(TrialConfig(duration=0.512))  # before any env is built
+    SACConfig(sac_stagger=False).check(TrialConfig(duration=0.512))
+    with pytest.raises(ValueError, match="ppo_stagger needs"):
+        PPOConfig(rl_repeat=5).check(TrialConfig(duration=0.512))
+
+
+@requires_sb3
+def test_sac_rows_train_count_their_steps_and_the_residual_starts_at_its_base() -> None:
+    task = TrialConfig(duration=0.5)
+    plain = methods.get("sac")
+    built = plain.build(task, plain.config(sac_steps=2000, sac_envs=4, sac_learning_starts=200))
+    steps, _ = built.info["curve"][-1]
+    assert steps >= 2000 and built.tuning_steps == steps + built.info["eval_steps"]
+    assert built.info["hyperparameters"]["gradient_steps"] == 4
+    res = methods.get("sac-residual@zn-pid")
+    cfg = res.config(sac_steps=1000, sac_envs=2, sac_learning_starts=10_000)  # no update yet
+    b = res.build(task, cfg, seed=0)
+    base = methods.get("zn-pid").build(task, seed=0)
+    assert b.info["base_steps"] == base.tuning_steps
+    assert b.tuning_steps == base.tuning_steps + b.info["curve"][-1][0] + b.info["eval_steps"]
+    env = gym.make("PneumaticServo-v0", config=task)
+    r_res = run_trials(env, b.agent, 1, seed=5, keep="none").rms_true[0, 0]
+    r_base = run_trials(env, base.agent, 1, seed=5, keep="none").rms_true[0, 0]
+    # SAC's deterministic action is the squashed mean, near 0 before any update
+    assert abs(r_res - r_base) < 0.5 * r_base

@@ -44,7 +44,13 @@ from agents.ilc.configs import (
 )
 from agents.methods import learners, loops
 from agents.methods.loops import force_model_for, zn_for
-from agents.rl.configs import PPOConfig, PPOLagrangianConfig, PPOResidualConfig
+from agents.rl.configs import (
+    PPOConfig,
+    PPOLagrangianConfig,
+    PPOResidualConfig,
+    SACConfig,
+    SACResidualConfig,
+)
 
 __all__ = [
     "FORCE_LOOP_DEFAULTS",
@@ -215,6 +221,28 @@ register_method(
     default_loop="force-pd",
     family="rl",
     default=True,
+    cost=110.0,
+)
+register_method(
+    "sac",
+    summary="stable-baselines3 SAC (rl extra)",
+    config_cls=SACConfig,
+    build=learners.sac,
+    check=learners.check_rl,
+    learns=False,
+    family="rl",
+    cost=100.0,
+)
+register_method(
+    "sac-residual",
+    summary="SAC residual on a feedback loop (rl extra)",
+    config_cls=SACResidualConfig,
+    build=learners.sac_residual,
+    check=learners.check_rl,
+    learns=False,
+    takes_loop=True,
+    default_loop="force-pd",
+    family="rl",
     cost=110.0,
 )
 register_method(

@@ -39,7 +39,7 @@ from agents.ilc.noilc import NOILCAgent, identify_response
 from agents.ilc.wavelet import lowpass
 from agents.ilc.wilc import TFWILCAgent, WaveletILCAgent, WILCSpec
 from agents.methods.loops import zn_for
-from agents.rl.configs import PPOConfig, PPOLagrangianConfig, RLIOConfig
+from agents.rl.configs import PPOConfig, PPOLagrangianConfig, RLIOConfig, SACConfig
 from agents.rl.safety import Lagrangian
 from pneumatic_gym.config import TrialConfig
 
@@ -59,6 +59,8 @@ __all__ = [
     "ppo_residual",
     "q_ilc",
     "repeatable",
+    "sac",
+    "sac_residual",
     "warn_if_not_contracting",
     "wilc",
     "wilc_ga",
@@ -371,29 +373,41 @@ def oracle(ctx: Context, cfg: OracleConfig, loop: Loop) -> Built:
     return Built(agent, None, info, {"oracle": res})
 
 
-def _train(ctx: Context, cfg: PPOConfig, base: Any, cost: Any = None) -> Built:
-    from agents.rl.ppo import train_ppo
+def _train(ctx: Context, cfg: Any, base: Any, cost: Any = None) -> Built:
+    """Train the RL method of ``cfg`` (a :class:`PPOConfig` or :class:`SACConfig`) on the rig,
+    its budget, curve and design-time search in ``info``."""
+    tb = None if ctx.log_dir is None else str(Path(ctx.log_dir) / "tensorboard")
+    if isinstance(cfg, SACConfig):
+        from agents.rl.sac import train_sac
 
-    res = train_ppo(
-        ctx.rig,
-        cfg,
-        seed=ctx.seed,
-        base=base,
-        tensorboard_log=None if ctx.log_dir is None else str(Path(ctx.log_dir) / "tensorboard"),
-        progress=ctx.progress,
-        cost=cost,
-    )
+        res = train_sac(
+            ctx.rig, cfg, seed=ctx.seed, base=base, tensorboard_log=tb, progress=ctx.progress
+        )
+        search, key = cfg.sac_search_steps, "sac"
+    else:
+        from agents.rl.ppo import train_ppo
+
+        res = train_ppo(
+            ctx.rig,
+            cfg,
+            seed=ctx.seed,
+            base=base,
+            tensorboard_log=tb,
+            progress=ctx.progress,
+            cost=cost,
+        )
+        search, key = cfg.ppo_search_steps, "ppo"
     info = {
         "curve": res.curve,
         "hyperparameters": res.hyperparameters,
         "train_wall_s": res.wall_time,
         "train_steps_per_s": res.env_steps / res.wall_time,
-        "search_steps": cfg.ppo_search_steps,
+        "search_steps": search,
         "eval_steps": res.eval_steps,
     }
     # the design-time search that chose the hyperparameters is shown beside the row's budget,
     # not in it: the rule docs/ledger.md states for every method
-    return Built(res.agent, None, info, {"ppo": res})
+    return Built(res.agent, None, info, {key: res})
 
 
 def ppo(ctx: Context, cfg: PPOConfig) -> Built:
@@ -442,9 +456,43 @@ def ppo_residual(ctx: Context, cfg: PPOConfig, loop: Loop) -> Built:
     Returns:
         The built agent.
     """
+    return _residual(ctx, cfg, loop, "PPO")
+
+
+def sac(ctx: Context, cfg: SACConfig) -> Built:
+    """``sac``: stable-baselines3 SAC on the env (the rl extra), counted as ``ppo`` is.
+
+    Args:
+        ctx: the build context.
+        cfg: its settings.
+
+    Returns:
+        The built agent.
+    """
+    built = _train(ctx, cfg, None)
+    built.agent.name = "SAC"
+    return built
+
+
+def sac_residual(ctx: Context, cfg: SACConfig, loop: Loop) -> Built:
+    """``sac-residual``: SAC whose action is added to the loop's command, counted as
+    ``ppo-residual`` is.
+
+    Args:
+        ctx: the build context.
+        cfg: its settings.
+        loop: the loop under the policy.
+
+    Returns:
+        The built agent.
+    """
+    return _residual(ctx, cfg, loop, "SAC")
+
+
+def _residual(ctx: Context, cfg: Any, loop: Loop, algo: str) -> Built:
     base = loop.alone()
     built = _train(ctx, cfg, lambda: copy.deepcopy(base))
-    built.agent.name = f"residual PPO + {base.name}"
+    built.agent.name = f"residual {algo} + {base.name}"
     built.info |= {"base": loop.name, "base_info": loop.info, "base_steps": loop.env_steps}
     return built
 

@@ -1,5 +1,6 @@
-"""The settings of the RL methods: what a policy observes and commands (the policy IO) and PPO's
-hyperparameters. One frozen, validated group per method (:mod:`agents.core.settings`)."""
+"""The settings of the RL methods: what a policy observes and commands (the policy IO) and the
+hyperparameters of PPO and SAC. One frozen, validated group per method
+(:mod:`agents.core.settings`)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,15 @@ from typing import Any
 
 from agents.core.settings import MethodConfig, setting
 
-__all__ = ["SEARCH_LAYOUT", "PPOConfig", "PPOLagrangianConfig", "PPOResidualConfig", "RLIOConfig"]
+__all__ = [
+    "SEARCH_LAYOUT",
+    "PPOConfig",
+    "PPOLagrangianConfig",
+    "PPOResidualConfig",
+    "RLIOConfig",
+    "SACConfig",
+    "SACResidualConfig",
+]
 
 #: the training layout of PPO's hyperparameter search (``benchmarks/ppo_search.py``): 8 plants
 #: in phase, rollouts of 256 policy steps; what trains where plants must start their trials
@@ -213,6 +222,16 @@ class PPOConfig(RLIOConfig):
         low=0,
     )
 
+    def check(self, task: Any) -> None:
+        """Raise ValueError if a horizon does not fit in ``task``'s trial
+        (:meth:`RLIOConfig.check`) or staggered trials are asked of a trial that is not a whole
+        number of policy steps.
+
+        Args:
+            task: the trial configuration (its ``n_steps`` and ``dt`` are read).
+        """
+        _check_stagger(self, "ppo_stagger", task)
+
     def gamma(self, dt: float) -> float:
         """The discount per policy step for sample time ``dt`` [s].
 
@@ -253,6 +272,17 @@ class PPOConfig(RLIOConfig):
             "sde_sample_freq": self.ppo_sde_freq,
             "policy_kwargs": policy,
         }
+
+
+def _check_stagger(cfg: RLIOConfig, stagger: str, task: Any) -> None:
+    """Refuse staggered trials on a task whose trial is not a whole number of policy steps."""
+    RLIOConfig.check(cfg, task)
+    if getattr(cfg, stagger) and task.n_steps % cfg.rl_repeat:
+        raise ValueError(
+            f"{stagger} needs a trial of whole policy steps: the task's {task.n_steps} samples "
+            f"are not a multiple of rl_repeat = {cfg.rl_repeat} (set {stagger} off or another "
+            "rl_repeat)"
+        )
 
 
 def _in_phase(cfg: PPOConfig, why: str) -> None:
@@ -392,3 +422,162 @@ class PPOLagrangianConfig(PPOConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         _in_phase(self, "the safe-RL cost restarts all plants' trials at once")
+
+
+@dataclass(frozen=True)
+class SACConfig(RLIOConfig):
+    """``sac``: stable-baselines3 SAC on the env (the ``rl`` extra), off-policy with a replay
+    buffer. The discount is a horizon in seconds, as PPO's (γ = 1 − dt · rl_repeat /
+    sac_horizon); the entropy coefficient is tuned by SB3 towards its target entropy, from
+    ``sac_ent_init``.
+
+    SAC's cost is its gradient steps, not the env: the budget that fits the machine is set by
+    the updates per collected sample (``sac_gradient_steps`` every
+    ``sac_train_freq`` vector steps of ``sac_envs`` plants, each policy step ``rl_repeat`` env
+    steps); the defaults' ratio and action repeat were chosen on the default (dev) task
+    (docs/rl.md, docs/ledger.md); the rest are SB3's SAC defaults.
+
+    The policy-IO fields (``rl_*``) are :class:`RLIOConfig`'s.
+
+    Attributes:
+        sac_steps: training env steps per seed, ≥ 1.
+        sac_envs: parallel envs (plants trained side by side), in [1, 4096].
+        sac_stagger: run the training plants' trials out of phase
+            (:class:`~agents.rl.sb3.PolicyVecEnv`); a plain policy's setting (a residual base
+            restarts all plants at once).
+        sac_lr: the learning rate of the actor, the critics and the entropy coefficient, in
+            (0, 1].
+        sac_buffer: the replay buffer's size [transitions], ≥ 1.
+        sac_batch: the minibatch size, ≥ 1.
+        sac_learning_starts: transitions collected before the first update, ≥ 0.
+        sac_train_freq: vector steps (one policy step of every plant) between updates, ≥ 1.
+        sac_gradient_steps: gradient steps per update, ≥ 1.
+        sac_horizon: the discount horizon [s], in (0, 1000].
+        sac_tau: the target networks' soft-update coefficient, in (0, 1].
+        sac_ent_init: the entropy coefficient's initial value, in (0, 100].
+        sac_net_arch: the MLPs' hidden layer sizes, each in [1, 4096].
+        sac_activation: the MLPs' activation, ``"tanh"`` or ``"relu"``.
+        sac_eval_trials: the evaluation interval during training, in trials' worth of training
+            env steps, ≥ 1.
+        sac_search_steps: env steps of the design-time runs behind these defaults, ≥ 0:
+            recorded beside every seed's budget (``info["search_steps"]``), not in it.
+    """
+
+    rl_repeat: int = setting(5, "env steps each policy action is held (action repeat)", low=1)
+    sac_steps: int = setting(1_000_000, "SAC training env steps per seed", low=1)
+    sac_envs: int = setting(64, "SAC parallel envs", low=1, high=4096)
+    sac_stagger: bool = setting(
+        True, "SAC: run the training plants' trials out of phase (plain policies only)"
+    )
+    sac_lr: float = setting(3e-4, "SAC learning rate", low=0.0, low_open=True, high=1.0)
+    sac_buffer: int = setting(1_000_000, "SAC replay buffer size [transitions]", low=1)
+    sac_batch: int = setting(256, "SAC minibatch size", low=1)
+    sac_learning_starts: int = setting(
+        10_000, "SAC transitions collected before the first update", low=0
+    )
+    sac_train_freq: int = setting(1, "SAC vector steps between updates", low=1)
+    sac_gradient_steps: int = setting(4, "SAC gradient steps per update", low=1)
+    sac_horizon: float = setting(
+        0.2, "SAC discount horizon", unit="s", low=0.0, low_open=True, high=1000.0
+    )
+    sac_tau: float = setting(
+        0.005, "SAC target networks' soft-update coefficient", low=0.0, low_open=True, high=1.0
+    )
+    sac_ent_init: float = setting(
+        1.0, "SAC entropy coefficient's initial value", low=0.0, low_open=True, high=100.0
+    )
+    sac_net_arch: tuple[int, ...] = setting(
+        (256, 256), "SAC MLP hidden layer sizes", low=1, high=4096
+    )
+    sac_activation: str = setting("relu", "SAC MLP activation", choices=("tanh", "relu"))
+    sac_eval_trials: int = setting(
+        25, "SAC evaluation interval in trials' worth of training steps", low=1
+    )
+    sac_search_steps: int = setting(
+        0,
+        "env steps of the design-time runs behind these defaults (recorded beside every "
+        "seed's budget, not in it)",
+        low=0,
+    )
+
+    def check(self, task: Any) -> None:
+        """Raise ValueError if a horizon does not fit in ``task``'s trial
+        (:meth:`RLIOConfig.check`) or staggered trials are asked of a trial that is not a whole
+        number of policy steps.
+
+        Args:
+            task: the trial configuration (its ``n_steps`` and ``dt`` are read).
+        """
+        _check_stagger(self, "sac_stagger", task)
+
+    def gamma(self, dt: float) -> float:
+        """The discount per policy step for sample time ``dt`` [s].
+
+        Args:
+            dt: the env's sample time [s].
+
+        Returns:
+            γ = max(0, 1 − dt · rl_repeat / sac_horizon).
+        """
+        return max(0.0, 1.0 - dt * self.rl_repeat / self.sac_horizon)
+
+    def sb3_kwargs(self, dt: float = 1.0e-3) -> dict[str, Any]:
+        """Keyword arguments of ``stable_baselines3.SAC`` (besides policy, env and seed) for
+        sample time ``dt`` [s].
+
+        Args:
+            dt: the env's sample time [s] (sets ``gamma``).
+
+        Returns:
+            The keyword arguments (``policy_kwargs["activation_fn"]`` by name, as
+            :meth:`PPOConfig.sb3_kwargs`).
+        """
+        return {
+            "learning_rate": self.sac_lr,
+            "buffer_size": self.sac_buffer,
+            "batch_size": self.sac_batch,
+            "learning_starts": self.sac_learning_starts,
+            "train_freq": self.sac_train_freq,
+            "gradient_steps": self.sac_gradient_steps,
+            "gamma": self.gamma(dt),
+            "tau": self.sac_tau,
+            "ent_coef": f"auto_{self.sac_ent_init:g}",
+            "policy_kwargs": {
+                "net_arch": list(self.sac_net_arch),
+                "activation_fn": self.sac_activation,
+            },
+        }
+
+
+@dataclass(frozen=True)
+class SACResidualConfig(SACConfig):
+    """``sac-residual``: SAC whose action is added to a feedback loop's command (residual RL),
+    the loop under it (``sac-residual@LOOP``, default the force loop) built by its own recipe
+    and counted, as ``ppo-residual``'s. Its policy IO is ``ppo-residual``'s searched one (a 5 ms
+    action hold and a 50 ms reference preview); its SAC settings are ``sac``'s.
+
+    The fields are :class:`SACConfig`'s (and :class:`RLIOConfig`'s); these defaults differ:
+
+    Attributes:
+        rl_preview: reference preview horizon beyond the env's one step [s], ≥ 0; default
+            0.05 s (``ppo-residual``'s).
+        sac_stagger: must stay False (the base restarts all its plants at once).
+    """
+
+    rl_preview: float = setting(
+        0.05,
+        "reference preview horizon beyond the env's one step (0: none)",
+        unit="s",
+        low=0.0,
+    )
+    sac_stagger: bool = setting(
+        False, "SAC: run the training plants' trials out of phase (plain policies only)"
+    )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.sac_stagger:
+            raise ValueError(
+                "SACResidualConfig.sac_stagger must be False: the residual's base restarts all "
+                "its plants at once"
+            )
