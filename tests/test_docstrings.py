@@ -41,7 +41,9 @@ NOT_YET_REASON = "arguments not yet documented"
 
 #: modules that need an optional extra to import: skipped per test without it
 OPTIONAL = {
+    "agents.rl.cross_trial": "stable_baselines3",
     "agents.rl.ppo": "stable_baselines3",
+    "agents.rl.sac": "stable_baselines3",
     "agents.rl.sb3": "stable_baselines3",
     "pneumatic_gym.sb3": "stable_baselines3",
 }

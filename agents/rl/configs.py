@@ -11,6 +11,7 @@ from agents.core.settings import MethodConfig, setting
 
 __all__ = [
     "SEARCH_LAYOUT",
+    "CrossTrialConfig",
     "PPOConfig",
     "PPOLagrangianConfig",
     "PPOResidualConfig",
@@ -581,3 +582,56 @@ class SACResidualConfig(SACConfig):
                 "SACResidualConfig.sac_stagger must be False: the residual's base restarts all "
                 "its plants at once"
             )
+
+
+@dataclass(frozen=True)
+class CrossTrialConfig(MethodConfig):
+    """The cross-trial learner (:mod:`agents.rl.cross_trial`): an RL policy whose step is one
+    trial and whose action is the next trial's feedforward correction, local to a window and
+    shared by every window, trained with stable-baselines3 PPO.
+
+    Attributes:
+        ct_window: the window length [s], in (0, 10]: the correction's knots and the
+            features' resolution.
+        ct_neighbours: windows w on each side a window's features span, in [0, 20].
+        ct_gain: the largest correction per trial, in units of the plant's trial-1 RMS of the
+            loop's feedback part, in (0, 10].
+        ct_trials: trials per training episode (from u^l = 0), in [2, 1000].
+        ct_plants: plants per training task, in [1, 256].
+        ct_episodes: training episodes per task, ≥ 1.
+        ct_episodes_per_update: episodes per PPO rollout, ≥ 1.
+        ct_lr: PPO's learning rate, in (0, 1].
+        ct_batch: PPO's minibatch size [transitions], ≥ 1.
+        ct_epochs: PPO's epochs per update, in [1, 1000].
+        ct_gamma: the discount per trial, in [0, 1].
+        ct_net_arch: the MLP's hidden layer sizes, each in [1, 4096].
+        ct_log_std_init: the initial log-std of the policy's Gaussian, in [-20, 2].
+    """
+
+    ct_window: float = setting(
+        0.05, "cross-trial: window length", unit="s", low=0.0, low_open=True, high=10.0
+    )
+    ct_neighbours: int = setting(
+        2, "cross-trial: windows each side a window's features span", low=0, high=20
+    )
+    ct_gain: float = setting(
+        0.5,
+        "cross-trial: largest correction per trial, in trial-1 RMS of the feedback part",
+        low=0.0,
+        low_open=True,
+        high=10.0,
+    )
+    ct_trials: int = setting(20, "cross-trial: trials per training episode", low=2, high=1000)
+    ct_plants: int = setting(1, "cross-trial: plants per training task", low=1, high=256)
+    ct_episodes: int = setting(8, "cross-trial: training episodes per task", low=1)
+    ct_episodes_per_update: int = setting(1, "cross-trial: episodes per PPO rollout", low=1)
+    ct_lr: float = setting(3e-4, "cross-trial: PPO learning rate", low=0.0, low_open=True, high=1.0)
+    ct_batch: int = setting(4096, "cross-trial: PPO minibatch size", low=1)
+    ct_epochs: int = setting(10, "cross-trial: PPO epochs per update", low=1, high=1000)
+    ct_gamma: float = setting(0.9, "cross-trial: discount per trial", low=0.0, high=1.0)
+    ct_net_arch: tuple[int, ...] = setting(
+        (64, 64), "cross-trial: MLP hidden layer sizes", low=1, high=4096
+    )
+    ct_log_std_init: float = setting(
+        -1.0, "cross-trial: initial log-std of the policy", low=-20, high=2
+    )

@@ -1,0 +1,99 @@
+"""The cross-trial learner (agents.rl.cross_trial): its window basis, its local features, its
+training env's transitions and counting, and the trained law as an ILC agent on a loop."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import pneumatic_gym  # noqa: F401
+from agents.core.agent import run_trials
+from agents.core.rig import Rig
+from agents.rl.configs import CrossTrialConfig
+from pneumatic_gym.config import TrialConfig
+from tests.conftest import requires_sb3
+
+TASK = TrialConfig(duration=0.5)
+
+
+@requires_sb3
+def test_windows_average_and_interpolate_back() -> None:
+    from agents.rl.cross_trial import WindowBasis
+
+    b = WindowBasis(500, 1e-3, 0.05)
+    assert b.m == 10 and b.edges[0] == 0 and b.edges[-1] == 500
+    x = np.arange(1000.0).reshape(2, 500)
+    np.testing.assert_allclose(b.means(x)[0], [24.5 + 50 * j for j in range(10)])
+    # a linear profile is its own interpolation between the window centres
+    np.testing.assert_allclose(b.expand(b.means(x))[:, 25:475], x[:, 25:475])
+    np.testing.assert_allclose(b.expand(np.ones((1, 10))), 1.0)
+
+
+@requires_sb3
+def test_a_windows_features_are_its_neighbourhood_edge_padded_and_clipped() -> None:
+    from agents.rl.cross_trial import local_features
+
+    e = np.array([[1.0, 2.0, 3.0]])
+    f = local_features([e, 100 * e], 1)
+    assert f.shape == (3, 6)
+    np.testing.assert_array_equal(f[0], [1, 1, 2, 10, 10, 10])  # 100, 200 clipped to 10
+    np.testing.assert_array_equal(f[2, :3], [2, 3, 3])
+
+
+def test_cross_trial_settings_are_validated() -> None:
+    with pytest.raises(ValueError, match="ct_trials"):
+        CrossTrialConfig(ct_trials=1)
+    with pytest.raises(ValueError, match="ct_gain"):
+        CrossTrialConfig(ct_gain=0.0)
+
+
+@requires_sb3
+def test_the_env_counts_every_trial_and_restarts_after_the_episode() -> None:
+    from agents.controllers.pid import PID
+    from agents.rl.cross_trial import CrossTrialVecEnv, LoopParts
+
+    cfg = CrossTrialConfig(ct_trials=3, ct_plants=2)
+    rig = Rig(TASK)
+    loop = LoopParts(lambda b: PID(20.0, 0.0, 0.5), None, 1.0)
+    env = CrossTrialVecEnv([rig], [loop], cfg, seed=0)
+    assert env.num_envs == 2 * 10
+    obs = env.reset()
+    assert obs.shape == (20, 15) and rig.env_steps == 2 * TASK.n_steps
+    g = env.groups[0]
+    _, r, done, _ = env.step(np.zeros((20, 1)))
+    assert not done.any() and r.shape == (20,) and np.all(r <= 0)
+    np.testing.assert_array_equal(g.agent.u_l, 0.0)  # zero actions: no correction
+    _, _, done, infos = env.step(np.ones((20, 1)))
+    # the episode's third trial ended it: a time limit, with the terminal features; restarted
+    assert done.all() and infos[0]["TimeLimit.truncated"]
+    assert infos[0]["terminal_observation"].shape == (15,)
+    np.testing.assert_array_equal(g.agent.u_l, 0.0)
+    assert g.last_ratio is not None and g.last_ratio.shape == (2,)
+    assert rig.env_steps == 4 * 2 * TASK.n_steps  # 3 trials and the next episode's first
+    env.close()
+
+
+@requires_sb3
+def test_a_trained_law_runs_as_an_ilc_agent_and_its_gain_bounds_the_step() -> None:
+    from agents.controllers.pid import PID
+    from agents.rl.cross_trial import CrossTrialAgent, LoopParts, train_cross_trial
+
+    cfg = CrossTrialConfig(ct_trials=3, ct_episodes=2, ct_batch=64, ct_epochs=1)
+    rig = Rig(TASK)
+    loop = LoopParts(lambda b: PID(20.0, 0.0, 0.5), None, 1.0)
+    res = train_cross_trial([rig], [loop], cfg, seed=0)
+    assert res.env_steps == rig.env_steps == 2 * 3 * TASK.n_steps + TASK.n_steps
+    assert len(res.curve) >= 1
+    full = CrossTrialAgent(
+        lambda f: np.ones(len(f)), cfg, PID(20.0, 0.0, 0.5), n_steps=TASK.n_steps,
+        dt=TASK.dt,
+    )  # fmt: skip
+    env = gym.make("PneumaticServo-v0", config=TASK)
+    run_trials(env, full, 2, seed=1, keep="none")
+    # after trial 1 the profile moved by at most ct_gain x the trial-1 RMS of u^f per trial
+    step = np.abs(full.u_l).max()
+    assert 0 < step <= 2 * cfg.ct_gain * full._law.u_scale[0] + 1e-12
+    agent = CrossTrialAgent(res.policy, cfg, PID(20.0, 0.0, 0.5), n_steps=TASK.n_steps, dt=TASK.dt)
+    h = run_trials(env, agent, 3, seed=1, keep="none")
+    assert np.all(np.isfinite(h.rms_true))
