@@ -166,6 +166,35 @@ def summarize(out: Path, seeds: int, split: str) -> dict[str, Any]:
     return {"tasks": table, "env_steps": steps | {"total": sum(steps.values())}, "seeds": len(runs)}
 
 
+def markdown(summary: dict[str, Any]) -> str:
+    """The summary's table: per task the law's true RMS at trials 1, 10 and 30 (mean over the
+    seeds), every seed's trial-10-over-trial-1 ratio and the peers' trial 10.
+
+    Args:
+        summary: :func:`summarize`'s result (``summary.json``).
+
+    Returns:
+        A Markdown table.
+    """
+    names = {"q-ilc-force": "Q-ILC", "wilc-force": "WILC", "wilc-tf": "TF-WILC"}
+    lines = [
+        "| task | trial 1 [mm] | trial 10 [mm] | trial 30 [mm] | trial 10 / trial 1, per seed | "
+        + " | ".join(f"{names[m]} trial 10 [mm]" for m in PEERS)
+        + " |",
+        "|---|---:|---:|---:|---|" + "---:|" * len(PEERS),
+    ]
+    for task, row in summary["tasks"].items():
+        cells = [
+            f"{1e3 * row[f'trial{k}_m']['mean']:.3f}" if f"trial{k}_m" in row else "–" for k in READ
+        ]
+        ratio = " / ".join(f"{v:.2f}" for v in row["ratio10"])
+        peer = [
+            f"{1e3 * row['peers'][m]['trial10_m']:.3f}" if m in row["peers"] else "–" for m in PEERS
+        ]
+        lines.append(f"| {task} | {' | '.join(cells)} | {ratio} | {' | '.join(peer)} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run (resumable), print the table and write ``summary.json``.
 
@@ -208,16 +237,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"wrote {path}", flush=True)
     summary = summarize(args.out, args.seeds, args.split)
     write_json(args.out / "summary.json", {"argv": argv, "split": args.split} | summary)
-    print("| task | trial 1 | trial 10 | trial 30 | t10 / t1 (seeds) | Q-ILC t10 | WILC t10 "
-          "| TF-WILC t10 |")  # fmt: skip
-    print("|---|---:|---:|---:|---|---:|---:|---:|")
-    for task, row in summary["tasks"].items():
-        cells = [f"{1e3 * row[f'trial{k}_m']['mean']:.3f}" for k in READ if f"trial{k}_m" in row]
-        ratio = " / ".join(f"{v:.2f}" for v in row["ratio10"])
-        peer = [
-            f"{1e3 * row['peers'][m]['trial10_m']:.3f}" if m in row["peers"] else "–" for m in PEERS
-        ]
-        print(f"| {task} | {' | '.join(cells)} | {ratio} | {' | '.join(peer)} |")
+    print(markdown(summary))
     return 0
 
 

@@ -113,6 +113,7 @@ OBSERVER_ROWS = (
 RL_ROWS = (
     ("PPO, tuned", "rl_ppo", "ppo"),
     ("PPO, tuned, 128 staggered plants", "rl_ppo_staggered", "ppo"),
+    ("PPO, tuned, 128 staggered plants, 16 M steps", "rl_ppo_16m", "ppo"),
     ("residual PPO on the force loop", "rl_residual", "ppo-residual"),
     ("residual PPO on the force loop + trial memory", "rl_memory", "ppo-residual"),
     ("residual PPO on the fuzzy PD", "rl_residual_fuzzy", "ppo-residual"),
@@ -129,7 +130,7 @@ VALVE_RUNS = (
 #: the feedback law each RL row is judged against (its base; plain PPO: none)
 RL_BASE = {"rl_residual": "force-pd", "rl_memory": "force-pd", "rl_residual_fuzzy": "fuzzy-pd"}
 #: training budgets at which the RL rows' curves are read [env steps]
-RL_BUDGETS = (500_000, 1_000_000, 2_000_000, 4_000_000)
+RL_BUDGETS = (500_000, 1_000_000, 2_000_000, 4_000_000, 8_000_000, 16_000_000)
 #: the methods whose diagnosis of the default task the README shows, in table order
 DIAGNOSED = (
     "zn-pid",
@@ -573,8 +574,9 @@ def steps_to(row: dict[str, Any], target: float) -> int | None:
 def _rl() -> str:
     lines = [
         "| RL row | seeds | RMS at trial 30 [mm], mean (min–max) | its base alone | below the grid "
-        "PID in every seed | RMS after 0.5 / 1 / 2 / 4 M training steps [mm] | env steps to 1 / "
-        "0.5 mm (base counted, search beside) | u > 50 Hz |",
+        f"PID in every seed | RMS after {' / '.join(f'{b / 1e6:g}' for b in RL_BUDGETS)} M "
+        "training steps [mm] | env steps to 1 / 0.5 mm (base counted, search beside) | "
+        "u > 50 Hz |",
         "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rl_rows():

@@ -633,7 +633,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 5
+    assert len(rows) == 6
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -645,6 +645,30 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
     assert not all(x < min(res["grid_rms30_m"]) for x in stag["rms30_m"])
     assert all(curve_at(c, b) is not None for c in stag["curves"] for b in (500_000, 4_000_000))
     assert all(r["seeds"] >= 3 for r in by.values())
+
+
+def test_the_16m_ppo_curve_levels_off_as_docs_rl_says() -> None:
+    from benchmarks.readme import curve_at, rl_rows
+
+    by = {r["label"]: r for r in rl_rows()}
+    long, short = (
+        by["PPO, tuned, 128 staggered plants, 16 M steps"],
+        by["PPO, tuned, 128 staggered plants"],
+    )
+    v = 1e3 * np.array(long["rms30_m"])
+    at = [1e3 * np.mean([curve_at(c, b) for c in long["curves"]]) for b in (4e6, 8e6, 16e6)]
+    flat = " ".join(RL.between("rl").split())
+    assert (
+        f"levels off: {v.mean():.3f} mm ({v.min():.3f}–{v.max():.3f}, 3 seeds) at trial 30" in flat
+    )
+    assert f"curve {at[0]:.2f} / {at[1]:.2f} / {at[2]:.2f} mm (mean of seeds)" in flat
+    # "its first 4 M steps are the 4 M row's": the same curve points
+    for a, b in zip(long["curves"], short["curves"], strict=True):
+        assert a[: len(b) - 1] == b[: len(b) - 1]
+    assert sorted(v)[0] < 1.0 < sorted(v)[1] and f"one falls to {v.min():.3f} mm" in flat
+    grid = 1e3 * min(long["grid_rms30_m"])
+    assert v.mean() < grid and sum(x < grid for x in v) == 1  # "two of the three are not"
+    assert f"bang-bang ({long['u_high']:.3f} above 50 Hz)" in flat
 
 
 def test_readme_generalization_claims_match_the_run() -> None:
