@@ -1315,6 +1315,44 @@ METHODS: list[dict[str, Any]] = [
         ],
     },
     {
+        "method": "sac",
+        "budgets": [
+            {
+                "row": "sac (sac_dev_g4, seed 0)",
+                "steps": 1_044_000,
+                "note": "not a default row (no quick-run figure): its run on the default task "
+                "with --sac-steps 1000000",
+                "sources": [
+                    {
+                        "file": "benchmarks/figures/sac_dev_g4/results.json",
+                        "path": "runs[method=sac,task=default,seed=0].tuning_steps",
+                        "agg": "one",
+                    }
+                ],
+            },
+            {
+                "row": "sac-residual (sac_dev_g4, seed 0)",
+                "steps": 1_172_080,
+                "note": "its training, evaluation trials and its force-pd base's tuning",
+                "sources": [
+                    {
+                        "file": "benchmarks/figures/sac_dev_g4/results.json",
+                        "path": "runs[method=sac-residual,task=default,seed=0].tuning_steps",
+                        "agg": "one",
+                    }
+                ],
+            },
+        ],
+        "defaults": [
+            (
+                "its hyperparameters",
+                "SB3's SAC defaults, with 64 staggered plants, a 5 ms action hold and 4 gradient "
+                "steps per vector step, set by reasoning; no search (sac_search_steps 0)",
+            ),
+        ],
+        "runs": [],
+    },
+    {
         "method": "oracle",
         "budgets": [
             {

@@ -117,6 +117,8 @@ RL_ROWS = (
     ("residual PPO on the force loop", "rl_residual", "ppo-residual"),
     ("residual PPO on the force loop + trial memory", "rl_memory", "ppo-residual"),
     ("residual PPO on the fuzzy PD", "rl_residual_fuzzy", "ppo-residual"),
+    ("SAC, 64 staggered plants", "sac_dev_g4", "sac"),
+    ("residual SAC on the force loop", "sac_dev_g4", "sac-residual"),
 )
 #: the valve-safe residual's runs on the default task: (committed run, what it changes)
 VALVE_RUNS = (
@@ -127,8 +129,13 @@ VALVE_RUNS = (
     ("rl_residual_du01", "`--rl-du-cost 0.1`"),
     ("rl_residual_du05", "`--rl-du-cost 0.5`"),
 )
-#: the feedback law each RL row is judged against (its base; plain PPO: none)
-RL_BASE = {"rl_residual": "force-pd", "rl_memory": "force-pd", "rl_residual_fuzzy": "fuzzy-pd"}
+#: the feedback law each RL row is judged against, per (run, method): its base (plain rows: none)
+RL_BASE = {
+    ("rl_residual", "ppo-residual"): "force-pd",
+    ("rl_memory", "ppo-residual"): "force-pd",
+    ("rl_residual_fuzzy", "ppo-residual"): "fuzzy-pd",
+    ("sac_dev_g4", "sac-residual"): "force-pd",
+}
 #: training budgets at which the RL rows' curves are read [env steps]
 RL_BUDGETS = (500_000, 1_000_000, 2_000_000, 4_000_000, 8_000_000, 16_000_000)
 #: the methods whose diagnosis of the default task the README shows, in table order
@@ -527,7 +534,7 @@ def rl_rows() -> list[dict[str, Any]]:
             return sorted((r for r in rows if r["method"] == m), key=lambda r: r["seed"])
 
         mine = of(method)
-        base = RL_BASE.get(run)
+        base = RL_BASE.get((run, method))
         # the base ran in the same run, or else in the residual run
         base_rows = (of(base) or [r for r in reference if r["method"] == base]) if base else []
         info = mine[0]["info"]

@@ -633,7 +633,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 6
+    assert len(rows) == 8
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -644,7 +644,46 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
     stag = by["PPO, tuned, 128 staggered plants"]
     assert not all(x < min(res["grid_rms30_m"]) for x in stag["rms30_m"])
     assert all(curve_at(c, b) is not None for c in stag["curves"] for b in (500_000, 4_000_000))
-    assert all(r["seeds"] >= 3 for r in by.values())
+    assert all(r["seeds"] >= 3 for r in by.values() if r["method"].startswith("ppo"))
+
+
+def test_the_sac_rows_are_as_docs_rl_says() -> None:
+    from benchmarks.readme import curve_at, rl_rows
+
+    by = {r["label"]: r for r in rl_rows()}
+    plain, res = by["SAC, 64 staggered plants"], by["residual SAC on the force loop"]
+    stag = by["PPO, tuned, 128 staggered plants"]
+    ppo_res = by["residual PPO on the force loop"]
+    flat = " ".join(RL.between("sac").split())
+
+    def mm(r: dict) -> str:
+        v = 1e3 * np.array(r["rms30_m"])
+        return f"{v.mean():.3f} mm ({v.min():.3f}–{v.max():.3f})"
+
+    assert plain["seeds"] == res["seeds"] == 2
+    assert all(abs(c[-1][0] - 1e6) < 2e4 for c in plain["curves"] + res["curves"])
+    half = 1e3 * np.mean([curve_at(c, 500_000) for c in plain["curves"]])
+    ppo1 = 1e3 * np.mean([curve_at(c, 1_000_000) for c in stag["curves"]])
+    assert f"Plain SAC is at {mm(plain)} after 1 M steps" in flat
+    assert f"({half:.2f} mm at 0.5 M); plain PPO was at {ppo1:.2f} mm at 1 M" in flat
+    assert (
+        f"smooth, {plain['u_high']:.3f} RMS above 50 Hz against PPO's {stag['u_high']:.3f}" in flat
+    )
+    assert f"ends at {mm(res)}**, below its base's {1e3 * res['base_rms30_m']:.3f} mm" in flat
+    assert f"above residual PPO's {1e3 * np.mean(ppo_res['rms30_m']):.3f} mm" in flat
+    assert np.mean(res["rms30_m"]) > np.mean(ppo_res["rms30_m"])
+    assert f"({res['u_high']:.3f} above 50 Hz)" in flat and res["u_high"] > 0.05
+    runs = [
+        r
+        for r in json.loads((ROOT / "benchmarks/figures/sac_dev_g4/results.json").read_text())[
+            "runs"
+        ]
+    ]
+    speed = [r["info"]["train_steps_per_s"] for r in runs]
+    assert f"{min(speed):,.0f}–{max(speed):,.0f} env steps per second" in flat
+    from agents.rl.configs import SACConfig
+
+    assert SACConfig().sac_search_steps == 0  # "not searched"
 
 
 def test_the_16m_ppo_curve_levels_off_as_docs_rl_says() -> None:

@@ -432,11 +432,14 @@ class SACConfig(RLIOConfig):
     sac_horizon); the entropy coefficient is tuned by SB3 towards its target entropy, from
     ``sac_ent_init``.
 
-    SAC's cost is its gradient steps, not the env: the budget that fits the machine is set by
-    the updates per collected sample (``sac_gradient_steps`` every
-    ``sac_train_freq`` vector steps of ``sac_envs`` plants, each policy step ``rl_repeat`` env
-    steps); the defaults' ratio and action repeat were chosen on the default (dev) task
-    (docs/rl.md, docs/ledger.md); the rest are SB3's SAC defaults.
+    SAC's cost is its gradient steps, not the env: what fits the machine is set by the updates
+    per collected sample (``sac_gradient_steps`` every ``sac_train_freq`` vector steps of
+    ``sac_envs`` plants, each policy step ``rl_repeat`` env steps). The defaults are set by
+    reasoning, not searched: SB3's SAC defaults (lr 3e-4, batch 256, τ 0.005, (256, 256) ReLU,
+    entropy tuned from 1), with 64 staggered plants, ``ppo-residual``'s 5 ms action hold and 4
+    gradient steps per vector step (one per 16 transitions), at which 1 M env steps train in
+    minutes on one core; ``sac_search_steps`` is 0. Their rows (2 seeds, 1 M steps, default
+    task) are on docs/rl.md.
 
     The policy-IO fields (``rl_*``) are :class:`RLIOConfig`'s.
 
