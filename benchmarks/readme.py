@@ -48,6 +48,8 @@ SOURCES = {
     "rl_throughput": FIGURES / "speed" / "rl_throughput.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
+    "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
+    "cross_trial_test": FIGURES / "cross_trial_test" / "summary.json",
     "bench": FIGURES / "full" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
     "stribeck": FIGURES / "stribeck" / "results.json",
@@ -648,6 +650,12 @@ def _rl_valve() -> str:
     return "\n".join(lines)
 
 
+def _cross_trial(name: str) -> str:
+    from benchmarks.cross_trial import markdown
+
+    return markdown(_load(name))
+
+
 def _generalization() -> str:
     from benchmarks.generalization import markdown
 
@@ -1144,6 +1152,8 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "rl_throughput": _rl_throughput,
     "ppo_layout": _ppo_layout,
     "rl_valve": _rl_valve,
+    "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),
+    "cross_trial_test": lambda: _cross_trial("cross_trial_test"),
     "bench": _bench,
     "suite": _suite,
     "stribeck": _stribeck,

@@ -1680,3 +1680,36 @@ def test_rl_valve_claims_match_the_runs() -> None:
 
     cfg = PPOResidualConfig()
     assert cfg.rl_action_tau == 0 and cfg.rl_du_cost == 0
+
+
+def test_the_cross_trial_design_check_is_as_docs_rl_says() -> None:
+    d = json.loads((ROOT / "benchmarks/figures/cross_trial_dev/summary.json").read_text())
+    flat = " ".join(RL.between("cross_trial_dev").split())
+    rows = d["tasks"]
+    assert d["seeds"] == 1 and len(rows) == 16
+    ratio = {t: r["ratio10"][0] for t, r in rows.items()}
+    assert all(v < 1 for v in ratio.values()) and sum(v <= 0.5 for v in ratio.values()) == 10
+    assert "on all 16 dev tasks, to half or less on 10 of them" in flat
+    worst = sorted(ratio, key=ratio.get)[-2:]
+    assert worst == ["stroke-cap-end", "valve-lag-8ms"]
+    assert f"(`valve-lag-8ms`, {ratio['valve-lag-8ms']:.2f})" in flat
+    assert f"cap end ({ratio['stroke-cap-end']:.2f})" in flat
+    peer = {t: r for t, r in rows.items() if "q-ilc-force" in r["peers"]}
+    diff = {
+        t: r["trial10_m"]["mean"] - r["peers"]["q-ilc-force"]["trial10_m"] for t, r in peer.items()
+    }
+    below = sorted(t for t, v in diff.items() if v < 0)
+    assert len(peer) == 13 and f"below Q-ILC's on {len(below)}" in flat
+    assert all(f"`{t}`" in flat for t in below)
+    assert max(diff.values()) <= 3e-5 and "at most 0.03 mm above it on the other 8" in flat
+    nd = rows["nonrep-drift"]
+    assert (
+        f"{1e3 * nd['trial10_m']['mean']:.3f} against "
+        f"{1e3 * nd['peers']['q-ilc-force']['trial10_m']:.3f} mm" in flat
+    )
+    up = sorted(t for t, r in rows.items() if r["trial30_m"]["mean"] > 1.2 * r["trial10_m"]["mean"])
+    assert up == ["amp-3mm", "nonrep-drift", "shape-s-curve"] and "back up on three tasks" in flat
+    sc = rows["shape-s-curve"]
+    assert f"{1e3 * sc['trial10_m']['mean']:.3f} → {1e3 * sc['trial30_m']['mean']:.3f} mm" in flat
+    steps = d["env_steps"]
+    assert RL.claim(f"{steps['total'] / 1e6:.2f} M env steps")
