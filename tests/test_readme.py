@@ -1713,3 +1713,81 @@ def test_the_cross_trial_design_check_is_as_docs_rl_says() -> None:
     assert f"{1e3 * sc['trial10_m']['mean']:.3f} → {1e3 * sc['trial30_m']['mean']:.3f} mm" in flat
     steps = d["env_steps"]
     assert RL.claim(f"{steps['total'] / 1e6:.2f} M env steps")
+
+
+def test_the_cross_trial_test_split_is_as_docs_rl_says() -> None:
+    d = json.loads((ROOT / "benchmarks/figures/cross_trial_test/summary.json").read_text())
+    flat = " ".join(RL.between("cross_trial_test").split())
+    rows = d["tasks"]
+    assert d["seeds"] == 3 and len(rows) == 12
+    assert RL.claim(f"{d['env_steps']['total'] / 1e6:.2f} M env steps: 3")
+    ok = sorted(t for t, r in rows.items() if max(r["ratio10"]) <= 0.5)
+    miss = sorted(set(rows) - set(ok))
+    assert len(ok) == 9 and miss == ["mismatch-friction", "nonrep-pulses", "valve-lag-5ms"]
+    assert "at most half of trial 1 in every seed on 9 of the 12 test tasks" in flat
+
+    def span(t: str) -> str:
+        v = rows[t]["ratio10"]
+        return f"{min(v):.2f}–{max(v):.2f}"
+
+    assert f"down to {span('freq-1hz')} of it on `freq-1hz`" in flat
+    assert f"({span('valve-lag-5ms')} in every seed" in flat
+    assert min(rows["valve-lag-5ms"]["ratio10"]) > 0.5
+    seeds = [
+        json.loads((ROOT / f"benchmarks/figures/cross_trial_test/seed{s}.json").read_text())
+        for s in range(3)
+    ]
+    np_ = [s["tasks"]["nonrep-pulses"]["rms_true_m"] for s in seeds]
+    bad = max(range(3), key=lambda i: np_[i][9] / np_[i][0])
+    others = [np_[i] for i in range(3) if i != bad]
+    t1 = sorted(1e3 * o[0] for o in others)
+    r = sorted(o[9] / o[0] for o in others)
+    assert (
+        f"{np_[bad][9] / np_[bad][0]:.2f} on the seed whose trial 1 was {1e3 * np_[bad][0]:.3f} "
+        f"mm against {t1[0]:.3f}–{t1[1]:.3f} mm on the others, {r[0]:.2f}–{r[1]:.2f} on those"
+        in flat
+    )
+    mf = rows["mismatch-friction"]["ratio10"]
+    assert sum(v > 0.5 for v in mf) == 1 and f"on one seed ({max(mf):.2f})" in flat
+    peer = {t: r for t, r in rows.items() if r["peers"]}
+    assert len(peer) == 9
+
+    def below(m: str) -> list[str]:
+        return sorted(
+            t for t, r in peer.items() if r["trial10_m"]["mean"] < r["peers"][m]["trial10_m"]
+        )
+
+    assert (
+        len(below("wilc-force")) == 9 and "below WILC's (eq.(5) on the force loop) on all 9" in flat
+    )
+    assert f"below TF-WILC's on {len(below('wilc-tf'))}" in flat
+    q = below("q-ilc-force")
+    assert q == ["mismatch-friction", "noise-50um", "nonrep-pulses"]
+    assert f"below Q-ILC's on {len(q)}" in flat and all(f"`{t}`" in flat for t in q)
+    m = rows["mismatch-friction"]
+    assert (
+        f"{1e3 * m['trial10_m']['mean']:.3f} against "
+        f"{1e3 * m['peers']['q-ilc-force']['trial10_m']:.3f} mm" in flat
+    )
+    tz = rows["shape-trapezoid"]
+    a, b = tz["trial10_m"]["mean"], tz["peers"]["q-ilc-force"]["trial10_m"]
+    worst = max(
+        (t for t in peer if t not in q),
+        key=lambda t: peer[t]["trial10_m"]["mean"] / peer[t]["peers"]["q-ilc-force"]["trial10_m"],
+    )
+    assert (
+        worst == "shape-trapezoid"
+        and f"by {a / b:.1f}× on `shape-trapezoid` ({1e3 * a:.3f} against {1e3 * b:.3f} mm)" in flat
+    )
+    train = seeds[0]["train_steps"] + seeds[0]["train_loop_steps"]
+    assert all(s["train_steps"] + s["train_loop_steps"] == train for s in seeds)
+    assert f"{train / 1e6:.2f} M env steps per seed on the dev tasks" in flat
+    p = rows["nonrep-pulses"]
+    qp = p["peers"]["q-ilc-force"]
+    assert (
+        f"({1e3 * p['trial10_m']['mean']:.3f} mm at trial 10, {1e3 * p['trial30_m']['mean']:.3f} "
+        f"mm at trial 30)"
+        in flat
+        and f"(Q-ILC {1e3 * qp['trial10_m']:.3f} → {1e3 * qp['trial30_m']:.3f} mm)" in flat
+    )
+    assert all(r["trial30_m"] > r["trial10_m"] for r in p["peers"].values())
