@@ -5,7 +5,7 @@ hyperparameters of PPO and SAC. One frozen, validated group per method
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from agents.core.settings import MethodConfig, setting
 
@@ -124,7 +124,38 @@ class RLIOConfig(MethodConfig):
 
 
 @dataclass(frozen=True)
-class PPOConfig(RLIOConfig):
+class _SB3Config(RLIOConfig):
+    """An SB3 algorithm's settings: the policy IO's and its own, named ``<prefix>_*``, among
+    them ``<prefix>_stagger`` and ``<prefix>_horizon``, which :meth:`check` and :meth:`gamma`
+    read."""
+
+    _prefix: ClassVar[str] = ""
+
+    def check(self, task: Any) -> None:
+        """Raise ValueError if a horizon does not fit in ``task``'s trial
+        (:meth:`RLIOConfig.check`) or staggered trials are asked of a trial that is not a whole
+        number of policy steps.
+
+        Args:
+            task: the trial configuration (its ``n_steps`` and ``dt`` are read).
+        """
+        _check_stagger(self, f"{self._prefix}_stagger", task)
+
+    def gamma(self, dt: float) -> float:
+        """The discount per policy step for sample time ``dt`` [s].
+
+        Args:
+            dt: the env's sample time [s].
+
+        Returns:
+            γ = max(0, 1 − dt · rl_repeat / horizon), the horizon ``ppo_horizon`` or
+            ``sac_horizon`` [s].
+        """
+        return max(0.0, 1.0 - dt * self.rl_repeat / getattr(self, f"{self._prefix}_horizon"))
+
+
+@dataclass(frozen=True)
+class PPOConfig(_SB3Config):
     """``ppo``: stable-baselines3 PPO on the env (the ``rl`` extra). The discount is given as a
     horizon in seconds: γ = 1 − (policy step) / horizon, the policy step being dt × rl_repeat.
 
@@ -181,6 +212,8 @@ class PPOConfig(RLIOConfig):
             in it, as every method's design-time spend is (docs/ledger.md).
     """
 
+    _prefix: ClassVar[str] = "ppo"
+
     ppo_steps: int = setting(300_000, "PPO training env steps per seed", low=1)
     ppo_envs: int = setting(128, "PPO parallel envs", low=1, high=4096)
     ppo_stagger: bool = setting(
@@ -222,27 +255,6 @@ class PPOConfig(RLIOConfig):
         "beside every seed's budget, not in it)",
         low=0,
     )
-
-    def check(self, task: Any) -> None:
-        """Raise ValueError if a horizon does not fit in ``task``'s trial
-        (:meth:`RLIOConfig.check`) or staggered trials are asked of a trial that is not a whole
-        number of policy steps.
-
-        Args:
-            task: the trial configuration (its ``n_steps`` and ``dt`` are read).
-        """
-        _check_stagger(self, "ppo_stagger", task)
-
-    def gamma(self, dt: float) -> float:
-        """The discount per policy step for sample time ``dt`` [s].
-
-        Args:
-            dt: the env's sample time [s].
-
-        Returns:
-            γ = max(0, 1 − dt · rl_repeat / ppo_horizon).
-        """
-        return max(0.0, 1.0 - dt * self.rl_repeat / self.ppo_horizon)
 
     def sb3_kwargs(self, dt: float = 1.0e-3) -> dict[str, Any]:
         """Keyword arguments of ``stable_baselines3.PPO`` (besides policy, env and seed) for
@@ -426,7 +438,7 @@ class PPOLagrangianConfig(PPOConfig):
 
 
 @dataclass(frozen=True)
-class SACConfig(RLIOConfig):
+class SACConfig(_SB3Config):
     """``sac``: stable-baselines3 SAC on the env (the ``rl`` extra), off-policy with a replay
     buffer. The discount is a horizon in seconds, as PPO's (γ = 1 − dt · rl_repeat /
     sac_horizon); the entropy coefficient is tuned by SB3 towards its target entropy, from
@@ -467,6 +479,8 @@ class SACConfig(RLIOConfig):
             recorded beside every seed's budget (``info["search_steps"]``), not in it.
     """
 
+    _prefix: ClassVar[str] = "sac"
+
     rl_repeat: int = setting(5, "env steps each policy action is held (action repeat)", low=1)
     sac_steps: int = setting(1_000_000, "SAC training env steps per seed", low=1)
     sac_envs: int = setting(64, "SAC parallel envs", low=1, high=4096)
@@ -503,27 +517,6 @@ class SACConfig(RLIOConfig):
         "seed's budget, not in it)",
         low=0,
     )
-
-    def check(self, task: Any) -> None:
-        """Raise ValueError if a horizon does not fit in ``task``'s trial
-        (:meth:`RLIOConfig.check`) or staggered trials are asked of a trial that is not a whole
-        number of policy steps.
-
-        Args:
-            task: the trial configuration (its ``n_steps`` and ``dt`` are read).
-        """
-        _check_stagger(self, "sac_stagger", task)
-
-    def gamma(self, dt: float) -> float:
-        """The discount per policy step for sample time ``dt`` [s].
-
-        Args:
-            dt: the env's sample time [s].
-
-        Returns:
-            γ = max(0, 1 − dt · rl_repeat / sac_horizon).
-        """
-        return max(0.0, 1.0 - dt * self.rl_repeat / self.sac_horizon)
 
     def sb3_kwargs(self, dt: float = 1.0e-3) -> dict[str, Any]:
         """Keyword arguments of ``stable_baselines3.SAC`` (besides policy, env and seed) for
