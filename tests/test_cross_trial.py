@@ -3,6 +3,8 @@ training env's transitions and counting, and the trained law as an ILC agent on 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -75,7 +77,7 @@ def test_the_env_counts_every_trial_and_restarts_after_the_episode() -> None:
 
 
 @requires_sb3
-def test_a_trained_law_runs_as_an_ilc_agent_and_its_gain_bounds_the_step() -> None:
+def test_a_trained_law_runs_as_an_ilc_agent_and_its_gain_bounds_the_step(tmp_path: Path) -> None:
     from agents.controllers.pid import PID
     from agents.rl.cross_trial import CrossTrialAgent, LoopParts, train_cross_trial
 
@@ -97,3 +99,16 @@ def test_a_trained_law_runs_as_an_ilc_agent_and_its_gain_bounds_the_step() -> No
     agent = CrossTrialAgent(res.policy, cfg, PID(20.0, 0.0, 0.5), n_steps=TASK.n_steps, dt=TASK.dt)
     h = run_trials(env, agent, 3, seed=1, keep="none")
     assert np.all(np.isfinite(h.rms_true))
+    # saved and loaded, the law acts the same
+    res.model.save(str(tmp_path / "law.zip"))
+    again = CrossTrialAgent.load(
+        str(tmp_path / "law.zip"), cfg, PID(20.0, 0.0, 0.5), n_steps=TASK.n_steps, dt=TASK.dt
+    )
+    np.testing.assert_array_equal(
+        run_trials(env, again, 3, seed=1, keep="none").rms_true, h.rms_true
+    )
+    with pytest.raises(ValueError, match="ct_neighbours = 1"):
+        CrossTrialAgent.load(
+            str(tmp_path / "law.zip"), CrossTrialConfig(ct_neighbours=1), PID(20.0, 0.0, 0.5),
+            n_steps=TASK.n_steps, dt=TASK.dt,
+        )  # fmt: skip

@@ -205,6 +205,45 @@ class CrossTrialAgent(FeedbackILCAgent):
         self.basis = WindowBasis(n_steps, dt, config.ct_window)
         self._law: _Law | None = None
 
+    @classmethod
+    def load(
+        cls,
+        path: str,
+        config: CrossTrialConfig,
+        feedback: Feedback,
+        *,
+        n_steps: int,
+        dt: float,
+        **kwargs: Any,
+    ) -> CrossTrialAgent:
+        """A law saved by :func:`train_cross_trial`'s model (``model.save``; the benchmark's
+        ``seedN.zip``) as an agent on a loop.
+
+        Args:
+            path: the saved SB3 PPO model (``.zip``).
+            config: the settings it was trained with (window, neighbours, gain).
+            feedback: the loop's feedback law.
+            n_steps: the trial's samples N.
+            dt: the sample time [s].
+            kwargs: :class:`~agents.ilc.law.FeedbackILCAgent`'s keywords.
+
+        Returns:
+            The agent, its profile at zero.
+
+        Raises:
+            ValueError: the model's features do not match ``config.ct_neighbours``.
+        """
+        from stable_baselines3 import PPO
+
+        model = PPO.load(path, device="cpu")
+        d = 3 * (2 * config.ct_neighbours + 1)
+        if model.observation_space.shape != (d,):
+            raise ValueError(
+                f"the model at {path} takes {model.observation_space.shape} features, "
+                f"ct_neighbours = {config.ct_neighbours} gives ({d},)"
+            )
+        return cls(_deterministic(model), config, feedback, n_steps=n_steps, dt=dt, **kwargs)
+
     def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
         if self._law is None or self._law.batch != u_l.shape[0]:
             self._law = _Law(self.basis, self.cfg, u_l.shape[0])
@@ -450,8 +489,14 @@ def train_cross_trial(
     steps = sum(r.env_steps - b for r, b in zip(rigs, before, strict=True))
     env.close()
 
+    return TrainedLaw(_deterministic(model), model, steps, wall, curve)
+
+
+def _deterministic(model: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """The model's deterministic action per feature row, float[K]."""
+
     def policy(feats: np.ndarray) -> np.ndarray:
         act, _ = model.predict(feats, deterministic=True)
         return np.asarray(act, float).reshape(-1)
 
-    return TrainedLaw(policy, model, steps, wall, curve)
+    return policy
