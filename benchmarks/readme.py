@@ -120,6 +120,7 @@ RL_ROWS = (
     ("residual PPO on the force loop + trial memory", "rl_memory", "ppo-residual"),
     ("residual PPO on the fuzzy PD", "rl_residual_fuzzy", "ppo-residual"),
     ("SAC, 64 staggered plants", "sac_dev_g4", "sac"),
+    ("SAC, 64 staggered plants, 4 M steps", "rl_sac_4m", "sac"),
     ("residual SAC on the force loop", "sac_dev_g4", "sac-residual"),
 )
 #: the valve-safe residual's runs on the default task: (committed run, what it changes)

@@ -633,7 +633,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 8
+    assert len(rows) == 9
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -684,6 +684,15 @@ def test_the_sac_rows_are_as_docs_rl_says() -> None:
     from agents.rl.configs import SACConfig
 
     assert SACConfig().sac_search_steps == 0  # "not searched"
+    long = by["SAC, 64 staggered plants, 4 M steps"]
+    v = 1e3 * np.array(long["rms30_m"])
+    at = [1e3 * np.mean([curve_at(c, b) for c in long["curves"]]) for b in (2e6, 4e6)]
+    assert (
+        f"plain SAC ends at {v.mean():.3f} mm ({v.min():.3f}–{v.max():.3f}, 2 seeds)**, against "
+        f"plain PPO's {1e3 * np.mean(stag['rms30_m']):.3f} mm at the same budget" in flat
+    )
+    assert f"its curve {at[0]:.2f} / {at[1]:.2f} mm (mean of seeds) after 2 / 4 M" in flat
+    assert f"{long['u_high']:.3f} above 50 Hz" in flat and long["u_high"] > 10 * plain["u_high"]
 
 
 def test_the_16m_ppo_curve_levels_off_as_docs_rl_says() -> None:
