@@ -1,9 +1,9 @@
 """stable-baselines3 SAC on PneumaticServo-v0 (the ``rl`` extra), on the shared trainer
 :func:`agents.rl.sb3.train_sb3`: the off-policy row beside PPO.
 
-Hyperparameters are :class:`~agents.rl.configs.SACConfig`'s (SB3's SAC defaults but for the
-updates per sample, the action repeat and the plants side by side, chosen on a dev task). The
-discount is a horizon in seconds, as PPO's.
+Hyperparameters are :class:`~agents.rl.configs.SACConfig`'s: SB3's SAC defaults but for the
+updates per sample, the action repeat and the plants side by side, set by reasoning (not
+searched). The discount is a horizon in seconds, as PPO's.
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ def train_sac(
         config: SAC's settings (default :class:`~agents.rl.configs.SACConfig`).
         total_steps: training env steps (default ``config.sac_steps``).
         seed: the training seed.
-        base: a factory of the residual's feedback law (None: no residual; then
-            ``config.sac_stagger`` must be False).
+        base: a factory of the residual's feedback law (None: no residual); given one,
+            ``config.sac_stagger`` must be False.
         tensorboard_log: a TensorBoard log folder (None: none).
         progress: show a progress bar.
         on_eval: called with (env steps, RMS [m]) after each evaluation; False stops.
