@@ -352,6 +352,26 @@ def test_the_action_low_pass_is_a_first_order_filter_and_a_feature() -> None:
         RLIOConfig(rl_action_tau=-0.1)
 
 
+def test_a_reference_only_policy_sees_no_measurement() -> None:
+    spec = RLIOConfig(rl_observe="reference", rl_preview=0.02, rl_preview_points=2)
+    io = PolicyIO(spec, TASK, None)
+    assert io.dim == 3 + 2 and io.observation_space().shape == (5,)
+    # the same actions on two noise draws: different measurements, identical features
+    feats = []
+    for seed in (0, 1):
+        agent = _Scripted(PolicyIO(spec, TASK, None), np.linspace(-0.3, 0.3, TASK.n_steps))
+        run_trials(gym.make("PneumaticServo-v0", config=TASK), agent, 1, seed=seed)
+        feats.append(np.concatenate(agent.features))
+    np.testing.assert_array_equal(feats[0], feats[1])
+    k = np.arange(TASK.n_steps)
+    np.testing.assert_allclose(feats[0][:, 2], k / TASK.n_steps, atol=1e-6)  # the phase
+    full = _Scripted(PolicyIO(RLIOConfig(), TASK, None), np.zeros(TASK.n_steps))
+    run_trials(gym.make("PneumaticServo-v0", config=TASK), full, 1, seed=0)
+    np.testing.assert_allclose(np.concatenate(full.features)[:, [2, 3, 8]], feats[0][:, :3])
+    with pytest.raises(ValueError, match="rl_observe"):
+        RLIOConfig(rl_observe="pressures")
+
+
 @requires_sb3
 def test_the_effort_term_charges_the_commands_squared_change() -> None:
     from agents.rl.sb3 import PolicyVecEnv

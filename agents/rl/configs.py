@@ -55,6 +55,11 @@ class RLIOConfig(MethodConfig):
             it reaches the valve [s], in [0, 1] (0: none); the filter's output joins the
             features, so the policy sees what it commands. A valve-safe action: a 10 ms filter
             passes 16 Hz and takes 50 Hz down about 3.3-fold.
+        rl_observe: which of the env's observation entries the policy sees: ``"all"``, or
+            ``"reference"``: only the reference's entries (``y_ref``, ``y_ref_next``, ``phase``)
+            and the preview, so within a trial the action is a function of the phase alone and
+            no sensor noise reaches it (a feedforward; on a residual base, the base alone
+            feeds back). The trial memory and the action low-pass's output still join when set.
     """
 
     rl_repeat: int = setting(1, "env steps each policy action is held (action repeat)", low=1)
@@ -98,6 +103,11 @@ class RLIOConfig(MethodConfig):
         unit="s",
         low=0.0,
         high=1.0,
+    )
+    rl_observe: str = setting(
+        "all",
+        "the env's observation entries the policy sees: all, or the reference's only",
+        choices=("all", "reference"),
     )
 
     def check(self, task: Any) -> None:

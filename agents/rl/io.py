@@ -11,7 +11,9 @@ policy's action into the valve command, for B plants at once (leading axis = pla
 * **action repeat**: each policy action is held for r env steps;
 * an **action low-pass**: a first-order filter between the policy's action and the valve, its
   output a feature (a command a valve takes);
-* **residual**: the command is a feedback law's u_fb(k) plus ``residual_scale`` · a(k).
+* **residual**: the command is a feedback law's u_fb(k) plus ``residual_scale`` · a(k);
+* **what is observed**: every entry of the env's observation, or only the reference's
+  (``rl_observe="reference"``: the action is then a feedforward in the phase).
 
 :class:`~agents.rl.sb3.PolicyVecEnv` is the SB3 ``VecEnv`` that trains through it (any SB3
 algorithm), and :class:`~agents.rl.sb3.PolicyAgent` evaluates through a fresh
@@ -31,12 +33,14 @@ from agents.rl.configs import RLIOConfig
 from pneumatic_gym.config import TrialConfig
 from pneumatic_gym.observation import INDEX, OBS_DIM, OBS_HIGH, OBS_LOW
 
-__all__ = ["ENV_VELOCITY_TAU", "FEATURE_BOUND", "PolicyIO", "offsets"]
+__all__ = ["ENV_VELOCITY_TAU", "FEATURE_BOUND", "REFERENCE_ENTRIES", "PolicyIO", "offsets"]
 
 #: bound of every added feature after normalization (the env's error entry uses ±10 as well)
 FEATURE_BOUND = 10.0
 #: the env's own velocity low-pass constant [s] (its observation's ``v_est``)
 ENV_VELOCITY_TAU = 0.005
+#: the observation's entries made from the reference and the clock alone (``rl_observe``)
+REFERENCE_ENTRIES = ("y_ref", "y_ref_next", "phase")
 
 
 def offsets(horizon: float, points: int, dt: float) -> np.ndarray:
@@ -90,7 +94,13 @@ class PolicyIO:
         self.memory = offsets(spec.rl_memory, spec.rl_memory_points, self.dt)
         if spec.rl_memory > 0:
             self.memory = np.concatenate([[0], self.memory])
-        self.dim = OBS_DIM + self.preview.size + (self.memory.size + 1 if spec.rl_memory else 0)
+        #: the env's observation entries the policy sees, in order
+        self.keep = (
+            np.arange(OBS_DIM)
+            if spec.rl_observe == "all"
+            else np.array([INDEX[name] for name in REFERENCE_ENTRIES])
+        )
+        self.dim = self.keep.size + self.preview.size + (self.memory.size + 1 if spec.rl_memory else 0)
         self.dim += 1 if spec.rl_action_tau > 0 else 0
         self.batch = 0
         self._prev_e = self._cur_e = np.zeros((0, self.n + 1))
@@ -102,10 +112,10 @@ class PolicyIO:
 
     # ---- spaces ---------------------------------------------------------------------------
     def observation_space(self) -> spaces.Box:
-        """The features' Box: the observation, then preview, memory and action filter."""
-        extra = self.dim - OBS_DIM
-        low = np.concatenate([OBS_LOW, np.full(extra, -FEATURE_BOUND, np.float32)])
-        high = np.concatenate([OBS_HIGH, np.full(extra, FEATURE_BOUND, np.float32)])
+        """The features' Box: the observed entries, then preview, memory and action filter."""
+        extra = self.dim - self.keep.size
+        low = np.concatenate([OBS_LOW[self.keep], np.full(extra, -FEATURE_BOUND, np.float32)])
+        high = np.concatenate([OBS_HIGH[self.keep], np.full(extra, FEATURE_BOUND, np.float32)])
         return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
     # ---- trial ------------------------------------------------------------------------------
@@ -195,18 +205,19 @@ class PolicyIO:
             obs: float32[B, 10] the env's observation of the step.
 
         Returns:
-            float32[B, dim] features: the observation (its ``v_est`` replaced when
-            ``rl_velocity_tau`` is not the env's), then the reference preview, then the trial
+            float32[B, dim] features: the observed entries of the observation (all, or the
+            reference's; ``v_est`` replaced when ``rl_velocity_tau`` is not the env's), then
+            the reference preview, then the trial
             memory and the previous trial's action at k (the preview and memory errors
             divided by the task's error scale and clipped to ±:data:`FEATURE_BOUND`), then
             the action low-pass's output (with ``rl_action_tau`` > 0).
         """
         f = np.empty((self.batch, self.dim), np.float32)
-        f[:, :OBS_DIM] = obs
-        if self.spec.rl_velocity_tau != ENV_VELOCITY_TAU:
-            i = INDEX["v_est"]
+        col = self.keep.size
+        f[:, :col] = obs[:, self.keep]
+        i = INDEX["v_est"]
+        if self.spec.rl_velocity_tau != ENV_VELOCITY_TAU and col == OBS_DIM:
             f[:, i] = np.clip(self._v, OBS_LOW[i], OBS_HIGH[i])  # per 1 m/s, as the env's
-        col = OBS_DIM
         k = self._k
         if self.preview.size:
             idx = np.minimum(k[:, None] + self.preview[None], self.n)
