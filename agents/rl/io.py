@@ -100,7 +100,9 @@ class PolicyIO:
             if spec.rl_observe == "all"
             else np.array([INDEX[name] for name in REFERENCE_ENTRIES])
         )
-        self.dim = self.keep.size + self.preview.size + (self.memory.size + 1 if spec.rl_memory else 0)
+        self.dim = (
+            self.keep.size + self.preview.size + (self.memory.size + 1 if spec.rl_memory else 0)
+        )
         self.dim += 1 if spec.rl_action_tau > 0 else 0
         self.batch = 0
         self._prev_e = self._cur_e = np.zeros((0, self.n + 1))
