@@ -372,6 +372,35 @@ def test_a_reference_only_policy_sees_no_measurement() -> None:
         RLIOConfig(rl_observe="pressures")
 
 
+def test_a_residual_into_the_demand_is_a_feedforward_through_the_inner_loop() -> None:
+    from agents.controllers.configs import ForceLoopConfig
+    from agents.ilc.law import FixedFeedforward
+    from agents.methods.loops import build_force_loop
+    from pneumatic_gym import tasks as suite
+
+    task = suite.get("default").config.replace(duration=2.0)  # long enough to identify
+    loop = build_force_loop(task, ForceLoopConfig(), 0)
+
+    def base(u_l: np.ndarray) -> FixedFeedforward:
+        return FixedFeedforward(loop.feedback(1), u_l, actuator=loop.actuator(1), u_max=loop.u_max)
+
+    a = np.where(np.arange(task.n_steps) < 700, 0.5, -0.25)
+    spec = RLIOConfig(rl_residual_into="demand", rl_residual_demand=12.0)
+    policy = _Scripted(PolicyIO(spec, task, base(np.zeros((1, task.n_steps)))), a)
+    got = run_trials(gym.make("PneumaticServo-v0", config=task), policy, 1, seed=4, keep="all")
+    # the same profile 12 N · a(k) as a fixed feedforward of the same loop: the same commands
+    same = base(12.0 * a[None])
+    want = run_trials(gym.make("PneumaticServo-v0", config=task), same, 1, seed=4, keep="all")
+    np.testing.assert_allclose(got.records[0].u, want.records[0].u, rtol=0, atol=1e-12)
+    # into the command instead, the commands differ: the inner loop is not in between
+    plain = RLIOConfig(rl_residual_scale=0.2)
+    policy = _Scripted(PolicyIO(plain, task, base(np.zeros((1, task.n_steps)))), a)
+    other = run_trials(gym.make("PneumaticServo-v0", config=task), policy, 1, seed=4, keep="all")
+    assert np.max(np.abs(other.records[0].u - want.records[0].u)) > 0.05
+    with pytest.raises(ValueError, match="rl_residual_into='demand' needs a residual base"):
+        PolicyIO(spec, task, PIDAgent(kp=20.0, ki=0.0, kd=0.0))
+
+
 @requires_sb3
 def test_the_effort_term_charges_the_commands_squared_change() -> None:
     from agents.rl.sb3 import PolicyVecEnv

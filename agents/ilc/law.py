@@ -117,13 +117,28 @@ class FeedbackILCAgent(EpisodicAgent):
         self._ul_used = self.u_l.copy()
         self._k = 0
 
-    def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
+    def act(
+        self,
+        obs: np.ndarray,
+        info: Mapping[str, np.ndarray],
+        extra: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """The command float[B, 1] of this step: u^l + u^f, through the actuator if any.
+
+        Args:
+            obs: float32[B, 10] the env's observation.
+            info: the env's info of the step (``y_ref``, ``y_meas``, the measured pressures).
+            extra: float[B] added to the demand u^l + u^f before the actuator (a residual
+                policy in the actuator's units), or None.
+        """
         k = self._k
         e = np.asarray(info["y_ref"]) - np.asarray(info["y_meas"])
         uf = self._ctrl(e, info) if self._reads_info else self._ctrl(e)  # type: ignore[call-arg]
         self._uf[:, k] = uf
         self._k = k + 1
         demand = self._ul_used[:, k] + uf
+        if extra is not None:
+            demand = demand + extra
         if self.actuator is not None:
             return np.asarray(self.actuator(demand, info))[:, None]
         return demand[:, None]

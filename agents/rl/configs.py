@@ -47,6 +47,14 @@ class RLIOConfig(MethodConfig):
         rl_residual_scale: residual policies only: the valve command range [-] of the policy's
             action a in [-1, 1], added as ``rl_residual_scale`` · a to the base's command, in
             (0, 2].
+        rl_residual_into: residual policies only: where the action enters the base, ``"command"``
+            (the valve command, ``rl_residual_scale`` · a after the base's inner loop) or
+            ``"demand"`` (the inner loop's input, ``rl_residual_demand`` · a added to the
+            outer law's demand, so the inner loop and its dead-band inverse make the valve
+            command of the sum, as they do for an ILC's profile; needs a base with an inner
+            loop, e.g. the force or observer loop).
+        rl_residual_demand: residual policies into the demand only: the range of the action
+            in the inner loop's units [N on the force and observer loops], in (0, 1e5].
         rl_du_cost: weight c of the valve command's squared change per env step in the
             training reward, r − c · (u_k − u_{k−1})², in [0, 1e6] (0: none): an effort term
             against chatter (the command, base included, is what the valve must follow);
@@ -90,6 +98,19 @@ class RLIOConfig(MethodConfig):
         low=0.0,
         low_open=True,
         high=2.0,
+    )
+    rl_residual_into: str = setting(
+        "command",
+        "residual policies: the action enters the valve command or the inner loop's demand",
+        choices=("command", "demand"),
+    )
+    rl_residual_demand: float = setting(
+        20.0,
+        "residual policies into the demand: the demand range of the policy's action",
+        unit="N",
+        low=0.0,
+        low_open=True,
+        high=1e5,
     )
     rl_du_cost: float = setting(
         0.0,

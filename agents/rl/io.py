@@ -11,7 +11,9 @@ policy's action into the valve command, for B plants at once (leading axis = pla
 * **action repeat**: each policy action is held for r env steps;
 * an **action low-pass**: a first-order filter between the policy's action and the valve, its
   output a feature (a command a valve takes);
-* **residual**: the command is a feedback law's u_fb(k) plus ``residual_scale`` · a(k);
+* **residual**: the command is a feedback law's u_fb(k) plus ``rl_residual_scale`` · a(k),
+  or (``rl_residual_into="demand"``) the law's inner loop makes the command from its outer
+  demand plus ``rl_residual_demand`` · a(k);
 * **what is observed**: every entry of the env's observation, or only the reference's
   (``rl_observe="reference"``: the action is then a feedforward in the phase).
 
@@ -29,6 +31,7 @@ import numpy as np
 from gymnasium import spaces
 
 from agents.core.agent import EpisodicAgent
+from agents.ilc.law import FeedbackILCAgent
 from agents.rl.configs import RLIOConfig
 from pneumatic_gym.config import TrialConfig
 from pneumatic_gym.observation import INDEX, OBS_DIM, OBS_HIGH, OBS_LOW
@@ -85,6 +88,14 @@ class PolicyIO:
             raise ValueError(
                 f"the residual base must be a feedback law that learns nothing (a PID, the fuzzy "
                 f"PD, the force loop), got {type(base).__name__}"
+            )
+        self.into_demand = base is not None and spec.rl_residual_into == "demand"
+        if self.into_demand and not (
+            isinstance(base, FeedbackILCAgent) and base.actuator is not None
+        ):
+            raise ValueError(
+                "rl_residual_into='demand' needs a residual base with an inner loop (the force "
+                f"or observer loop), got {type(base).__name__} without one"
             )
         self.spec, self.task, self.base = spec, task, base
         self.dt, self.n = task.dt, task.n_steps
@@ -261,7 +272,8 @@ class PolicyIO:
         Returns:
             float64[B] valve commands [-]: the held action (through the action low-pass with
             ``rl_action_tau`` > 0: ā ← ā + dt / (τ + dt) · (a − ā) per env step), or, on a
-            residual base, its command plus ``rl_residual_scale`` · that, clipped to [-1, 1].
+            residual base, its command plus ``rl_residual_scale`` · that, or its inner loop's
+            command for its demand plus ``rl_residual_demand`` · that; clipped to [-1, 1].
         """
         k = np.minimum(self._k, self.n - 1)
         self._cur_a[self._rows, k] = self._held
@@ -272,5 +284,9 @@ class PolicyIO:
             a = self._lp
         if self.base is None:
             return a.copy()
+        if self.into_demand:
+            assert isinstance(self.base, FeedbackILCAgent)
+            u = self.base.act(obs, info, extra=self.spec.rl_residual_demand * a)
+            return np.clip(np.asarray(u, dtype=np.float64).reshape(self.batch), -1.0, 1.0)
         u_fb = np.asarray(self.base.act(obs, info), dtype=np.float64).reshape(self.batch)
         return np.clip(u_fb + self.spec.rl_residual_scale * a, -1.0, 1.0)
