@@ -6,6 +6,14 @@ the tests that need them, so the rest of a module still runs without the extra.
 
 from __future__ import annotations
 
+import os
+
+# The suite runs several CPU-bound processes per core (xdist workers, process pools, Ray
+# workers). GNU OpenMP's idle threads spin by default, which under that oversubscription made
+# the Ray and SIGKILL tests 3-10x slower (tests/test_executor.py + tests/test_faults.py on 2
+# workers: 295 s, 107 s with this). Set before any OpenMP runtime loads; children inherit it.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 import contextlib
 import dataclasses
 import importlib.util

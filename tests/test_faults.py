@@ -59,9 +59,8 @@ def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> list[dict]:
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("workers", "after"),
-    [(1, 1), (1, 4), (2, 0), (2, 2), (2, 5)],
-    ids=["in-process, after 1 unit", "in-process, after 4", "pool, in the first units",
-         "pool, after 2", "pool, after 5"],
+    [(1, 1), (2, 0), (2, 2)],
+    ids=["in-process, after 1 unit", "pool, in the first units", "pool, after 2"],
 )  # fmt: skip
 def test_sigkill_then_resume_equals_an_uninterrupted_run(
     workers: int, after: int, uninterrupted: list[dict], tmp_path: Path

@@ -92,7 +92,11 @@ def test_kill_stops_the_run_and_its_workers(tmp_path: Path) -> None:
     """A plain ``kill`` (SIGTERM) of a run with a process pool: exit 130, the finished units kept,
     and no worker left running its unit."""
     err = tmp_path / "stderr.txt"
-    args = ["--methods", "zn-pid,wilc-ga", "--seeds", "2", "--workers", "2", "--no-progress"]
+    # 6 units of a few seconds: the pool runs the long ones (wilc-ga) first, so when the first
+    # finishes, the third GA and a ZN unit are running
+    args = ["--methods", "zn-pid,wilc-ga", "--seeds", "3", "--workers", "2", "--no-progress"]
+    args += ["--duration", "1.024", "--level", "6", "--ga-generations", "2"]
+    args += ["--ga-population", "8"]
     with err.open("w") as fh:
         proc = _start([*args, "--out", str(tmp_path), "--name", "run"], fh)
         _wait_for(proc, "[seed")
