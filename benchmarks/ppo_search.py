@@ -16,6 +16,13 @@ With ``--residual-base`` the search trains the residual policy on that feedback 
 (:mod:`agents.rl.io`); the base is built once per worker process (and once per refine job) by
 its own method, and those builds are counted.
 
+With ``--max-u-high U`` the search is **valve-safe**: each trial's evaluation also measures its
+valve command's RMS above 50 Hz (what the controller sent; no truth), the sampler treats
+u_high ≤ U as a constraint (Optuna's ``TPESampler(constraints_func=...)``), the best trial and
+the refine rung's choice are the lowest RMS among the settings that meet it, and the space
+gains the residual's range ``rl_residual_scale`` and action low-pass ``rl_action_tau``. It
+prunes nothing (the median rule reads the RMS alone).
+
 ``--workers`` processes share one Optuna journal file (``study.log``, appended: an interrupted
 search resumes where it stopped). ``search.json`` records every trial, its env steps (training
 and evaluation trials; a pruned trial counts the steps it used), the base builds and the total,
@@ -58,6 +65,19 @@ def suggest(trial: Any) -> dict[str, Any]:
     }
 
 
+def suggest_valve(trial: Any) -> dict[str, Any]:
+    """:func:`suggest`'s space plus the residual's valve-side settings (``--max-u-high``)."""
+    return suggest(trial) | {
+        "rl_residual_scale": trial.suggest_categorical("rl_residual_scale", [0.05, 0.1, 0.2]),
+        "rl_action_tau": trial.suggest_categorical("rl_action_tau", [0.0, 0.01, 0.02]),
+    }
+
+
+def constraint(trial: Any) -> tuple[float]:
+    """The valve constraint of a trial, u_high − U ≤ 0 (``--max-u-high``; Optuna reads it)."""
+    return tuple(trial.user_attrs.get("constraint", (float("inf"),)))
+
+
 def _objective(args: argparse.Namespace, index: int = 0) -> Any:
     import copy
 
@@ -76,7 +96,7 @@ def _objective(args: argparse.Namespace, index: int = 0) -> Any:
         _study(args, index).set_user_attr(f"base_build_steps_{index}", built.tuning_steps)
 
     def objective(trial: optuna.Trial) -> float:
-        fields = suggest(trial)
+        fields = suggest(trial) if args.max_u_high is None else suggest_valve(trial)
         cfg = PPOConfig(
             ppo_steps=args.steps, ppo_eval_trials=args.eval_trials, **(SEARCH_LAYOUT | fields)
         )
@@ -100,6 +120,9 @@ def _objective(args: argparse.Namespace, index: int = 0) -> Any:
         trial.set_user_attr("env_steps", res.env_steps + res.eval_steps)
         trial.set_user_attr("wall_s", time.perf_counter() - t0)
         trial.set_user_attr("curve", res.curve)
+        trial.set_user_attr("u_high", res.effort[-1])
+        if args.max_u_high is not None:
+            trial.set_user_attr("constraint", (res.effort[-1] - args.max_u_high,))
         if trial.should_prune():
             raise optuna.TrialPruned()
         return res.curve[-1][1]
@@ -127,8 +150,16 @@ def _study(args: argparse.Namespace, index: int = 0) -> Any:
         storage=storage,
         direction="minimize",
         load_if_exists=True,
-        sampler=optuna.samplers.TPESampler(seed=args.seed + index, n_startup_trials=4),
-        pruner=optuna.pruners.MedianPruner(n_startup_trials=4, n_warmup_steps=args.steps // 4),
+        sampler=optuna.samplers.TPESampler(
+            seed=args.seed + index,
+            n_startup_trials=4,
+            constraints_func=None if args.max_u_high is None else constraint,
+        ),
+        # a valve-safe search does not prune: the median rule reads the RMS alone and would
+        # stop the quiet settings that lose to chattering ones
+        pruner=optuna.pruners.NopPruner()
+        if args.max_u_high is not None
+        else optuna.pruners.MedianPruner(n_startup_trials=4, n_warmup_steps=args.steps // 4),
     )
 
 
@@ -166,16 +197,24 @@ def _refine_job(job: tuple[dict[str, Any], int, int, str | None, int]) -> dict[s
         "base_build_steps": base_steps,
         "env_steps": res.env_steps + res.eval_steps + base_steps,
         "curve": res.curve,
+        "u_high": res.effort[-1],
     }
 
 
 def refine(args: argparse.Namespace, search: dict[str, Any]) -> dict[str, Any]:
     """Successive halving's second rung: the ``--refine`` best distinct settings of the search,
     each retrained for ``--refine-steps`` on ``--refine-seeds`` fresh seeds; the lowest mean
-    final RMS wins."""
+    final RMS wins (with ``--max-u-high``: among the trials and then the settings whose command
+    above 50 Hz meets it, on the mean over the seeds; if none does, the lowest mean u_high)."""
     done = sorted(
-        (t for t in search["trials"] if t["state"] == "COMPLETE"), key=lambda t: t["value_m"]
+        (t for t in search["trials"] if t["state"] == "COMPLETE" and _meets(t, args.max_u_high)),
+        key=lambda t: t["value_m"],
     )
+    if not done:  # nothing meets the limit: the quietest commands go on
+        done = sorted(
+            (t for t in search["trials"] if t["state"] == "COMPLETE"),
+            key=lambda t: t.get("u_high") or float("inf"),
+        )
     picked: list[dict[str, Any]] = []
     for t in done:
         if t["params"] not in picked:
@@ -194,14 +233,21 @@ def refine(args: argparse.Namespace, search: dict[str, Any]) -> dict[str, Any]:
     for p in picked:
         rs = [r for r in runs if r["params"] == p]
         finals = [r["curve"][-1][1] for r in rs]
+        highs = [r["u_high"] for r in rs]
         table.append(
             {
                 "params": p,
                 "final_rms_m": finals,
                 "mean_final_rms_m": float(sum(finals) / len(finals)),
+                "u_high": highs,
+                "mean_u_high": float(sum(highs) / len(highs)),
             }
         )
-    best = min(table, key=lambda r: r["mean_final_rms_m"])
+    ok = [r for r in table if args.max_u_high is None or r["mean_u_high"] <= args.max_u_high]
+    if ok:
+        best = min(ok, key=lambda r: r["mean_final_rms_m"])
+    else:
+        best = min(table, key=lambda r: r["mean_u_high"])
     return {
         "steps_per_run": args.refine_steps,
         "seeds": args.refine_seeds,
@@ -212,8 +258,14 @@ def refine(args: argparse.Namespace, search: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def summarize(study: Any) -> dict[str, Any]:
-    """Every finished or pruned trial, the env steps of all of them, the best trial."""
+def _meets(trial: dict[str, Any], limit: float | None) -> bool:
+    """Whether a summarized trial's command above 50 Hz meets ``limit`` (None: no limit)."""
+    return limit is None or (trial.get("u_high") is not None and trial["u_high"] <= limit)
+
+
+def summarize(study: Any, limit: float | None = None) -> dict[str, Any]:
+    """Every finished or pruned trial, the env steps of all of them, the best trial (with
+    ``limit``: the best of those whose command above 50 Hz is at most ``limit``)."""
     import optuna
 
     rows = []
@@ -229,9 +281,10 @@ def summarize(study: Any) -> dict[str, Any]:
                 "env_steps": t.user_attrs.get("env_steps", 0),
                 "wall_s": t.user_attrs.get("wall_s"),
                 "curve": t.user_attrs.get("curve", []),
+                "u_high": t.user_attrs.get("u_high"),
             }
         )
-    done = [r for r in rows if r["state"] == "COMPLETE"]
+    done = [r for r in rows if r["state"] == "COMPLETE" and _meets(r, limit)]
     best = min(done, key=lambda r: r["value_m"]) if done else None
     builds = {k: int(v) for k, v in study.user_attrs.items() if k.startswith("base_build_steps")}
     return {
@@ -240,6 +293,7 @@ def summarize(study: Any) -> dict[str, Any]:
         "base_builds": builds,
         "total_env_steps": int(sum(r["env_steps"] for r in rows) + sum(builds.values())),
         "best": best,
+        "max_u_high": limit,
     }
 
 
@@ -259,6 +313,8 @@ def report(out: dict[str, Any]) -> str:
         "rl_repeat",
         "rl_preview",
     ]
+    if out.get("max_u_high") is not None:
+        keys += ["rl_residual_scale", "rl_action_tau"]
 
     def cell(v: Any) -> str:
         if isinstance(v, bool):
@@ -266,15 +322,18 @@ def report(out: dict[str, Any]) -> str:
         return f"{v:.3g}" if isinstance(v, float) else str(v)
 
     lines = [
-        "| trial | state | RMS at the end [mm] | env steps | " + " | ".join(keys) + " |",
-        "|---:|---|---:|---:|" + "---|" * len(keys),
+        "| trial | state | RMS at the end [mm] | u > 50 Hz | env steps | "
+        + " | ".join(keys)
+        + " |",
+        "|---:|---|---:|---:|---:|" + "---|" * len(keys),
     ]
     for t in out["trials"]:
         v = "–" if t["value_m"] is None else f"{1e3 * t['value_m']:.3f}"
         if t["state"] == "PRUNED" and t["curve"]:
             v = f"{1e3 * t['curve'][-1][1]:.3f} (pruned)"
+        high = "–" if t.get("u_high") is None else f"{t['u_high']:.3f}"
         lines.append(
-            f"| {t['number']} | {t['state'].lower()} | {v} | {t['env_steps']:,} | "
+            f"| {t['number']} | {t['state'].lower()} | {v} | {high} | {t['env_steps']:,} | "
             + " | ".join(cell(t["params"].get(k)) for k in keys)
             + " |"
         )
@@ -285,8 +344,8 @@ def report(out: dict[str, Any]) -> str:
             f"Second rung: {r['seeds']} fresh seeds × {r['steps_per_run']:,} env steps each.",
             "",
             "| setting (lr, horizon, log-std, width, activation) | final RMS per seed [mm] "
-            "| mean |",
-            "|---|---:|---:|",
+            "| mean | u > 50 Hz, mean |",
+            "|---|---:|---:|---:|",
         ]
         for row in r["table"]:
             p = row["params"]
@@ -295,7 +354,8 @@ def report(out: dict[str, Any]) -> str:
                 f"{p['width']}, {p['ppo_activation']}"
             )
             per = ", ".join(f"{1e3 * x:.2f}" for x in row["final_rms_m"])
-            lines.append(f"| {name} | {per} | {1e3 * row['mean_final_rms_m']:.2f} |")
+            high = "–" if "mean_u_high" not in row else f"{row['mean_u_high']:.3f}"
+            lines.append(f"| {name} | {per} | {1e3 * row['mean_final_rms_m']:.2f} | {high} |")
     lines += ["", f"Env steps in all: {out['total_env_steps']:,}."]
     return "\n".join(lines)
 
@@ -317,6 +377,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--refine-steps", type=int, default=1_000_000, help="env steps per rerun")
     ap.add_argument("--refine-seeds", type=int, default=2, help="fresh seeds per setting")
+    ap.add_argument(
+        "--max-u-high",
+        type=float,
+        default=None,
+        help="valve-safe search: the command's RMS above 50 Hz a setting may have (e.g. 0.05)",
+    )
     ap.add_argument("--out", type=Path, default=Path("benchmarks/figures/ppo_search"))
     ap.add_argument(
         "--report", action="store_true", help="print the tables of the search in --out and stop"
@@ -327,6 +393,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.trials < 1 or args.steps < 1 or args.workers < 1 or args.eval_trials < 1:
         ap.error("--trials, --steps, --workers and --eval-trials must be positive")
+    if args.max_u_high is not None and not args.max_u_high > 0:
+        ap.error(f"--max-u-high must be > 0, got {args.max_u_high}")
     from agents import methods
 
     if args.residual_base is not None and args.residual_base not in methods.loop_names():
@@ -337,6 +405,12 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("the search needs optuna (the rl extra): pip install -e '.[rl]'")
     args.out.mkdir(parents=True, exist_ok=True)
     study = _study(args)
+    if study.trials and study.user_attrs.get("max_u_high") != args.max_u_high:
+        ap.error(
+            f"--out {args.out} holds a search with --max-u-high "
+            f"{study.user_attrs.get('max_u_high')}, not {args.max_u_high}"
+        )
+    study.set_user_attr("max_u_high", args.max_u_high)
     left = max(0, args.trials - len(study.trials))
     shares = [left // args.workers + (i < left % args.workers) for i in range(args.workers)]
     ctx = mp.get_context("spawn")
@@ -345,7 +419,7 @@ def main(argv: list[str] | None = None) -> int:
         p.start()
     for p in procs:
         p.join()
-    out = summarize(_study(args)) | {"residual_base": args.residual_base}
+    out = summarize(_study(args), args.max_u_high) | {"residual_base": args.residual_base}
     out["search_env_steps"] = out["total_env_steps"]
     if args.refine:
         out["refine"] = refine(args, out)

@@ -157,6 +157,19 @@ def test_ppo_trains_through_the_io_and_round_trips(tmp_path: Path) -> None:
     a = run_trials(env, res.agent, 2, seed=3, keep="none").rms_true
     b = run_trials(env, loaded, 2, seed=3, keep="none").rms_true
     np.testing.assert_array_equal(a, b)
+    # the last evaluation's command above 50 Hz is the trained agent's on the same seeds
+    from agents.core.agent import trial_seeds
+    from agents.core.diagnosis import command_above_high
+
+    assert len(res.effort) == len(res.curve)
+    seeds = trial_seeds(0, 3, 1, 0xE7A1, len(res.curve) - 1)  # 3 trials: it has trial memory
+    from agents.core.rig import as_rig
+
+    rig_env = as_rig(TASK).env()  # the evaluation's env
+    last = run_trials(rig_env, res.agent, 3, seed=seeds, keep="last").records[-1]
+    # (approx: the last evaluation may run before the final update's last minibatch)
+    assert res.effort[-1] == pytest.approx(command_above_high(last.u, TASK.dt), rel=1e-3)
+    assert res.effort[-1] > 0
 
 
 @requires_sb3

@@ -308,3 +308,28 @@ def test_ppo_layout_refuses_bad_layouts_and_a_folder_of_other_epochs(
     with pytest.raises(SystemExit):
         layout(["--ppo-epochs", "3", "--out", str(tmp_path)])
     assert "with 5 epochs, not 3" in capsys.readouterr().err
+
+
+def test_valve_safe_ppo_search_records_the_command_and_refuses_a_mixed_resume(
+    tmp_path: Path,
+) -> None:
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("optuna")
+    from benchmarks import ppo_search
+
+    out = tmp_path / "s"
+    args = ["--trials", "2", "--steps", "2048", "--eval-trials", "1", "--workers", "1"]
+    assert ppo_search.main([*args, "--max-u-high", "0.05", "--out", str(out)]) == 0
+    d = json.loads((out / "search.json").read_text())
+    assert d["max_u_high"] == 0.05 and len(d["trials"]) == 2
+    for t in d["trials"]:
+        assert t["u_high"] > 0 and {"rl_residual_scale", "rl_action_tau"} <= set(t["params"])
+    feasible = [t for t in d["trials"] if t["state"] == "COMPLETE" and t["u_high"] <= 0.05]
+    if feasible:
+        assert d["best"]["value_m"] == min(t["value_m"] for t in feasible)
+    else:
+        assert d["best"] is None and "chosen" not in d
+    with pytest.raises(SystemExit):  # the journal holds a search of another limit
+        ppo_search.main([*args, "--max-u-high", "0.1", "--out", str(out)])
+    with pytest.raises(SystemExit):
+        ppo_search.main([*args, "--max-u-high", "0", "--out", str(tmp_path / "t")])

@@ -41,6 +41,7 @@ __all__ = [
     "BAND_EDGES_HZ",
     "HIGH_HZ",
     "Diagnosis",
+    "command_above_high",
     "diagnose",
     "diagnose_records",
     "replica_spread",
@@ -89,6 +90,28 @@ class Diagnosis:
 def _band_names(edges: Sequence[float]) -> list[str]:
     lo, hi = edges
     return [f"below {lo:g} Hz", f"{lo:g}-{hi:g} Hz", f"above {hi:g} Hz"]
+
+
+def command_above_high(u: np.ndarray, dt: float) -> float:
+    """The RMS of the command's part above :data:`HIGH_HZ` (its chatter), pooled over trials.
+
+    Args:
+        u: float[k, n] (or float[n]) the commands of k trials of n samples [-].
+        dt: the sample time [s].
+
+    Returns:
+        The RMS [-] of the spectrum above :data:`HIGH_HZ` (Parseval, per trial's FFT).
+    """
+    u = np.atleast_2d(np.asarray(u, dtype=float))
+    k, n = u.shape
+    uspec = np.abs(np.fft.rfft(u, axis=1)) ** 2
+    fu = np.fft.rfftfreq(n, dt)
+    # Parseval for the one-sided spectrum: bins other than DC and Nyquist count twice
+    weight = np.full(fu.size, 2.0)
+    weight[0] = 1.0
+    if n % 2 == 0:
+        weight[-1] = 1.0
+    return float(np.sqrt(np.sum(uspec[:, fu > HIGH_HZ] * weight[fu > HIGH_HZ]) / (k * n * n)))
 
 
 def reversal_windows(y_ref: np.ndarray, dt: float) -> np.ndarray:
@@ -175,14 +198,7 @@ def diagnose(
         "reversals": float(energy[reversal].sum() / e_total),
         "elsewhere": float(energy[~startup & ~reversal].sum() / e_total),
     }
-    uspec = np.abs(np.fft.rfft(u, axis=1)) ** 2
-    fu = np.fft.rfftfreq(n, dt)
-    # Parseval for the one-sided spectrum: bins other than DC and Nyquist count twice
-    weight = np.full(fu.size, 2.0)
-    weight[0] = 1.0
-    if n % 2 == 0:
-        weight[-1] = 1.0
-    high = float(np.sqrt(np.sum(uspec[:, fu > HIGH_HZ] * weight[fu > HIGH_HZ]) / (k * n * n)))
+    high = command_above_high(u, dt)
     return Diagnosis(
         trials=k,
         rms_m=float(np.sqrt(np.mean(e**2))),

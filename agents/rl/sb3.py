@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from agents.core.agent import EpisodicAgent, run_trials, trial_seeds
+from agents.core.diagnosis import command_above_high
 from agents.core.io import save_npz
 from agents.core.progress import bar as progress_bar
 from agents.core.rig import Rig, as_rig
@@ -642,6 +643,9 @@ class TrainResult:
         hyperparameters: the algorithm's keyword arguments as given to :func:`train_sb3`.
         eval_steps: env steps of the evaluation trials (counted by the rigs beside
             ``env_steps``).
+        effort: beside each point of ``curve``, the RMS [-] of the evaluation trial's valve
+            command above 50 Hz (:func:`~agents.core.diagnosis.command_above_high`; the mean
+            over the tasks): what the controller itself sent, no truth.
     """
 
     agent: PolicyAgent
@@ -650,12 +654,14 @@ class TrainResult:
     curve: list[tuple[int, float]] = field(default_factory=list)
     hyperparameters: dict[str, Any] = field(default_factory=dict)
     eval_steps: int = 0
+    effort: list[float] = field(default_factory=list)
 
 
 class _EvalCallback(BaseCallback):
     """Every ``every`` env steps: fresh deterministic trials on a fresh env of each training
     task's rig (counted there); the last trial's measured RMS is recorded, averaged over the
-    tasks (one trial; three with trial memory, whose first trial has none)."""
+    tasks (one trial; three with trial memory, whose first trial has none), and its command's
+    RMS above 50 Hz (``effort``)."""
 
     def __init__(
         self,
@@ -676,6 +682,7 @@ class _EvalCallback(BaseCallback):
             progress if progress is not None and not progress.disable else None,
         )
         self.curve: list[tuple[int, float]] = []
+        self.effort: list[float] = []
         self._next = 0
         self._trials = 3 if self.ios[0].spec.rl_memory > 0 else 1
         self._eval_envs = [as_rig(io.task).env() for io in self.ios]
@@ -683,12 +690,14 @@ class _EvalCallback(BaseCallback):
 
     def evaluate(self) -> float:
         seeds = trial_seeds(self.seed, self._trials, 1, 0xE7A1, len(self.curve))
-        rms = []
+        rms, high = [], []
         for io, env in zip(self.ios, self._eval_envs, strict=True):
             agent = PolicyAgent.from_training(self.model, self.vecnorm, io)
-            hist = run_trials(env, agent, self._trials, seed=seeds, keep="none")
+            hist = run_trials(env, agent, self._trials, seed=seeds, keep="last")
             self.eval_steps += hist.env_steps
             rms.append(float(hist.rms_meas[-1, 0]))
+            high.append(command_above_high(hist.records[-1].u, io.task.dt))
+        self.effort.append(float(np.mean(high)))
         return float(np.mean(rms))
 
     def _on_rollout_end(self) -> None:
@@ -839,7 +848,9 @@ def train_sb3(
         cb.curve.append((steps, cb.evaluate()))
     bar.close()
     agent = PolicyAgent.from_training(model, vecnorm, ios[0])
-    return TrainResult(agent, steps, wall, cb.curve, dict(hyperparameters), cb.eval_steps)
+    return TrainResult(
+        agent, steps, wall, cb.curve, dict(hyperparameters), cb.eval_steps, cb.effort
+    )
 
 
 _ACTIVATIONS: dict[str, Any] = {}
