@@ -313,7 +313,8 @@ def report(out: dict[str, Any]) -> str:
         "rl_repeat",
         "rl_preview",
     ]
-    if out.get("max_u_high") is not None:
+    valve = out.get("max_u_high") is not None  # a valve-safe search: its command's column
+    if valve:
         keys += ["rl_residual_scale", "rl_action_tau"]
 
     def cell(v: Any) -> str:
@@ -322,18 +323,21 @@ def report(out: dict[str, Any]) -> str:
         return f"{v:.3g}" if isinstance(v, float) else str(v)
 
     lines = [
-        "| trial | state | RMS at the end [mm] | u > 50 Hz | env steps | "
+        "| trial | state | RMS at the end [mm] | "
+        + ("u > 50 Hz | " if valve else "")
+        + "env steps | "
         + " | ".join(keys)
         + " |",
-        "|---:|---|---:|---:|---:|" + "---|" * len(keys),
+        "|---:|---|---:|" + ("---:|" if valve else "") + "---:|" + "---|" * len(keys),
     ]
     for t in out["trials"]:
         v = "–" if t["value_m"] is None else f"{1e3 * t['value_m']:.3f}"
         if t["state"] == "PRUNED" and t["curve"]:
             v = f"{1e3 * t['curve'][-1][1]:.3f} (pruned)"
         high = "–" if t.get("u_high") is None else f"{t['u_high']:.3f}"
+        high = f"{high} | " if valve else ""
         lines.append(
-            f"| {t['number']} | {t['state'].lower()} | {v} | {high} | {t['env_steps']:,} | "
+            f"| {t['number']} | {t['state'].lower()} | {v} | {high}{t['env_steps']:,} | "
             + " | ".join(cell(t["params"].get(k)) for k in keys)
             + " |"
         )
@@ -344,8 +348,8 @@ def report(out: dict[str, Any]) -> str:
             f"Second rung: {r['seeds']} fresh seeds × {r['steps_per_run']:,} env steps each.",
             "",
             "| setting (lr, horizon, log-std, width, activation) | final RMS per seed [mm] "
-            "| mean | u > 50 Hz, mean |",
-            "|---|---:|---:|---:|",
+            "| mean |" + (" u > 50 Hz, mean |" if valve else ""),
+            "|---|---:|---:|" + ("---:|" if valve else ""),
         ]
         for row in r["table"]:
             p = row["params"]
@@ -354,8 +358,8 @@ def report(out: dict[str, Any]) -> str:
                 f"{p['width']}, {p['ppo_activation']}"
             )
             per = ", ".join(f"{1e3 * x:.2f}" for x in row["final_rms_m"])
-            high = "–" if "mean_u_high" not in row else f"{row['mean_u_high']:.3f}"
-            lines.append(f"| {name} | {per} | {1e3 * row['mean_final_rms_m']:.2f} | {high} |")
+            high = f" {row['mean_u_high']:.3f} |" if valve else ""
+            lines.append(f"| {name} | {per} | {1e3 * row['mean_final_rms_m']:.2f} |{high}")
     lines += ["", f"Env steps in all: {out['total_env_steps']:,}."]
     return "\n".join(lines)
 
