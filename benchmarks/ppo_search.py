@@ -18,7 +18,7 @@ its own method, and those builds are counted.
 
 With ``--max-u-high U`` the search is **valve-safe**: each trial's evaluation also measures its
 valve command's RMS above 50 Hz (what the controller sent; no truth), the sampler treats
-u_high ≤ U as a constraint (Optuna's ``TPESampler(constraints_func=...)``), the best trial and
+u_high ≤ U as a constraint (Optuna's ``Trial.set_constraint``, which TPE reads), the best trial and
 the refine rung's choice are the lowest RMS among the settings that meet it, and the space
 gains the residual's range ``rl_residual_scale`` and action low-pass ``rl_action_tau``. It
 prunes nothing (the median rule reads the RMS alone).
@@ -73,11 +73,6 @@ def suggest_valve(trial: Any) -> dict[str, Any]:
     }
 
 
-def constraint(trial: Any) -> tuple[float]:
-    """The valve constraint of a trial, u_high − U ≤ 0 (``--max-u-high``; Optuna reads it)."""
-    return tuple(trial.user_attrs.get("constraint", (float("inf"),)))
-
-
 def _objective(args: argparse.Namespace, index: int = 0) -> Any:
     import copy
 
@@ -122,7 +117,7 @@ def _objective(args: argparse.Namespace, index: int = 0) -> Any:
         trial.set_user_attr("curve", res.curve)
         trial.set_user_attr("u_high", res.effort[-1])
         if args.max_u_high is not None:
-            trial.set_user_attr("constraint", (res.effort[-1] - args.max_u_high,))
+            trial.set_constraint("u_high", res.effort[-1] - args.max_u_high)
         if trial.should_prune():
             raise optuna.TrialPruned()
         return res.curve[-1][1]
@@ -150,11 +145,7 @@ def _study(args: argparse.Namespace, index: int = 0) -> Any:
         storage=storage,
         direction="minimize",
         load_if_exists=True,
-        sampler=optuna.samplers.TPESampler(
-            seed=args.seed + index,
-            n_startup_trials=4,
-            constraints_func=None if args.max_u_high is None else constraint,
-        ),
+        sampler=optuna.samplers.TPESampler(seed=args.seed + index, n_startup_trials=4),
         # a valve-safe search does not prune: the median rule reads the RMS alone and would
         # stop the quiet settings that lose to chattering ones
         pruner=optuna.pruners.NopPruner()

@@ -329,6 +329,14 @@ def test_valve_safe_ppo_search_records_the_command_and_refuses_a_mixed_resume(
         assert d["best"]["value_m"] == min(t["value_m"] for t in feasible)
     else:
         assert d["best"] is None and "chosen" not in d
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    storage = JournalStorage(JournalFileBackend(str(out / "study.log")))
+    study = optuna.load_study(study_name="ppo", storage=storage)
+    for t in study.trials:  # the sampler's constraint: u_high - 0.05 <= 0
+        assert t.constraints["u_high"] == pytest.approx(t.user_attrs["u_high"] - 0.05)
     with pytest.raises(SystemExit):  # the journal holds a search of another limit
         ppo_search.main([*args, "--max-u-high", "0.1", "--out", str(out)])
     with pytest.raises(SystemExit):
