@@ -1312,6 +1312,74 @@ METHODS: list[dict[str, Any]] = [
                     ),
                 ],
             },
+            {
+                "kind": "check",
+                "name": "a valve-safe residual: range, log-std, a feedforward policy, the demand",
+                "what": "the residual row's settings with --rl-residual-scale 0.05 or 0.1, "
+                "--ppo-log-std-init -2, --rl-observe reference (alone and with log-std -2), or "
+                "--rl-residual-into demand at 10 or 20 N: 2 seeds × 1 M steps each, beside "
+                "force-pd",
+                "chose": "nothing: the quietest command (0.053 above 50 Hz, range 0.05) lost "
+                "most of the accuracy (0.214 mm); the most accurate (0.121 mm, log-std -2) "
+                "had 0.077",
+                "command": "pneumatic-servo bench --task default --methods force-pd,ppo-residual "
+                "OPTION --ppo-steps 1000000 --trials 30 --seeds 2 --workers 2 --out "
+                "benchmarks/figures --name RUN --no-progress",
+                "tasks": ["default"],
+                "figures": [
+                    rec(
+                        "--rl-residual-scale 0.05: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_scale005/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--rl-residual-scale 0.1: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_scale01/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--ppo-log-std-init -2: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_logstd2/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--rl-observe reference: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_reference/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--rl-observe reference --ppo-log-std-init -2: the residual and its "
+                        "base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_reference_logstd2/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--rl-residual-into demand --rl-residual-demand 10: the residual and "
+                        "its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_demand10/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--rl-residual-into demand (20 N): the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_demand20/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                ],
+            },
         ],
     },
     {

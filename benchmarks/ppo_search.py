@@ -125,9 +125,38 @@ def _objective(args: argparse.Namespace, index: int = 0) -> Any:
     return objective
 
 
-def _worker(args: argparse.Namespace, n: int, index: int) -> None:
+def _watch_parent(parent: int) -> None:
+    """Exit this worker when its parent process is gone (killed): an orphaned worker would
+    go on writing into the journal of a search that was stopped, or started again."""
+    import os
+    import threading
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def _lock(out: Path) -> Any:
+    """An exclusive lock on the search folder ``out`` (``search.lock``), held until this
+    process ends; None if another search holds it."""
+    import fcntl
+
+    fh = (out / "search.lock").open("a")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        fh.close()
+        return None
+    return fh
+
+
+def _worker(args: argparse.Namespace, n: int, index: int, parent: int) -> None:
     import optuna
 
+    _watch_parent(parent)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = _study(args, index)
     study.optimize(_objective(args, index), n_trials=n)
@@ -399,6 +428,9 @@ def main(argv: list[str] | None = None) -> int:
     except ImportError:
         ap.error("the search needs optuna (the rl extra): pip install -e '.[rl]'")
     args.out.mkdir(parents=True, exist_ok=True)
+    lock = _lock(args.out)
+    if lock is None:
+        ap.error(f"--out {args.out}: another search is running in it")
     study = _study(args)
     if study.trials and study.user_attrs.get("max_u_high") != args.max_u_high:
         ap.error(
@@ -409,7 +441,10 @@ def main(argv: list[str] | None = None) -> int:
     left = max(0, args.trials - len(study.trials))
     shares = [left // args.workers + (i < left % args.workers) for i in range(args.workers)]
     ctx = mp.get_context("spawn")
-    procs = [ctx.Process(target=_worker, args=(args, n, i)) for i, n in enumerate(shares) if n]
+    import os
+
+    me = os.getpid()
+    procs = [ctx.Process(target=_worker, args=(args, n, i, me)) for i, n in enumerate(shares) if n]
     for p in procs:
         p.start()
     for p in procs:

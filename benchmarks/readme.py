@@ -131,6 +131,13 @@ VALVE_RUNS = (
     ("rl_residual_du002", "`--rl-du-cost 0.02`"),
     ("rl_residual_du01", "`--rl-du-cost 0.1`"),
     ("rl_residual_du05", "`--rl-du-cost 0.5`"),
+    ("rl_residual_scale01", "`--rl-residual-scale 0.1`"),
+    ("rl_residual_scale005", "`--rl-residual-scale 0.05`"),
+    ("rl_residual_logstd2", "`--ppo-log-std-init -2`"),
+    ("rl_residual_reference", "`--rl-observe reference`"),
+    ("rl_residual_reference_logstd2", "`--rl-observe reference --ppo-log-std-init -2`"),
+    ("rl_residual_demand10", "`--rl-residual-into demand --rl-residual-demand 10`"),
+    ("rl_residual_demand20", "`--rl-residual-into demand` (20 N)"),
 )
 #: the feedback law each RL row is judged against, per (run, method): its base (plain rows: none)
 RL_BASE = {

@@ -1654,6 +1654,8 @@ def test_ppo_layout_claims_match_the_study() -> None:
 
 
 def test_rl_valve_claims_match_the_runs() -> None:
+    from scipy.signal import welch
+
     from benchmarks.readme import VALVE_RUNS, valve_rows
 
     rows = {r["run"]: r for r in valve_rows()}
@@ -1663,32 +1665,57 @@ def test_rl_valve_claims_match_the_runs() -> None:
     def u(run: str) -> str:
         return f"{np.mean(rows[run]['u_high']):.3f}"
 
-    assert f"leaves {u('rl_residual_tau10ms')} at 10 ms and at 20 ms" in flat
-    assert u("rl_residual_tau10ms") == u("rl_residual_tau20ms")
-    du = f"{u('rl_residual_du002')}, {u('rl_residual_du01')} and {u('rl_residual_du05')}"
-    assert f"effort term leaves {du}" in flat
-    assert f"the residual row has {u('rl_residual')}" in flat
-    designs = [r for name, r in rows.items() if name != "rl_residual"]
-    assert all(np.mean(r["u_high"]) > 0.05 for r in designs)  # none meets the valve's 0.05
-    base = {f"{r['base_u_high']:.3f}" for r in designs}
-    assert base == {"0.044"} and "its base alone 0.044" in flat
-    t30 = [1e3 * np.mean(r["rms30_m"]) for r in designs]
-    assert f"{min(t30):.3f}–{max(t30):.3f} mm at trial 30 after 1 M steps" in flat
-    res = rows["rl_residual"]
-    assert f"against the residual row's {1e3 * np.mean(res['rms30_m']):.3f} mm" in flat
-    assert min(t30) > 1e3 * np.mean(res["rms30_m"])  # "both cost accuracy"
-    assert all(r["seeds"] == 2 and abs(r["train_steps"] - 1e6) < 2e4 for r in designs)
+    def mm(run: str) -> str:
+        return f"{1e3 * np.mean(rows[run]['rms30_m']):.3f}"
+
+    designs = {name: r for name, r in rows.items() if name != "rl_residual"}
+    assert all(np.mean(r["u_high"]) > 0.05 for r in designs.values())  # none meets 0.05
+    quiet = min(designs, key=lambda n: np.mean(designs[n]["u_high"]))
+    assert quiet == "rl_residual_scale005"
+    assert f"`--rl-residual-scale 0.05`, at {u(quiet)}" in flat
+    assert f"accuracy: {mm(quiet)} mm against its base's 0.267" in flat
+    base = {f"{r['base_u_high']:.3f}" for r in designs.values()}
+    assert base == {"0.044"} and "The base alone has 0.044 in these runs" in flat
+    assert {f"{1e3 * r['base_rms30_m']:.3f}" for r in designs.values()} == {"0.267"}
+    scale = ("rl_residual_scale005", "rl_residual_scale01", "rl_residual")
+    assert f"ends at {', '.join(mm(n) for n in scale[:2])} and {mm(scale[2])} mm" in flat
+    assert f"with {', '.join(u(n) for n in scale[:2])} and {u(scale[2])} above" in flat
+    lp = [n for n in designs if "_tau" in n or "_du0" in n]
+    t30 = [1e3 * np.mean(rows[n]["rms30_m"]) for n in lp]
+    hi = [np.mean(rows[n]["u_high"]) for n in lp]
+    assert f"{min(t30):.3f}–{max(t30):.3f} mm with {min(hi):.3f}–{max(hi):.3f} above" in flat
+    best = min(designs, key=lambda n: np.mean(designs[n]["rms30_m"]))
+    assert best == "rl_residual_logstd2"
+    assert f"{mm(best)} mm after 1 M steps" in flat and f"But it has {u(best)} above" in flat
+    assert f"against the residual row's {mm('rl_residual')} mm after 2 M" in flat
+    ref = ("rl_residual_reference", "rl_residual_reference_logstd2")
+    assert f"{mm(ref[0])} mm and {u(ref[0])} above 50 Hz ({u(ref[1])} with" in flat
+    # the band ratios of the reference-only policy's command against its base's (seed 0)
+    folder = ROOT / "benchmarks/figures" / ref[0]
+    ratio = []
+    for lo, hi_hz in ((50, 100), (350, 500)):
+        power = []
+        for m in ("ppo-residual", "force-pd"):
+            z = np.load(folder / f"trial_{m}.npz")
+            assert int(z["trial"]) == 30
+            f, p = welch(z["u"], fs=1.0 / float(z["t"][1] - z["t"][0]), nperseg=512)
+            power.append(p[(f >= lo) & (f < hi_hz)].sum())
+        ratio.append(np.sqrt(power[0] / power[1]))
+    assert f"by {ratio[0]:.2f}× from 50 to 100 Hz and by {ratio[1]:.2f}× from 350" in flat
+    dem = ("rl_residual_demand10", "rl_residual_demand20")
+    assert f"{mm(dem[0])} mm and {u(dem[0])} at 10 N, {mm(dem[1])} mm and {u(dem[1])} at 20" in flat
     spent = sum(
         r["total_steps"]
-        for name in rows
-        if name != "rl_residual"
+        for name in designs
         for r in json.loads((ROOT / f"benchmarks/figures/{name}/results.json").read_text())["runs"]
     )
-    assert f"took {spent:,} env steps on the default task" in flat
+    assert f"took {spent:,} env steps on the default task ({len(designs)} runs" in flat
+    assert all(r["seeds"] == 2 and abs(r["train_steps"] - 1e6) < 2e4 for r in designs.values())
     from agents.rl.configs import PPOResidualConfig
 
     cfg = PPOResidualConfig()
-    assert cfg.rl_action_tau == 0 and cfg.rl_du_cost == 0
+    assert cfg.rl_action_tau == 0 and cfg.rl_du_cost == 0 and cfg.rl_residual_scale == 0.2
+    assert cfg.rl_observe == "all" and cfg.rl_residual_into == "command"
 
 
 def test_the_cross_trial_design_check_is_as_docs_rl_says() -> None:

@@ -341,3 +341,7 @@ def test_valve_safe_ppo_search_records_the_command_and_refuses_a_mixed_resume(
         ppo_search.main([*args, "--max-u-high", "0.1", "--out", str(out)])
     with pytest.raises(SystemExit):
         ppo_search.main([*args, "--max-u-high", "0", "--out", str(tmp_path / "t")])
+    held = ppo_search._lock(out)  # a search running in the folder: a second one is refused
+    with pytest.raises(SystemExit):
+        ppo_search.main([*args, "--max-u-high", "0.05", "--out", str(out)])
+    held.close()
