@@ -1380,6 +1380,35 @@ METHODS: list[dict[str, Any]] = [
                     ),
                 ],
             },
+            {
+                "kind": "check",
+                "name": "a valve-safe residual: a search with the command as a constraint",
+                "what": "24 settings × 300 k steps (the residual's space plus rl_residual_scale "
+                "and rl_action_tau), u_high <= 0.05 a constraint of Optuna's TPE, no pruning; "
+                "the two best that met it × 2 seeds × 1 M steps",
+                "chose": "nothing: 12 of 24 met 0.05 at 300 k steps (the best of them 0.202 mm); "
+                "at 1 M steps neither of the two did (0.064 and 0.051)",
+                "command": "python -m benchmarks.ppo_search --trials 24 --steps 300000 "
+                "--eval-trials 10 --workers 2 --residual-base force-pd --max-u-high 0.05 "
+                "--refine 2 --refine-steps 1000000 --refine-seeds 2 --out "
+                "benchmarks/figures/ppo_search_residual_valve",
+                "tasks": ["default"],
+                "figures": [
+                    rec(
+                        "first rung: 24 settings with their evaluation trials and base builds",
+                        8_488_768,
+                        "benchmarks/figures/ppo_search_residual_valve/search.json",
+                        "search_env_steps",
+                    ),
+                    rec(
+                        "second rung: 2 settings × 2 seeds × 1 M steps with their evaluation "
+                        "trials and base builds",
+                        4_958_400,
+                        "benchmarks/figures/ppo_search_residual_valve/search.json",
+                        "refine.env_steps",
+                    ),
+                ],
+            },
         ],
     },
     {

@@ -68,6 +68,7 @@ SOURCES = {
     "generalization": FIGURES / "generalization" / "generalization.json",
     "ppo_search": FIGURES / "ppo_search" / "search.json",
     "ppo_search_residual_force": FIGURES / "ppo_search_residual_force" / "search.json",
+    "ppo_search_residual_valve": FIGURES / "ppo_search_residual_valve" / "search.json",
     "headline": FIGURES / "rl_residual" / "results.json",
     "observer": FIGURES / "observer" / "results.json",
     "observer_families_dev": FIGURES / "families_dev" / "results.json",
@@ -119,6 +120,7 @@ RL_ROWS = (
     ("residual PPO on the force loop", "rl_residual", "ppo-residual"),
     ("residual PPO on the force loop + trial memory", "rl_memory", "ppo-residual"),
     ("residual PPO on the fuzzy PD", "rl_residual_fuzzy", "ppo-residual"),
+    ("residual PPO on the observer loop", "rl_residual_observer", "ppo-residual@observer-pd"),
     ("SAC, 64 staggered plants", "sac_dev_g4", "sac"),
     ("SAC, 64 staggered plants, 4 M steps", "rl_sac_4m", "sac"),
     ("residual SAC on the force loop", "sac_dev_g4", "sac-residual"),
@@ -144,6 +146,7 @@ RL_BASE = {
     ("rl_residual", "ppo-residual"): "force-pd",
     ("rl_memory", "ppo-residual"): "force-pd",
     ("rl_residual_fuzzy", "ppo-residual"): "fuzzy-pd",
+    ("rl_residual_observer", "ppo-residual@observer-pd"): "observer-pd",
     ("sac_dev_g4", "sac-residual"): "force-pd",
 }
 #: training budgets at which the RL rows' curves are read [env steps]
@@ -1180,6 +1183,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "generalization": _generalization,
     "ppo_search": lambda: _ppo_search("ppo_search"),
     "ppo_search_residual_force": lambda: _ppo_search("ppo_search_residual_force"),
+    "ppo_search_residual_valve": lambda: _ppo_search("ppo_search_residual_valve"),
     "headline": _headline,
     "observer": _observer,
     "observer_families_dev": lambda: _families("observer_families_dev"),

@@ -38,6 +38,7 @@ ENV = Page("docs/env.md")
 RESULTS = Page("docs/results.md")
 PRECISION = Page("docs/precision.md")
 RL = Page("docs/rl.md")
+FIGURES_RL = ROOT / "benchmarks/figures"
 KERNEL = Page("docs/kernel.md")
 PAPER = Page("docs/paper.md")
 BENCH = Page("docs/bench.md")
@@ -633,7 +634,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 9
+    assert len(rows) == 10
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -1716,6 +1717,71 @@ def test_rl_valve_claims_match_the_runs() -> None:
     cfg = PPOResidualConfig()
     assert cfg.rl_action_tau == 0 and cfg.rl_du_cost == 0 and cfg.rl_residual_scale == 0.2
     assert cfg.rl_observe == "all" and cfg.rl_residual_into == "command"
+
+
+def test_the_valve_safe_search_is_as_docs_rl_says() -> None:
+    d = json.loads((ROOT / "benchmarks/figures/ppo_search_residual_valve/search.json").read_text())
+    flat = " ".join(RL.between("ppo_search_residual_valve").split())
+    trials = d["trials"]
+    assert d["max_u_high"] == 0.05 and all(t["state"] == "COMPLETE" for t in trials)  # no pruning
+    ok = [t for t in trials if t["u_high"] <= 0.05]
+    best = min(ok, key=lambda t: t["value_m"])
+    assert f"{len(ok)} of the {len(trials)} settings meet 0.05" in flat
+    assert f"ends at {1e3 * best['value_m']:.3f} mm (trial {best['number']}:" in flat
+    p = best["params"]
+    log_std = f"{p['ppo_log_std_init']:.2f}".replace("-", "−")
+    assert f"range {p['rl_residual_scale']:g}, log-std {log_std})" in flat
+    top = min(trials, key=lambda t: t["value_m"])
+    assert (
+        f"at {1e3 * top['value_m']:.3f} mm with {top['u_high']:.3f} (trial {top['number']})" in flat
+    )
+    table = d["refine"]["table"]
+    assert all(r["mean_u_high"] > 0.05 for r in table)  # "neither of the two best meets it"
+    rung = [f"{1e3 * r['mean_final_rms_m']:.3f} mm with {r['mean_u_high']:.3f}" for r in table]
+    assert f"end at {rung[0]} and at {rung[1]}" in flat
+    first = [next(t for t in trials if t["params"] == r["params"])["u_high"] for r in table]
+    assert {f"{u:.3f}" for u in first} == {"0.047"} and "against 0.047 each" in flat
+    assert d["refine"]["best"]["mean_u_high"] == min(r["mean_u_high"] for r in table)
+    res = [r for r in json.loads((FIGURES_RL / "rl_residual/results.json").read_text())["runs"]]
+    mean = np.mean([r["rms_per_trial_m"][29] for r in res if r["method"] == "ppo-residual"])
+    ratio = d["refine"]["best"]["mean_final_rms_m"] / mean
+    assert f"that setting is {ratio:.1f}× less accurate than the residual row" in flat
+    assert f"took {d['total_env_steps']:,} env steps: {d['search_env_steps']:,}" in flat
+    assert f"and {d['refine']['env_steps']:,} for the" in flat
+    from agents.rl.configs import PPOResidualConfig
+
+    assert PPOResidualConfig().rl_residual_scale == 0.2  # the defaults stay as searched
+
+
+def test_the_observer_loop_residual_is_as_docs_rl_says() -> None:
+    runs = json.loads((FIGURES_RL / "rl_residual_observer/results.json").read_text())["runs"]
+    flat = " ".join(RL.between("rl_residual_observer").split())
+    mine = [r for r in runs if r["method"] == "ppo-residual@observer-pd"]
+    base = [r for r in runs if r["method"] == "observer-pd"]
+    v = 1e3 * np.array([r["rms_per_trial_m"][29] for r in mine])
+    u = np.array([r["diagnostics"]["u_rms_above_high"] for r in mine])
+    ub = np.mean([r["diagnostics"]["u_rms_above_high"] for r in base])
+    vb = 1e3 * np.mean([r["rms_per_trial_m"][29] for r in base])
+    assert f"{v.mean():.3f} mm ({v.min():.3f}–{v.max():.3f}, {len(mine)} seeds, 1 M steps)" in flat
+    assert f"with {u.mean():.3f} above 50 Hz (at most {u.max():.3f})" in flat and u.max() <= 0.05
+    assert f"from its base's {vb:.3f} mm and {ub:.3f}" in flat
+    force = json.loads((FIGURES_RL / "rl_residual/results.json").read_text())["runs"]
+    uf = np.mean([r["diagnostics"]["u_rms_above_high"] for r in force if r["method"] == "force-pd"])
+    assert f"quieter than the force loop's ({uf:.3f})" in flat and ub < uf
+    obs = json.loads((FIGURES_RL / "observer/results.json").read_text())["runs"]
+    q = [r["rms_per_trial_m"][29] for r in obs if r["method"] == "q-ilc@observer-pd"]
+    assert f"Q-ILC on the same loop reaches {1e3 * np.mean(q):.3f} mm at trial 30" in flat
+    assert f"(the `observer` run, {len(q)} seeds)" in flat and v.min() > 0.1  # the 0.10 target
+    from agents.controllers.observer_loop import LAG_REF
+
+    lag = {r["seed"]: r["info"]["model"]["valve_lag"] for r in base}
+    worst = max(lag, key=lag.get)
+    vw = 1e3 * next(r["rms_per_trial_m"][29] for r in base if r["seed"] == worst)
+    t = lag[worst] + 1e-3  # the delay around the inner loop: the lag and one sample
+    assert f"Seed {worst}'s base is at {vw:.3f} mm" in flat
+    assert f"the largest of the three ({1e3 * lag[worst]:.2f} ms)" in flat
+    assert f"({1e3 * t:.2f} ms with the sample)" in flat and f"{1e3 * LAG_REF:.1f} ms" in flat
+    assert f"scaled down to {LAG_REF / t:.2f}" in flat
 
 
 def test_the_cross_trial_design_check_is_as_docs_rl_says() -> None:
