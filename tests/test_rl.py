@@ -347,6 +347,17 @@ def test_the_evaluation_acts_as_the_models_own_deterministic_predict(algo: str) 
     ).astype(np.float32)
     want, _ = agent.model.predict(z, deterministic=True)
     np.testing.assert_allclose(u[:, 0], np.clip(want[:, 0], -1, 1), rtol=1e-6)
+    # PPO's MLP actor runs as plain torch functions, bitwise the modules' own forward pass
+    assert (agent._ops is not None) == (algo != "sac")
+    if algo != "sac":
+        import torch
+
+        policy = agent.model.policy
+        zs = np.random.default_rng(0).normal(size=(64, 1, z.shape[1])).astype(np.float32)
+        for zi in zs:
+            with torch.no_grad():
+                mod = policy.action_net(policy.mlp_extractor.forward_actor(torch.as_tensor(zi)))
+            np.testing.assert_array_equal(agent._deterministic(zi), mod.numpy())
 
 
 def test_the_action_low_pass_is_a_first_order_filter_and_a_feature() -> None:

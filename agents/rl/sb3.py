@@ -54,6 +54,7 @@ try:  # the extra: clear message when missing
         StateDependentNoiseDistribution,
     )
     from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
+    from stable_baselines3.common.torch_layers import FlattenExtractor
     from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 except ImportError as exc:  # pragma: no cover - exercised only without the extra
     raise ImportError(
@@ -129,6 +130,7 @@ class PolicyAgent(EpisodicAgent):
         self.clip_obs, self.epsilon = float(clip_obs), float(epsilon)
         self.io = io
         self.name = type(model).__name__ if model is not None else "policy"
+        self._ops: list[tuple[str, Any, Any]] | None = None
 
     @classmethod
     def from_training(cls, model: Any, vecnorm: VecNormalize, io: PolicyIO) -> PolicyAgent:
@@ -187,6 +189,7 @@ class PolicyAgent(EpisodicAgent):
             )
         io.begin_trial(batch)
         self.model.policy.set_training_mode(False)
+        self._ops = _actor_ops(self.model.policy)
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         io = self.io
@@ -214,6 +217,14 @@ class PolicyAgent(EpisodicAgent):
         policy = self.model.policy
         obs = torch.as_tensor(z)
         with torch.no_grad():
+            if self._ops is not None:  # the same operations on the same tensors, no modules
+                h = obs
+                for op, weight, bias in self._ops:
+                    if op == "linear":
+                        h = torch._C._nn.linear(h, weight, bias)
+                    else:
+                        h = torch.tanh(h) if op == "tanh" else torch.relu(h)
+                return h.numpy()
             if _gaussian_mean(policy):
                 features = BasePolicy.extract_features(policy, obs, policy.pi_features_extractor)
                 action = policy.action_net(policy.mlp_extractor.forward_actor(features))
@@ -345,6 +356,30 @@ def _gaussian_mean(policy: Any) -> bool:
     if isinstance(dist, StateDependentNoiseDistribution):
         return dist.bijector is None
     return isinstance(dist, DiagGaussianDistribution)
+
+
+def _actor_ops(policy: Any) -> list[tuple[str, Any, Any]] | None:
+    """The deterministic action of an MLP actor as a list of (op, weight, bias): ``linear``
+    with the layers' own parameter tensors (shared, so a training update is seen), or
+    ``tanh`` / ``relu``; None where the policy is not a plain MLP with a Gaussian mean
+    (:func:`_gaussian_mean`, a flattening feature extractor, Linear/Tanh/ReLU layers).
+
+    Written here rather than calling the modules: the same ``torch`` functions the modules
+    call, so the action is bitwise the modules', without ``nn.Module.__call__``'s per-layer
+    overhead, which was most of an evaluation step's time at batch 1 (72 µs against 25 µs
+    per action for the (64, 64) tanh actor, measured with torch on one thread).
+    """
+    if not _gaussian_mean(policy) or not isinstance(policy.pi_features_extractor, FlattenExtractor):
+        return None
+    ops: list[tuple[str, Any, Any]] = []
+    for m in [*policy.mlp_extractor.policy_net, policy.action_net]:
+        if isinstance(m, torch.nn.Linear):
+            ops.append(("linear", m.weight, m.bias))
+        elif isinstance(m, (torch.nn.Tanh, torch.nn.ReLU)):
+            ops.append(("tanh" if isinstance(m, torch.nn.Tanh) else "relu", None, None))
+        else:
+            return None
+    return ops
 
 
 def _stem(path: str | os.PathLike[str]) -> Path:
