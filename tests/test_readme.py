@@ -1597,11 +1597,19 @@ def test_rl_throughput_claims_match_the_run() -> None:
     p, b, ne = med["project"], med["baseline"], med["project-no-eval"]
     pend, search, servo = med["sb3-pendulum"], med["sb3-pendulum-search"], med["sb3-servo"]
     assert f"{p / b:.2f}× as fast as before per process** ({p:.0f} against {b:.0f} env" in flat
-    assert p / b < 3  # "short of the 3× asked"
+    assert p / b >= 3  # "the 3× asked"
     assert f"at {ne:.0f} ({ne / b:.2f}×)" in flat
     assert f"at the same settings: {p / pend:.2f}×** ({pend:.0f} env steps/s" in flat
     assert p / pend < 2 and f"it is at {p / search:.2f}×" in flat
     assert f"settings, runs at {servo:.0f} (the project {p / servo:.2f}×)" in flat
+    old = json.loads((ROOT / "benchmarks/figures/speed/rl_throughput_33c2d92.json").read_text())
+    om = old["median"]
+    assert old["argv"] == res["argv"]  # the same command
+    assert f"gave {om['project'] / om['baseline']:.2f}× ({om['project']:.0f}" in flat
+    assert f"against {om['baseline']:.0f}): every case ran slower there" in flat
+    assert f"at {om['sb3-pendulum']:.0f} against {pend:.0f})" in flat
+    assert all(om[k] < med[k] for k in med)
+    assert om["project"] / med["project"] < om["baseline"] / med["baseline"]  # "more than"
     runs = [r["steps_per_s"] for r in res["runs"]["project"]]
     assert f"(`project` from {min(runs):.0f} to {max(runs):.0f})" in flat
     assert res["runs"]["sb3-pendulum"][0]["n_envs"] == 128  # the project's layout
