@@ -1314,14 +1314,15 @@ METHODS: list[dict[str, Any]] = [
             },
             {
                 "kind": "check",
-                "name": "a valve-safe residual: range, log-std, a feedforward policy, the demand",
+                "name": "a valve-safe residual: range, log-std, a feedforward policy, the demand, "
+                "the dead-band fade",
                 "what": "the residual row's settings with --rl-residual-scale 0.05 or 0.1, "
-                "--ppo-log-std-init -2, --rl-observe reference (alone and with log-std -2), or "
-                "--rl-residual-into demand at 10 or 20 N: 2 seeds × 1 M steps each, beside "
-                "force-pd",
+                "--ppo-log-std-init -2, --rl-observe reference (alone and with log-std -2), "
+                "--rl-residual-into demand at 10 or 20 N, or --force-dead-band-width 0.15, 0.3 "
+                "or 1.0: 2 seeds × 1 M steps each, beside force-pd",
                 "chose": "nothing: the quietest command (0.053 above 50 Hz, range 0.05) lost "
                 "most of the accuracy (0.214 mm); the most accurate (0.121 mm, log-std -2) "
-                "had 0.077",
+                "had 0.077; a wider dead-band fade kept 0.130-0.139 mm at 0.055-0.061",
                 "command": "pneumatic-servo bench --task default --methods force-pd,ppo-residual "
                 "OPTION --ppo-steps 1000000 --trials 30 --seeds 2 --workers 2 --out "
                 "benchmarks/figures --name RUN --no-progress",
@@ -1375,6 +1376,27 @@ METHODS: list[dict[str, Any]] = [
                         "--rl-residual-into demand (20 N): the residual and its base, 2 seeds each",
                         3_095_360,
                         "benchmarks/figures/rl_residual_demand20/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--force-dead-band-width 0.15: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_dbw015/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--force-dead-band-width 0.3: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_dbw03/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--force-dead-band-width 1.0: the residual and its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_dbw1/results.json",
                         "runs[*].total_steps",
                         agg="sum",
                     ),

@@ -140,6 +140,9 @@ VALVE_RUNS = (
     ("rl_residual_reference_logstd2", "`--rl-observe reference --ppo-log-std-init -2`"),
     ("rl_residual_demand10", "`--rl-residual-into demand --rl-residual-demand 10`"),
     ("rl_residual_demand20", "`--rl-residual-into demand` (20 N)"),
+    ("rl_residual_dbw015", "`--force-dead-band-width 0.15`"),
+    ("rl_residual_dbw03", "`--force-dead-band-width 0.3`"),
+    ("rl_residual_dbw1", "`--force-dead-band-width 1.0`"),
 )
 #: the feedback law each RL row is judged against, per (run, method): its base (plain rows: none)
 RL_BASE = {

@@ -1683,9 +1683,10 @@ def test_rl_valve_claims_match_the_runs() -> None:
     assert quiet == "rl_residual_scale005"
     assert f"`--rl-residual-scale 0.05`, at {u(quiet)}" in flat
     assert f"accuracy: {mm(quiet)} mm against its base's 0.267" in flat
-    base = {f"{r['base_u_high']:.3f}" for r in designs.values()}
-    assert base == {"0.044"} and "The base alone has 0.044 in these runs" in flat
-    assert {f"{1e3 * r['base_rms30_m']:.3f}" for r in designs.values()} == {"0.267"}
+    same = {n: r for n, r in designs.items() if "_dbw" not in n}  # the base as it is
+    base = {f"{r['base_u_high']:.3f}" for r in same.values()}
+    assert base == {"0.044"} and "The base alone, as it is, has 0.044 in these runs" in flat
+    assert {f"{1e3 * r['base_rms30_m']:.3f}" for r in same.values()} == {"0.267"}
     scale = ("rl_residual_scale005", "rl_residual_scale01", "rl_residual")
     assert f"ends at {', '.join(mm(n) for n in scale[:2])} and {mm(scale[2])} mm" in flat
     assert f"with {', '.join(u(n) for n in scale[:2])} and {u(scale[2])} above" in flat
@@ -1713,6 +1714,13 @@ def test_rl_valve_claims_match_the_runs() -> None:
     assert f"by {ratio[0]:.2f}× from 50 to 100 Hz and by {ratio[1]:.2f}× from 350" in flat
     dem = ("rl_residual_demand10", "rl_residual_demand20")
     assert f"{mm(dem[0])} mm and {u(dem[0])} at 10 N, {mm(dem[1])} mm and {u(dem[1])} at 20" in flat
+    dbw = ("rl_residual_dbw015", "rl_residual_dbw03", "rl_residual_dbw1")
+    assert f"ends at {', '.join(mm(n) for n in dbw[:2])} and {mm(dbw[2])} mm with" in flat
+    assert f"with {', '.join(u(n) for n in dbw[:2])} and {u(dbw[2])} above 50 Hz" in flat
+    bases = [f"{1e3 * rows[n]['base_rms30_m']:.3f}" for n in dbw]
+    assert f"({', '.join(bases[:2])} and {bases[2]} mm)" in flat
+    assert all(np.mean(rows[n]["u_high"]) > 0.05 for n in dbw)  # "a floor above 0.05"
+    assert all(np.mean(rows[n]["u_high"]) < np.mean(rows["rl_residual"]["u_high"]) for n in dbw)
     spent = sum(
         r["total_steps"]
         for name in designs
