@@ -1319,10 +1319,11 @@ METHODS: list[dict[str, Any]] = [
                 "what": "the residual row's settings with --rl-residual-scale 0.05 or 0.1, "
                 "--ppo-log-std-init -2, --rl-observe reference (alone and with log-std -2), "
                 "--rl-residual-into demand at 10 or 20 N, or --force-dead-band-width 0.15, 0.3 "
-                "or 1.0: 2 seeds × 1 M steps each, beside force-pd",
+                "or 1.0 (and 0.3 with range 0.1): 2 seeds × 1 M steps each, beside force-pd",
                 "chose": "nothing: the quietest command (0.053 above 50 Hz, range 0.05) lost "
                 "most of the accuracy (0.214 mm); the most accurate (0.121 mm, log-std -2) "
-                "had 0.077; a wider dead-band fade kept 0.130-0.139 mm at 0.055-0.061",
+                "had 0.077; a wider dead-band fade kept 0.130-0.139 mm at 0.055-0.061, and "
+                "with range 0.1 met 0.05 (0.045) at 0.175 mm",
                 "command": "pneumatic-servo bench --task default --methods force-pd,ppo-residual "
                 "OPTION --ppo-steps 1000000 --trials 30 --seeds 2 --workers 2 --out "
                 "benchmarks/figures --name RUN --no-progress",
@@ -1397,6 +1398,14 @@ METHODS: list[dict[str, Any]] = [
                         "--force-dead-band-width 1.0: the residual and its base, 2 seeds each",
                         3_095_360,
                         "benchmarks/figures/rl_residual_dbw1/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    ),
+                    rec(
+                        "--force-dead-band-width 0.3 --rl-residual-scale 0.1: the residual and "
+                        "its base, 2 seeds each",
+                        3_095_360,
+                        "benchmarks/figures/rl_residual_dbw03_scale01/results.json",
                         "runs[*].total_steps",
                         agg="sum",
                     ),

@@ -143,6 +143,7 @@ VALVE_RUNS = (
     ("rl_residual_dbw015", "`--force-dead-band-width 0.15`"),
     ("rl_residual_dbw03", "`--force-dead-band-width 0.3`"),
     ("rl_residual_dbw1", "`--force-dead-band-width 1.0`"),
+    ("rl_residual_dbw03_scale01", "`--force-dead-band-width 0.3 --rl-residual-scale 0.1`"),
 )
 #: the feedback law each RL row is judged against, per (run, method): its base (plain rows: none)
 RL_BASE = {

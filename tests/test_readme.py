@@ -1678,8 +1678,13 @@ def test_rl_valve_claims_match_the_runs() -> None:
         return f"{1e3 * np.mean(rows[run]['rms30_m']):.3f}"
 
     designs = {name: r for name, r in rows.items() if name != "rl_residual"}
-    assert all(np.mean(r["u_high"]) > 0.05 for r in designs.values())  # none meets 0.05
-    quiet = min(designs, key=lambda n: np.mean(designs[n]["u_high"]))
+    meets = [n for n, r in designs.items() if np.mean(r["u_high"]) <= 0.05]
+    assert meets == ["rl_residual_dbw03_scale01"]  # "one run meets the 0.05"
+    one = designs[meets[0]]
+    assert f"w = 0.3 with the range 0.1: {u(meets[0])} (at most {max(one['u_high']):.3f})" in flat
+    assert f"and {mm(meets[0])} mm" in flat and np.mean(one["rms30_m"]) > 1e-4
+    others = {n: r for n, r in designs.items() if n not in meets}
+    quiet = min(others, key=lambda n: np.mean(others[n]["u_high"]))
     assert quiet == "rl_residual_scale005"
     assert f"`--rl-residual-scale 0.05`, at {u(quiet)}" in flat
     assert f"accuracy: {mm(quiet)} mm against its base's 0.267" in flat
