@@ -35,7 +35,9 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+import os
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -128,8 +130,6 @@ def _objective(args: argparse.Namespace, index: int = 0) -> Any:
 def _watch_parent(parent: int) -> None:
     """Exit this worker when its parent process is gone (killed): an orphaned worker would
     go on writing into the journal of a search that was stopped, or started again."""
-    import os
-    import threading
 
     def watch() -> None:
         while os.getppid() == parent:
@@ -233,7 +233,7 @@ def refine(args: argparse.Namespace, search: dict[str, Any]) -> dict[str, Any]:
     if not done:  # nothing meets the limit: the quietest commands go on
         done = sorted(
             (t for t in search["trials"] if t["state"] == "COMPLETE"),
-            key=lambda t: t.get("u_high") or float("inf"),
+            key=lambda t: float("inf") if t.get("u_high") is None else t["u_high"],
         )
     picked: list[dict[str, Any]] = []
     for t in done:
@@ -354,8 +354,9 @@ def report(out: dict[str, Any]) -> str:
         v = "–" if t["value_m"] is None else f"{1e3 * t['value_m']:.3f}"
         if t["state"] == "PRUNED" and t["curve"]:
             v = f"{1e3 * t['curve'][-1][1]:.3f} (pruned)"
-        high = "–" if t.get("u_high") is None else f"{t['u_high']:.3f}"
-        high = f"{high} | " if valve else ""
+        high = ""
+        if valve:
+            high = "– | " if t.get("u_high") is None else f"{t['u_high']:.3f} | "
         lines.append(
             f"| {t['number']} | {t['state'].lower()} | {v} | {high}{t['env_steps']:,} | "
             + " | ".join(cell(t["params"].get(k)) for k in keys)
@@ -441,8 +442,6 @@ def main(argv: list[str] | None = None) -> int:
     left = max(0, args.trials - len(study.trials))
     shares = [left // args.workers + (i < left % args.workers) for i in range(args.workers)]
     ctx = mp.get_context("spawn")
-    import os
-
     me = os.getpid()
     procs = [ctx.Process(target=_worker, args=(args, n, i, me)) for i, n in enumerate(shares) if n]
     for p in procs:

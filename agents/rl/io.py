@@ -229,7 +229,7 @@ class PolicyIO:
         col = self.keep.size
         f[:, :col] = obs[:, self.keep]
         i = INDEX["v_est"]
-        if self.spec.rl_velocity_tau != ENV_VELOCITY_TAU and col == OBS_DIM:
+        if self.spec.rl_velocity_tau != ENV_VELOCITY_TAU and self.spec.rl_observe == "all":
             f[:, i] = np.clip(self._v, OBS_LOW[i], OBS_HIGH[i])  # per 1 m/s, as the env's
         k = self._k
         if self.preview.size:
