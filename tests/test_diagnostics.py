@@ -144,6 +144,42 @@ def test_noilc_recipe_learns_and_counts_its_steps() -> None:
         recipe.check(task, recipe.config(noilc_taps=1000))
 
 
+def test_noilc_on_the_force_loop_learns_a_force_through_its_inner_loop() -> None:
+    """The model is identified and the profile learned in newtons, through the inner loop."""
+    task = TrialConfig(duration=2.0)  # one period: the loop's identification needs both ways
+    recipe = methods.get("noilc@force-pd")
+    cfg = recipe.config(noilc_taps=200, noilc_weights=(1.0,), tune_trials=2)
+    assert cfg.noilc_probe == 20.0  # the loop's default, in newtons
+    built = recipe.build(task, cfg, seed=0)
+    agent = built.agent
+    assert agent.actuator is not None and agent.u_max > 100.0  # a force bound, not ±1
+    from agents.core.evaluate import evaluate
+
+    _, row = evaluate(task, agent, 6, 0)
+    rms = row["rms_per_trial_m"]
+    assert rms[-1] < 0.6 * rms[0]
+    # the profile is a force: far outside the valve's ±1
+    assert np.abs(agent.u_l).max() > 1.0
+    with pytest.raises(ValueError, match="noilc_probe"):
+        recipe.build(task, recipe.config(noilc_probe=1e6, noilc_taps=200), seed=0)
+
+
+def test_noilc_decreasing_gain_scales_the_step_as_k0_over_k() -> None:
+    n = 100
+    h = np.exp(-np.arange(30) / 5.0) * 1e-3
+    e = np.concatenate([[0.0], np.sin(np.arange(n) / 7.0)])[None] * 1e-3
+    u = np.zeros((1, n))
+    full = NOILCAgent(lambda e: 0 * e, h=h, weight=0.1, decay=0)  # type: ignore[arg-type]
+    slow = NOILCAgent(lambda e: 0 * e, h=h, weight=0.1, decay=4)  # type: ignore[arg-type]
+    assert [slow.step_scale(k) for k in (1, 4, 8, 16)] == [1.0, 1.0, 0.5, 0.25]
+    step = full.update(u, u, e)
+    for done, beta in ((0, 1.0), (3, 1.0), (7, 0.5), (15, 0.25)):
+        slow.trials_done = done
+        np.testing.assert_allclose(slow.update(u, u, e), beta * step, rtol=1e-12)
+    with pytest.raises(ValueError, match="decay"):
+        NOILCAgent(lambda e: 0 * e, h=h, weight=0.1, decay=-1)  # type: ignore[arg-type]
+
+
 def test_diagnose_command_names_its_files_after_a_dotted_task(tmp_path: Path) -> None:
     """freq-0.25hz keeps its whole name in the output files (not cut at the dot)."""
     from agents.cli import main

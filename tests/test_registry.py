@@ -155,8 +155,25 @@ def test_unknown_names_suggest_the_nearest() -> None:
         methods.get("q-ilc@forcepd")
     with pytest.raises(ValueError, match="runs on no feedback loop"):
         methods.get("wilc-ga@force-pd")
-    with pytest.raises(ValueError, match="learns in valve command"):
-        methods.get("noilc@force-pd")
+
+
+def test_a_method_that_learns_in_one_unit_is_refused_on_a_loop_in_another() -> None:
+    registry.register_method(
+        "x-valve-only",
+        summary="a learner whose model is in valve-command units",
+        config_cls=methods.get("noilc").method.config_cls,  # type: ignore[union-attr]
+        build=lambda ctx, cfg, loop: None,  # type: ignore[arg-type,return-value]
+        takes_loop=True,
+        default_loop="fuzzy-pd",
+        units=("valve command",),
+    )
+    try:
+        assert methods.get("x-valve-only@fuzzy-pd").loop.name == "fuzzy-pd"  # type: ignore[union-attr]
+        with pytest.raises(ValueError, match="learns in valve command"):
+            methods.get("x-valve-only@force-pd")
+    finally:
+        registry._METHODS.pop("x-valve-only")
+        registry._NAMED.pop("x-valve-only")
 
 
 def test_a_row_refuses_another_rows_configuration() -> None:

@@ -80,9 +80,12 @@ class NOILCConfig(MethodConfig):
     Attributes:
         noilc_weights: relative weights r of the NOILC grid [-], each > 0.
         noilc_taps: impulse-response taps of the identified model [samples], ≥ 2.
-        noilc_probe: amplitude of the identification PRBS (the loop's units), in (0, 1].
+        noilc_probe: amplitude of the identification PRBS, in the loop's units (valve command,
+            or newtons on the force and observer loops), > 0 and at most the loop's bound.
         noilc_hold: samples each PRBS level is held [samples], ≥ 1.
         noilc_cutoff: Q-filter cut-off of the NOILC update [Hz], ≥ 0 (0: none).
+        noilc_decay: k₀ of the decreasing gain min(1, k₀/k) on the update after trial k
+            [trials], ≥ 0 (0: a constant gain).
         tune_trials: trials per grid point of the tuning, in [2, 1000].
         first_trial: controller of trial 1, ``"pid"`` (the loop's start-up law: the ZN-PID of
             the fuzzy-PD loop) or ``"loop"`` (the loop's own feedback law).
@@ -93,11 +96,17 @@ class NOILCConfig(MethodConfig):
     )
     noilc_taps: int = setting(400, "impulse-response taps of the identified model", low=2)
     noilc_probe: float = setting(
-        0.05, "amplitude of the identification PRBS", low=0.0, low_open=True, high=1.0
+        0.05, "amplitude of the identification PRBS (the loop's units)", low=0.0, low_open=True
     )
     noilc_hold: int = setting(10, "samples each PRBS level is held", unit="samples", low=1)
     noilc_cutoff: float = setting(
         20.0, "Q-filter cut-off of the NOILC update (0: none)", unit="Hz", low=0.0
+    )
+    noilc_decay: int = setting(
+        0,
+        "k0 of the decreasing gain min(1, k0/k) of the update (0: constant)",
+        unit="trials",
+        low=0,
     )
     tune_trials: int = setting(8, "trials per grid point of the ILC tuning", low=2, high=1000)
     first_trial: str = setting(

@@ -17,6 +17,19 @@ Lifted over a trial of N samples, G[i, j] = h[i − j] (i ≥ j) maps u^l(0…N�
 the minimizer of ‖e_{k+1}‖² + w‖u^l_{k+1} − u^l_k‖² for the model e_{k+1} = e_k − G Δu; Q is
 an optional zero-phase Butterworth low-pass (``cutoff`` > 0 Hz), else the identity.
 
+**Units.** u^l is in the loop's feedforward units: the valve command on a loop without an inner
+loop, the actuator's units (a force [N]) on one with (the force and observer loops); the
+identification probes in the same units, through the same inner loop.
+
+**Decreasing gain** (``decay`` = k₀ > 0): the step of trial k is scaled by β_k = min(1, k₀/k),
+
+    u^l_{k+1} = Q[u^l_k + β_k (GᵀG + w I)⁻¹ Gᵀ e_k],
+
+the stochastic-approximation schedule of ILC under trial-varying noise (Σβ_k diverges, Σβ_k²
+converges): the first k₀ trials learn at full step, then each trial's measurement noise enters
+the profile with a shrinking weight, so the profile averages the noise of many trials instead
+of replaying the last one.
+
 **Convergence.** For the model itself, e_{k+1} = (I − G L) e_k with L = (GᵀG + wI)⁻¹Gᵀ; the
 eigenvalues of I − G L are w/(σ_i² + w) ∈ (0, 1], so ‖e‖ decreases monotonically in every
 trial (strictly where σ_i > 0), faster for small r. For the true plant G₀ the same holds if
@@ -35,7 +48,7 @@ import numpy as np
 from scipy import linalg
 from scipy.signal import butter, filtfilt
 
-from agents.core.agent import Feedback, rollout, trial_seeds
+from agents.core.agent import Actuator, Feedback, rollout, trial_seeds
 from agents.core.rig import as_rig
 from agents.ilc.law import FeedbackILCAgent, FixedFeedforward
 
@@ -69,6 +82,8 @@ def identify_response(
     probe: float,
     hold: int,
     seed: int,
+    actuator: Actuator | None = None,
+    u_max: float = 1.0,
 ) -> tuple[np.ndarray, int]:
     """Identify the loop's impulse response h float64[taps] from u^l to the measured position
     on ``task`` (a rig): two trials in one vector env (u^l = 0 and a PRBS of amplitude
@@ -79,13 +94,21 @@ def identify_response(
         task: the :class:`~agents.core.rig.Rig` (or trial configuration) to identify on.
         feedback: the loop's feedback law, for 2 plants.
         taps: the length M of h [samples].
-        probe: the PRBS amplitude (valve command, the loop's feedforward units).
+        probe: the PRBS amplitude, in the loop's feedforward units (valve command, or the
+            actuator's units: a force [N] for the force loop), in (0, ``u_max``].
         hold: samples each PRBS level is held [samples], ≥ 1.
         seed: the seed of the PRBS and the trials' noise.
+        actuator: the loop's inner loop for 2 plants, or None (u^l is the valve command).
+        u_max: the bound of the loop's feedforward (its units).
 
     Returns:
         (h float64[taps] [m per feedforward unit], env steps).
+
+    Raises:
+        ValueError: ``probe`` outside (0, ``u_max``].
     """
+    if not 0.0 < probe <= u_max:
+        raise ValueError(f"noilc_probe must be in (0, {u_max:g}] (the loop's units), got {probe!r}")
 
     task = as_rig(task)
     n = task.n_steps
@@ -94,7 +117,8 @@ def identify_response(
     prbs = probe * np.repeat(levels, hold)[:n]
     u_l = np.stack([np.zeros(n), prbs])
     seeds = trial_seeds(seed, 1, 2, ID_SEED_KEY)
-    hist = rollout(task, FixedFeedforward(feedback, u_l), 1, batch=2, seed=seeds, keep="all")
+    agent = FixedFeedforward(feedback, u_l, actuator=actuator, u_max=u_max)
+    hist = rollout(task, agent, 1, batch=2, seed=seeds, keep="all")
     rec = hist.records[0]
     dy = rec.y_meas[1, 1:] - rec.y_meas[0, 1:]
     x = lifted(prbs, n)[:, :taps]  # x[t, j] = prbs[t - j]: y(t+1) from u(t - j)
@@ -114,10 +138,13 @@ class NOILCAgent(FeedbackILCAgent):
         cutoff: Q-filter cut-off [Hz] (0: no Q-filter), below 1/(2 dt).
         dt: sample time [s].
         first_trial: an optional start-up law of trial 1 (default: ``feedback``).
+        decay: k₀ of the decreasing gain β_k = min(1, k₀/k) [trials], ≥ 0 (0: β_k = 1).
+        kwargs: :class:`~agents.ilc.law.FeedbackILCAgent`'s other keywords (``u_max``,
+            ``actuator``).
 
     Raises:
-        ValueError: an ``h`` that is not a finite nonzero 1-D array, a ``weight`` ≤ 0, or a
-            ``cutoff`` outside [0, 1/(2 dt)).
+        ValueError: an ``h`` that is not a finite nonzero 1-D array, a ``weight`` ≤ 0, a
+            ``cutoff`` outside [0, 1/(2 dt)), or a ``decay`` < 0.
     """
 
     name = "NOILC"
@@ -131,8 +158,13 @@ class NOILCAgent(FeedbackILCAgent):
         cutoff: float = 0.0,
         dt: float = 1.0e-3,
         first_trial: Feedback | None = None,
+        decay: int = 0,
+        **kwargs: Any,
     ) -> None:
-        super().__init__(feedback, first_trial=first_trial)
+        super().__init__(feedback, first_trial=first_trial, **kwargs)
+        if decay < 0:
+            raise ValueError(f"decay must be ≥ 0 trials, got {decay!r}")
+        self.decay = int(decay)
         self.h = np.asarray(h, dtype=float)
         self.weight = np.atleast_1d(np.asarray(weight, dtype=float))
         if self.h.ndim != 1 or not np.all(np.isfinite(self.h)) or not self.h.any():
@@ -187,15 +219,27 @@ class NOILCAgent(FeedbackILCAgent):
             self._factors[key] = linalg.cho_factor(a, overwrite_a=True)
         return self._factors[key], self._gt
 
+    def step_scale(self, trial: int) -> float:
+        """β_k of the decreasing gain for the update after trial ``trial`` (1-based).
+
+        Args:
+            trial: the trial k just run, ≥ 1.
+
+        Returns:
+            min(1, k₀/k), or 1 without a decay.
+        """
+        return 1.0 if self.decay == 0 else min(1.0, self.decay / max(trial, 1))
+
     def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
         b, n = u_l.shape
+        beta = self.step_scale(self.trials_done + 1)
         weights = np.broadcast_to(self.weight, (b,))
         out = np.empty_like(u_l)
         for w_rel in np.unique(weights):
             rows = np.flatnonzero(weights == w_rel)
             factor, gt = self._factor(n, float(w_rel))
             du = linalg.cho_solve(factor, gt @ e[rows, 1:].T).T
-            out[rows] = u_l[rows] + du
+            out[rows] = u_l[rows] + beta * du
         if self.cutoff > 0.0:
             num, den = butter(2, self.cutoff, fs=1.0 / self.dt)
             out = filtfilt(num, den, out, axis=1, method="gust")

@@ -76,9 +76,9 @@ FORCE_LOOP_DEFAULTS = {
         "ilc_cutoffs": (10.0, 20.0, 40.0),
         "ilc_leads": (5, 10, 20),
     },
+    "noilc": {"noilc_probe": 20.0, "noilc_decay": 5},
     "oracle": {"oracle_delta": 0.5},
 }
-_VALVE = ("valve command",)
 
 register_loop(
     "zn-pid",
@@ -134,7 +134,6 @@ register_method(
     check=learners.check_noilc,
     takes_loop=True,
     default_loop="fuzzy-pd",
-    units=_VALVE,
     default=True,
 )
 register_method(

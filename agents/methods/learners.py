@@ -252,26 +252,32 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
     Args:
         ctx: the build context.
         cfg: its settings.
-        loop: the loop it runs on (a valve-command loop: no actuator).
+        loop: the loop it runs on (its model and profile in the loop's units, through its
+            inner loop if it has one).
 
     Returns:
         The built agent.
+
+    Raises:
+        ValueError: ``noilc_probe`` above the loop's bound (before any env run).
     """
 
     task, seed = ctx.rig, ctx.seed
     h, id_steps = identify_response(
         task, loop.feedback(2), taps=cfg.noilc_taps, probe=cfg.noilc_probe, hold=cfg.noilc_hold,
-        seed=seed,
+        seed=seed, actuator=_actuator(loop, 2), u_max=loop.u_max,
     )  # fmt: skip
     weights = np.array(cfg.noilc_weights, dtype=float)
     first = _first_trial(cfg, loop)
+    common = {"cutoff": cfg.noilc_cutoff, "dt": task.dt, "decay": cfg.noilc_decay,
+              "u_max": loop.u_max}  # fmt: skip
     grid = NOILCAgent(
         loop.feedback(weights.size),
         h=h,
         weight=weights,
-        cutoff=cfg.noilc_cutoff,
-        dt=task.dt,
         first_trial=first,
+        actuator=_actuator(loop, weights.size),
+        **common,
     )
     hist = rollout(task, grid, cfg.tune_trials, batch=weights.size, seed=seed)
     best = int(np.argmin(hist.rms_meas[-1]))  # what the position sensor reports
@@ -279,9 +285,9 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
         loop.feedback(1),
         h=h,
         weight=float(weights[best]),
-        cutoff=cfg.noilc_cutoff,
-        dt=task.dt,
         first_trial=_first_trial(cfg, loop),
+        actuator=_actuator(loop, 1),
+        **common,
     )
     agent.share_model(grid)
     table = [
