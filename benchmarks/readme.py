@@ -71,6 +71,9 @@ SOURCES = {
     "ppo_search_residual_valve": FIGURES / "ppo_search_residual_valve" / "search.json",
     "headline": FIGURES / "rl_residual" / "results.json",
     "observer": FIGURES / "observer" / "results.json",
+    "noilc_force": FIGURES / "noilc_force" / "results.json",
+    "noilc_design": FIGURES / "noilc_force_cutoff40" / "results.json",
+    "noilc_dev": FIGURES / "noilc_dev" / "results.json",
     "observer_families_dev": FIGURES / "families_dev" / "results.json",
     "observer_families_test": FIGURES / "families_test" / "results.json",
     "observer_estimator": FIGURES / "estimator" / "estimator.json",
@@ -112,6 +115,8 @@ OBSERVER_ROWS = (
     "wilc-tf@observer-pd",
     "wilc@observer-pd",
 )
+#: the rows of the norm-optimal ILC's run on the force and observer loops, in order
+NOILC_ROWS = ("force-pd", "q-ilc-force", "noilc@force-pd", "noilc@observer-pd")
 #: the RL rows of the README: (label, committed run, method)
 RL_ROWS = (
     ("PPO, tuned", "rl_ppo", "ppo"),
@@ -816,18 +821,20 @@ def _headline() -> str:
     return "\n".join(lines)
 
 
-def observer_figures() -> dict[str, dict[str, Any]]:
-    """Per row of the committed ``observer`` run: the RMS at trial 10 per seed, the means at
-    trials 30 and 100 [m], the pooled repeatable / non-repeatable parts of the last 5 trials
-    (mean over seeds) [m], the worst seed's command RMS above 50 Hz and whether a seed
-    diverged (the suite's rule)."""
+def observer_figures(
+    name: str = "observer", rows: tuple[str, ...] = OBSERVER_ROWS
+) -> dict[str, dict[str, Any]]:
+    """Per row of a committed 100-trial run on the default task (``observer``, or
+    ``noilc_force``): the RMS at trial 10 per seed, the means at trials 30 and 100 [m], the
+    pooled repeatable / non-repeatable parts of the last 5 trials (mean over seeds) [m], the
+    worst seed's command RMS above 50 Hz and whether a seed diverged (the suite's rule)."""
     from agents.bench.aggregate import diverged
 
     by: dict[str, list[dict[str, Any]]] = {}
-    for row in _load("observer")["runs"]:
+    for row in _load(name)["runs"]:
         by.setdefault(row["method"], []).append(row)
     out = {}
-    for m in OBSERVER_ROWS:
+    for m in rows:
         rs = sorted(by[m], key=lambda r: r["seed"])
         c = np.array([r["rms_per_trial_m"] for r in rs])
         d = [r["diagnostics"] for r in rs]
@@ -844,8 +851,8 @@ def observer_figures() -> dict[str, dict[str, Any]]:
     return out
 
 
-def _observer() -> str:
-    f = observer_figures()
+def _observer(name: str = "observer", rows: tuple[str, ...] = OBSERVER_ROWS) -> str:
+    f = observer_figures(name, rows)
     lines = [
         "| row | trial 10 per seed [mm] | trial 30, mean [mm] | trial 100, mean [mm] | "
         "repeatable / non-repeatable, last 5 trials [mm] | command above 50 Hz, worst seed | "
@@ -1003,6 +1010,122 @@ def observer_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
             "diverged": sorted(div.get(t, ())),
         }
     return out
+
+
+#: the design runs of NOILC on the force and observer loops (default task, 30 trials, 3 seeds):
+#: (committed run, the setting it changes from the default); the default's figures come from
+#: the first 30 trials of ``noilc_force``
+NOILC_DESIGN = (
+    ("noilc_decay0", "noilc_decay 0"),
+    ("noilc_decay3", "noilc_decay 3"),
+    ("noilc_force", "defaults (noilc_decay 5, noilc_cutoff 20 Hz)"),
+    ("noilc_decay10", "noilc_decay 10"),
+    ("noilc_force_cutoff10", "noilc_cutoff 10 Hz"),
+    ("noilc_force_cutoff40", "noilc_cutoff 40 Hz"),
+)
+#: the NOILC rows of the suite tables
+NOILC_LEARNERS = ("noilc@force-pd", "noilc@observer-pd")
+
+
+def noilc_design_figures() -> list[dict[str, Any]]:
+    """Per design run and NOILC row (:data:`NOILC_DESIGN`): the RMS at trial 10 per seed and
+    the means at trial 30 and over trials 26-30 [m]."""
+    out = []
+    for name, label in NOILC_DESIGN:
+        by: dict[str, list[dict[str, Any]]] = {}
+        for row in _load_path(FIGURES / name / "results.json")["runs"]:
+            if row["method"] in NOILC_LEARNERS:
+                by.setdefault(row["method"], []).append(row)
+        for m in NOILC_LEARNERS:
+            if m not in by:
+                continue
+            rs = sorted(by[m], key=lambda r: r["seed"])
+            c = np.array([r["rms_per_trial_m"][:30] for r in rs])
+            out.append({
+                "run": name, "setting": label, "row": m, "t10": list(c[:, 9]),
+                "t30": float(c[:, 29].mean()), "last5": float(c[:, 25:30].mean()),
+            })  # fmt: skip
+    return out
+
+
+def _noilc_design() -> str:
+    lines = [
+        "| setting | row | trial 10 per seed [mm] | trial 30, mean [mm] | "
+        "trials 26-30, mean [mm] |",
+        "|---|---|---|---:|---:|",
+    ]
+    for r in noilc_design_figures():
+        lines.append(
+            f"| {r['setting']} | {r['row']} | {', '.join(f'{1e3 * v:.3f}' for v in r['t10'])} | "
+            f"{1e3 * r['t30']:.3f} | {1e3 * r['last5']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def noilc_dev_figures() -> dict[str, dict[str, Any]]:
+    """Per task of the committed ``noilc_dev`` run: the trial-30 RMS (mean of 3 seeds) [m] of
+    ZN-PID, the best earlier force-loop and observer-loop learners (:data:`SUITE_LEARNERS`),
+    the two NOILC rows, each loop's noise-aware oracle (None where not run), whether the task is
+    repeatable, the NOILC rows' worst command above 50 Hz and the NOILC rows that diverged on a
+    seed (the suite's rule)."""
+    from agents.bench.aggregate import diverged
+
+    runs, _ = OBSERVER_SPLITS["dev"]
+    t30 = _trial30((*runs, "noilc_dev"))
+    res = _load("noilc_dev")
+    meta = res["meta"]["tasks"]
+    hf: dict[str, float] = {}
+    div: dict[str, set[str]] = {}
+    for row in res["runs"]:
+        t = row["task"]
+        hf[t] = max(hf.get(t, 0.0), row["diagnostics"]["u_rms_above_high"])
+        if diverged(np.array(row["rms_per_trial_m"])):
+            div.setdefault(t, set()).add(row["method"])
+    oracles = suite_oracles()
+    out = {}
+    for t in sorted(meta, key=list(suite.TASKS).index):
+        r = t30[t]
+        out[t] = {
+            "repeatable": bool(meta[t]["repeatable"]),
+            "zn": r.get("zn-pid"),
+            "force": min((r[m] for m in SUITE_LEARNERS["force"] if m in r), default=None),
+            "observer": min((r[m] for m in SUITE_LEARNERS["observer-pd"] if m in r), default=None),
+            **{m: r[m] for m in NOILC_LEARNERS},
+            "oracles": {
+                "noilc@force-pd": oracles.get((t, "force")),
+                "noilc@observer-pd": oracles.get((t, "observer-pd")),
+            },
+            "hf": hf[t],
+            "diverged": sorted(div.get(t, ())),
+        }
+    return out
+
+
+def _noilc_dev() -> str:
+    lines = [
+        "| task | ZN-PID | best earlier force-loop learner | noilc@force-pd | best earlier "
+        "observer learner | noilc@observer-pd | best NOILC / ZN-PID | noilc@force-pd / force "
+        "oracle | noilc@observer-pd / observer oracle | NOILC rows above 50 Hz | diverged |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+
+    def mm(x: float | None) -> str:
+        return "–" if x is None else f"{1e3 * x:.3f}"
+
+    def ratio(a: float | None, b: float | None, fmt: str) -> str:
+        return "–" if a is None or b is None else f"{a / b:{fmt}}"
+
+    for t, r in noilc_dev_figures().items():
+        best = min(r[m] for m in NOILC_LEARNERS)
+        rep = "" if r["repeatable"] else " (non-rep.)"
+        lines.append(
+            f"| {t}{rep} | {mm(r['zn'])} | {mm(r['force'])} | {mm(r['noilc@force-pd'])} | "
+            f"{mm(r['observer'])} | {mm(r['noilc@observer-pd'])} | {ratio(best, r['zn'], '.3f')} | "
+            f"{ratio(r['noilc@force-pd'], r['oracles']['noilc@force-pd'], '.2f')} | "
+            f"{ratio(r['noilc@observer-pd'], r['oracles']['noilc@observer-pd'], '.2f')} | "
+            f"{r['hf']:.3f} | {', '.join(r['diverged']) or 'none'} |"
+        )
+    return "\n".join(lines)
 
 
 def _observer_dev(split: str = "dev") -> str:
@@ -1190,6 +1313,9 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "ppo_search_residual_valve": lambda: _ppo_search("ppo_search_residual_valve"),
     "headline": _headline,
     "observer": _observer,
+    "noilc_force": lambda: _observer("noilc_force", NOILC_ROWS),
+    "noilc_design": _noilc_design,
+    "noilc_dev": _noilc_dev,
     "observer_families_dev": lambda: _families("observer_families_dev"),
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,

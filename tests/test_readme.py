@@ -1294,6 +1294,37 @@ def test_observer_claims_match_the_observer_run() -> None:
     assert all(r["pooled"] == 5 for r in f.values())
 
 
+def test_noilc_claims_match_the_noilc_force_run() -> None:
+    from benchmarks.readme import NOILC_ROWS, observer_figures
+
+    f = observer_figures("noilc_force", NOILC_ROWS)
+    obs = observer_figures()
+    flat = " ".join(OBSERVER.between("noilc_force").split())
+
+    def mm(r: dict[str, object], key: str) -> str:
+        return f"{1e3 * r[key]:.3f}"  # type: ignore[operator]
+
+    nf, no, q = f["noilc@force-pd"], f["noilc@observer-pd"], f["q-ilc-force"]
+    assert f"trial 30**: {mm(nf, 't30')} mm (mean of 3 seeds) against {mm(q, 't30')}" in flat
+    assert min(f[m]["t30"] for m in f) == nf["t30"]  # "the most accurate row at trial 30"
+    assert f"At trial 100 it is at {mm(nf, 't100')} against {mm(q, 't100')}" in flat
+    t10 = ", ".join(f"{1e3 * v:.3f}" for v in nf["t10"])
+    assert f"one seed is above 0.10 mm**: {t10}." in flat
+    assert sum(v > 1e-4 for v in nf["t10"]) == 1
+    assert all(a >= b for a, b in zip(nf["t10"], q["t10"], strict=True))  # "no faster"
+    assert f"at {mm(nf, 'repeatable')} / {mm(nf, 'nonrepeatable')} mm" in flat
+    assert f"against {mm(q, 'repeatable')} / {mm(q, 'nonrepeatable')} for `q-ilc-force`" in flat
+    assert f"`noilc@observer-pd` at {mm(no, 'repeatable')} / {mm(no, 'nonrepeatable')}." in flat
+    assert nf["nonrepeatable"] < q["nonrepeatable"] and nf["repeatable"] > q["repeatable"]
+    assert no["nonrepeatable"] < q["nonrepeatable"]
+    assert f"NOILC ends at {mm(no, 't100')} mm at trial 100" in flat
+    assert f"against {mm(obs['q-ilc@observer-pd'], 't100')} for `q-ilc@observer-pd`" in flat
+    assert no["t100"] > nf["t100"]  # "still behind the force loop"
+    assert f"{nf['hf']:.3f} for `noilc@force-pd`, {no['hf']:.3f}" in flat
+    assert max(r["hf"] for r in f.values()) <= 0.05
+    assert not any(r["diverged"] for r in f.values())
+
+
 def test_observer_lifted_and_oracle_claims() -> None:
     from benchmarks.readme import observer_figures
 
