@@ -364,6 +364,53 @@ def _tasks_of(run: str, commit: str = "") -> dict:
     return out
 
 
+#: the memoized tunings the force loop's NOILC row was charged for in ``noilc_force``
+_MEMO_FORCE = [
+    ["Ziegler-Nichols scan (memoized)", 108_000],
+    ["identification experiments (memoized)", 20_080],
+]
+
+
+def _noilc_budget(row: str, steps: int, charged: list[list[Any]]) -> dict:
+    """A NOILC row's per-row budget on a newton loop: its tuning steps on the default task,
+    seed 0, in the committed ``noilc_force`` run (the quick run has no such row)."""
+    file = "benchmarks/figures/noilc_force/results.json"
+    q = f"runs[method={row},task=default,seed=0]"
+    return {
+        "row": row,
+        "steps": steps,
+        "sources": [{"file": file, "path": f"{q}.tuning_steps", "agg": "one"}],
+        "charged": {
+            "items": charged,
+            "source": {"file": file, "path": f"{q}.charged_steps", "agg": "value"},
+        },
+    }
+
+
+def _noilc_check(run: str, label: str, steps: int, setting: tuple[str, str]) -> dict:
+    """A committed design run of NOILC on the newton loops (default task, 3 seeds × 30 trials):
+    one setting (``noilc_<name>``, value) changed on both rows (``decay``) or on the force
+    loop's only (``cutoff``)."""
+    name, value = setting
+    rows = ("noilc@force-pd", "noilc@observer-pd") if name == "decay" else ("noilc@force-pd",)
+    scoped = " ".join(f"--{r}.noilc-{name} {value}" for r in rows)
+    cmd = (
+        "pneumatic-servo bench --task default --trials 30 --seeds 3 --workers 2 --out "
+        f"benchmarks/figures --no-progress --methods {','.join(rows)} {scoped} --name {run}"
+    )
+    return {
+        "kind": "check",
+        "name": f"{label} on the benchmark's seeds",
+        "what": "one setting changed from the defaults, 3 seeds × 30 trials",
+        "chose": "nothing: the defaults were fixed before (docs/observer.md, the design table)",
+        "command": cmd,
+        "command_source": _bench_argv(run),
+        "tasks": ["default"],
+        "tasks_source": _tasks_of(run),
+        "figures": _dev_check(run, steps, f"{3 * len(rows)} rows"),
+    }
+
+
 FORCE_LOOP_CMD = (
     "python -m benchmarks.force_loop --out benchmarks/figures/force_loop/force_loop.json"
 )
@@ -628,12 +675,22 @@ METHODS: list[dict[str, Any]] = [
     },
     {
         "method": "noilc",
-        "budgets": [budget("noilc", 244_000, [["Ziegler-Nichols scan (memoized)", 108_000]])],
+        "rows": "noilc (noilc@fuzzy-pd), noilc@force-pd, noilc@observer-pd",
+        "budgets": [
+            budget("noilc", 244_000, [["Ziegler-Nichols scan (memoized)", 108_000]]),
+            _noilc_budget("noilc@force-pd", 264_080, _MEMO_FORCE),
+            _noilc_budget("noilc@observer-pd", 268_160, []),
+        ],
         "defaults": [
             (
                 "weights r ∈ {1e-3, 1e-2, 0.1, 1}, 400 taps, PRBS 0.05 held 10 samples, trial 1 "
                 "on the loop",
                 "hand-chosen, no sweep recorded",
+            ),
+            (
+                "on the force and observer loops: PRBS 20 N, decreasing gain k0 = 5 "
+                "(constant elsewhere), the same weights, taps and 20 Hz cut-off",
+                "the newton loops' scratch sweep below (the probe by hand)",
             ),
         ],
         "runs": [
@@ -669,7 +726,44 @@ METHODS: list[dict[str, Any]] = [
                         _samples_default(),
                     ),
                 ],
-            }
+            },
+            {
+                "kind": "sweep",
+                "name": "the decreasing gain and the cut-off on the newton loops, scratch runs",
+                "what": "noilc@force-pd and noilc@observer-pd with k0 ∈ {0, 3, 5, 10}, the "
+                "cut-off 10, 20, 40 Hz and one-weight grids (0.1, 0.3, 1, 3, 10), 30 trials, "
+                "one or 3 seeds, "
+                "evaluation seeds other than the benchmark's; judged by the true RMS at trial 10 "
+                "and over trials 26–30",
+                "chose": "k0 = 5 and 20 Hz on both loops; the probe 20 N was set by hand (the "
+                "Q-ILC grid's forces are of that order)",
+                "command": None,
+                "where": "a scratch script building the rows through the registry and running "
+                "30 trials; not kept (the committed runs below repeat its alternatives on the "
+                "benchmark's seeds)",
+                "tasks": ["default"],
+                "figures": [
+                    comp(
+                        "52 (row, setting, seed) units × 30 trials",
+                        6_240_000,
+                        f(52, "units"),
+                        f(30, "trials"),
+                        _samples_default(),
+                    ),
+                    comp(
+                        "their tuning, at least the force loop's with a one-weight grid",
+                        8_740_160,
+                        f(52, "units"),
+                        f(168_080, "env steps of the smallest tuning"),
+                        at_least=True,
+                    ),
+                ],
+            },
+            _noilc_check("noilc_decay0", "k0 = 0", 2_316_720, ("decay", "0")),
+            _noilc_check("noilc_decay3", "k0 = 3", 2_316_720, ("decay", "3")),
+            _noilc_check("noilc_decay10", "k0 = 10", 2_316_720, ("decay", "10")),
+            _noilc_check("noilc_force_cutoff10", "a 10 Hz cut-off", 1_152_240, ("cutoff", "10")),
+            _noilc_check("noilc_force_cutoff40", "a 40 Hz cut-off", 1_152_240, ("cutoff", "40")),
         ],
     },
     {

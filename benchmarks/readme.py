@@ -74,6 +74,7 @@ SOURCES = {
     "noilc_force": FIGURES / "noilc_force" / "results.json",
     "noilc_design": FIGURES / "noilc_force_cutoff40" / "results.json",
     "noilc_dev": FIGURES / "noilc_dev" / "results.json",
+    "noilc_test": FIGURES / "noilc_test" / "results.json",
     "observer_families_dev": FIGURES / "families_dev" / "results.json",
     "observer_families_test": FIGURES / "families_test" / "results.json",
     "observer_estimator": FIGURES / "estimator" / "estimator.json",
@@ -1062,17 +1063,18 @@ def _noilc_design() -> str:
     return "\n".join(lines)
 
 
-def noilc_dev_figures() -> dict[str, dict[str, Any]]:
-    """Per task of the committed ``noilc_dev`` run: the trial-30 RMS (mean of 3 seeds) [m] of
+def noilc_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
+    """Per task of the committed ``noilc_dev`` (or ``noilc_test``) run: the trial-30 RMS (mean
+    of 3 seeds) [m] of
     ZN-PID, the best earlier force-loop and observer-loop learners (:data:`SUITE_LEARNERS`),
     the two NOILC rows, each loop's noise-aware oracle (None where not run), whether the task is
     repeatable, the NOILC rows' worst command above 50 Hz and the NOILC rows that diverged on a
     seed (the suite's rule)."""
     from agents.bench.aggregate import diverged
 
-    runs, _ = OBSERVER_SPLITS["dev"]
-    t30 = _trial30((*runs, "noilc_dev"))
-    res = _load("noilc_dev")
+    runs, _ = OBSERVER_SPLITS[split]
+    t30 = _trial30((*runs, f"noilc_{split}"))
+    res = _load(f"noilc_{split}")
     meta = res["meta"]["tasks"]
     hf: dict[str, float] = {}
     div: dict[str, set[str]] = {}
@@ -1101,7 +1103,7 @@ def noilc_dev_figures() -> dict[str, dict[str, Any]]:
     return out
 
 
-def _noilc_dev() -> str:
+def _noilc_dev(split: str = "dev") -> str:
     lines = [
         "| task | ZN-PID | best earlier force-loop learner | noilc@force-pd | best earlier "
         "observer learner | noilc@observer-pd | best NOILC / ZN-PID | noilc@force-pd / force "
@@ -1115,7 +1117,7 @@ def _noilc_dev() -> str:
     def ratio(a: float | None, b: float | None, fmt: str) -> str:
         return "–" if a is None or b is None else f"{a / b:{fmt}}"
 
-    for t, r in noilc_dev_figures().items():
+    for t, r in noilc_dev_figures(split).items():
         best = min(r[m] for m in NOILC_LEARNERS)
         rep = "" if r["repeatable"] else " (non-rep.)"
         lines.append(
@@ -1316,6 +1318,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "noilc_force": lambda: _observer("noilc_force", NOILC_ROWS),
     "noilc_design": _noilc_design,
     "noilc_dev": _noilc_dev,
+    "noilc_test": lambda: _noilc_dev("test"),
     "observer_families_dev": lambda: _families("observer_families_dev"),
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,

@@ -1325,6 +1325,46 @@ def test_noilc_claims_match_the_noilc_force_run() -> None:
     assert not any(r["diverged"] for r in f.values())
 
 
+def test_noilc_design_claims_match_the_design_runs() -> None:
+    from benchmarks.readme import noilc_design_figures
+
+    rows = {(r["run"], r["row"]): r for r in noilc_design_figures()}
+    flat = " ".join(OBSERVER.between("noilc_design").split())
+    nf, no = "noilc@force-pd", "noilc@observer-pd"
+
+    def l5(run: str, row: str) -> str:
+        return f"{1e3 * rows[(run, row)]['last5']:.3f}"
+
+    def t10(run: str) -> str:
+        return ", ".join(f"{1e3 * v:.3f}" for v in rows[(run, nf)]["t10"])
+
+    assert f"creeps up: {l5('noilc_decay0', no)} mm over" in flat
+    assert f"against {l5('noilc_force', no)} with the default" in flat
+    assert f"it is at {l5('noilc_decay0', nf)} against {l5('noilc_force', nf)}." in flat
+    k0 = [rows[(r, nf)]["last5"] for r in ("noilc_decay3", "noilc_force", "noilc_decay10")]
+    assert f"({1e3 * min(k0):.3f}–{1e3 * max(k0):.3f} mm over" in flat
+    obs = [rows[(r, no)]["last5"] for r in ("noilc_decay3", "noilc_force", "noilc_decay10")]
+    assert min(obs) == obs[1]  # "k0 = 5 is the lowest"
+    mine = l5("noilc_force", no)
+    assert f"({mine} against {l5('noilc_decay3', no)} and {l5('noilc_decay10', no)})" in flat
+    default_t10 = rows[("noilc_force", nf)]["t10"]
+    assert (
+        sum(v > 1e-4 for v in default_t10) == 1
+        and f"one seed ({1e3 * max(default_t10):.3f})" in flat
+    )
+    assert f"k₀ = 3 ({t10('noilc_decay3')})" in flat
+    assert f"cut-off ({t10('noilc_force_cutoff40')})" in flat
+    for run in ("noilc_decay3", "noilc_force_cutoff40"):
+        assert max(rows[(run, nf)]["t10"]) <= 1e-4
+    assert f"ends as low ({l5('noilc_force_cutoff40', nf)} over" in flat
+    runs = json.loads((FIGURES_RL / "noilc_force_cutoff40" / "results.json").read_text())["runs"]
+    d = [r["diagnostics"] for r in runs]
+    nr = [1e3 * x["nonrepeatable_rms_m"] for x in d]
+    hf = [x["u_rms_above_high"] for x in d]
+    assert f"{min(nr):.3f}–{max(nr):.3f} mm, its command {min(hf):.3f}–{max(hf):.3f}" in flat
+    assert f"too low**: {l5('noilc_force_cutoff10', nf)} mm" in flat
+
+
 def test_observer_lifted_and_oracle_claims() -> None:
     from benchmarks.readme import observer_figures
 
