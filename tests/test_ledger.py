@@ -182,7 +182,8 @@ def test_every_method_is_a_registered_row() -> None:
         assert m["method"] in names
         for b in m["budgets"]:
             row = b["row"].split(" ")[0]
-            assert row in names, row
+            assert row in names or "@" in row, row
+            methods.get(row)  # a composed row resolves (its method and loop are registered)
 
 
 def _search(path: str) -> dict:
