@@ -1103,6 +1103,16 @@ def noilc_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
     return out
 
 
+def _mm_or_dash(x: float | None) -> str:
+    """x [m] in mm to 3 decimals, or a dash when there is no figure."""
+    return "–" if x is None else f"{1e3 * x:.3f}"
+
+
+def _ratio_or_dash(a: float | None, b: float | None, fmt: str) -> str:
+    """a / b in ``fmt``, or a dash when either figure is missing."""
+    return "–" if a is None or b is None else f"{a / b:{fmt}}"
+
+
 def _noilc_dev(split: str = "dev") -> str:
     lines = [
         "| task | ZN-PID | best earlier force-loop learner | noilc@force-pd | best earlier "
@@ -1111,22 +1121,20 @@ def _noilc_dev(split: str = "dev") -> str:
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
 
-    def mm(x: float | None) -> str:
-        return "–" if x is None else f"{1e3 * x:.3f}"
-
-    def ratio(a: float | None, b: float | None, fmt: str) -> str:
-        return "–" if a is None or b is None else f"{a / b:{fmt}}"
-
     for t, r in noilc_dev_figures(split).items():
         best = min(r[m] for m in NOILC_LEARNERS)
         rep = "" if r["repeatable"] else " (non-rep.)"
-        lines.append(
-            f"| {t}{rep} | {mm(r['zn'])} | {mm(r['force'])} | {mm(r['noilc@force-pd'])} | "
-            f"{mm(r['observer'])} | {mm(r['noilc@observer-pd'])} | {ratio(best, r['zn'], '.3f')} | "
-            f"{ratio(r['noilc@force-pd'], r['oracles']['noilc@force-pd'], '.2f')} | "
-            f"{ratio(r['noilc@observer-pd'], r['oracles']['noilc@observer-pd'], '.2f')} | "
-            f"{r['hf']:.3f} | {', '.join(r['diverged']) or 'none'} |"
-        )
+        mm = [_mm_or_dash(r[k]) for k in ("zn", "force", "noilc@force-pd", "observer")]
+        cells = [
+            f"{t}{rep}",
+            *mm,
+            _mm_or_dash(r["noilc@observer-pd"]),
+            _ratio_or_dash(best, r["zn"], ".3f"),
+            *(_ratio_or_dash(r[m], r["oracles"][m], ".2f") for m in NOILC_LEARNERS),
+            f"{r['hf']:.3f}",
+            ", ".join(r["diverged"]) or "none",
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -1139,12 +1147,6 @@ def _observer_dev(split: str = "dev") -> str:
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
 
-    def mm(x: float | None) -> str:
-        return "–" if x is None else f"{1e3 * x:.3f}"
-
-    def ratio(a: float | None, b: float | None, fmt: str) -> str:
-        return "–" if a is None or b is None else f"{a / b:{fmt}}"
-
     for t, r in observer_dev_figures(split).items():
         best = min(r["q-ilc@observer-pd"], r["wilc-tf@observer-pd"])
         rep = "" if r["repeatable"] else " (non-rep.)"
@@ -1152,14 +1154,12 @@ def _observer_dev(split: str = "dev") -> str:
         for loop in SUITE_LEARNERS:
             o, mine = r["oracles"][loop], r["learners"][loop]
             worst = max(mine.values()) if mine else None
-            cells += [mm(o), ratio(worst, o, ".2f")]
-        lines.append(
-            f"| {t}{rep} | {mm(r['zn'])} | {mm(r['fuzzy'])} | {mm(r['force'])} | "
-            f"{mm(r['alone'])} | {mm(r['q-ilc@observer-pd'])} | {mm(r['wilc-tf@observer-pd'])} | "
-            f"{ratio(best, r['zn'], '.3f')} | {ratio(best, r['force'], '.2f')} | "
-            + " | ".join(cells)
-            + f" | {r['hf']:.3f} | {', '.join(r['diverged']) or 'none'} |"
-        )
+            cells += [_mm_or_dash(o), _ratio_or_dash(worst, o, ".2f")]
+        keys = ("zn", "fuzzy", "force", "alone", "q-ilc@observer-pd", "wilc-tf@observer-pd")
+        head = [f"{t}{rep}", *(_mm_or_dash(r[k]) for k in keys)]
+        head += [_ratio_or_dash(best, r["zn"], ".3f"), _ratio_or_dash(best, r["force"], ".2f")]
+        tail = [f"{r['hf']:.3f}", ", ".join(r["diverged"]) or "none"]
+        lines.append("| " + " | ".join(head + cells + tail) + " |")
     return "\n".join(lines)
 
 
