@@ -688,9 +688,10 @@ METHODS: list[dict[str, Any]] = [
                 "hand-chosen, no sweep recorded",
             ),
             (
-                "on the force and observer loops: PRBS 20 N, decreasing gain k0 = 5 "
-                "(constant elsewhere), the same weights, taps and 20 Hz cut-off",
-                "the newton loops' scratch sweep below (the probe by hand)",
+                "on the force and observer loops: PRBS 20 N held 40 samples, decreasing gain "
+                "k0 = 5 (constant elsewhere), the same weights, taps and 20 Hz cut-off",
+                "the newton loops' scratch sweep below (the probe by hand; the hold from the "
+                "identification check on freq-0.25hz)",
             ),
         ],
         "runs": [
@@ -724,6 +725,41 @@ METHODS: list[dict[str, Any]] = [
                         f(4, "cut-offs"),
                         f(30, "trials"),
                         _samples_default(),
+                    ),
+                ],
+            },
+            {
+                "kind": "sweep",
+                "name": "the identification's hold on the newton loops, scratch runs",
+                "what": "the force loop's identified static gain on freq-0.25hz, 6 tuning seeds, "
+                "PRBS 20 N held 10 and 40 samples and 50 N held 10; then noilc@force-pd at "
+                "hold 40 on the default task (3 seeds) and on freq-0.25hz (seed 2), 30 trials",
+                "chose": "hold 40: at hold 10 the static gain came out negative on one seed in "
+                "6 (-27 µm/N against 12-71), and that seed's noilc@force-pd diverged in the "
+                "first dev-suite run (stopped, not kept); at hold 40 it is 37-65 µm/N on all "
+                "6, and that seed ends at 0.15 mm",
+                "command": None,
+                "where": "scratch scripts; not kept",
+                "tasks": ["freq-0.25hz", "default"],
+                "figures": [
+                    comp(
+                        "the identification trials: 6 seeds × 3 settings × 2 trials",
+                        144_000,
+                        f(36, "trials"),
+                        f(4000, "samples per trial of freq-0.25hz", samples_of=["freq-0.25hz"]),
+                        at_least=True,
+                    ),
+                    comp(
+                        "the NOILC units' 30 trials (3 on default, 1 on freq-0.25hz)",
+                        480_000,
+                        f(1, "runs of 3 units and 1 unit"),
+                        f(30, "trials"),
+                        f(
+                            16_000,
+                            "samples of 3 default trials and 1 freq-0.25hz trial",
+                            samples_of=["default", "default", "default", "freq-0.25hz"],
+                        ),
+                        at_least=True,
                     ),
                 ],
             },

@@ -76,7 +76,7 @@ FORCE_LOOP_DEFAULTS = {
         "ilc_cutoffs": (10.0, 20.0, 40.0),
         "ilc_leads": (5, 10, 20),
     },
-    "noilc": {"noilc_probe": 20.0, "noilc_decay": 5},
+    "noilc": {"noilc_probe": 20.0, "noilc_hold": 40, "noilc_decay": 5},
     "oracle": {"oracle_delta": 0.5},
 }
 

@@ -297,6 +297,7 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
     info = {
         "weight": float(weights[best]),
         "sigma": agent.sigma,
+        "dc_gain": float(h.sum()),  # the model's static gain [m per unit]: > 0 for a position loop
         "taps": int(h.size),
         "identification_steps": id_steps,
         "grid": table,
