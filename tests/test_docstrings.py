@@ -44,6 +44,7 @@ OPTIONAL = {
     "agents.rl.cross_trial": "stable_baselines3",
     "agents.rl.ppo": "stable_baselines3",
     "agents.rl.sac": "stable_baselines3",
+    "agents.rl.td3": "stable_baselines3",
     "agents.rl.sb3": "stable_baselines3",
     "pneumatic_gym.sb3": "stable_baselines3",
 }

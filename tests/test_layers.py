@@ -18,7 +18,7 @@ LAYERS = ("core", "controllers", "ilc", "rl", "analysis", "methods", "bench", "c
 #: plotting
 #: (matplotlib is loaded when a figure is drawn, not when the package is)
 LOCAL_OK = ("torch", "stable_baselines3", "ray", "optuna", "tensorboard", "matplotlib", "rl_zoo3")
-LOCAL_OK_MODULES = ("agents.rl.ppo", "agents.rl.sac", "agents.rl.sb3")
+LOCAL_OK_MODULES = ("agents.rl.ppo", "agents.rl.sac", "agents.rl.sb3", "agents.rl.td3")
 
 
 def _modules() -> list[Path]:

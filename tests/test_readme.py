@@ -1308,10 +1308,12 @@ def test_noilc_claims_match_the_noilc_force_run() -> None:
     assert f"trial 30**: {mm(nf, 't30')} mm (mean of 3 seeds) against {mm(q, 't30')}" in flat
     assert min(f[m]["t30"] for m in f) == nf["t30"]  # "the most accurate row at trial 30"
     assert f"At trial 100 it is at {mm(nf, 't100')} against {mm(q, 't100')}" in flat
-    t10 = ", ".join(f"{1e3 * v:.3f}" for v in nf["t10"])
-    assert f"one seed is above 0.10 mm**: {t10}." in flat
-    assert sum(v > 1e-4 for v in nf["t10"]) == 1
-    assert all(a >= b for a, b in zip(nf["t10"], q["t10"], strict=True))  # "no faster"
+    a, b, c = nf["t10"]
+    assert f"its seeds are at {1e3 * a:.3f}, {1e3 * b:.3f} and {1e3 * c:.3f} mm**" in flat
+    assert [v > 1e-4 for v in nf["t10"]] == [False, True, False]
+    assert f"the second is {1e6 * (b - 1e-4):.2f} µm above 0.10 mm" in flat
+    qa, qb, qc = q["t10"]
+    assert f"`q-ilc-force`'s are {1e3 * qa:.3f}, {1e3 * qb:.3f} and {1e3 * qc:.3f}." in flat
     assert f"at {mm(nf, 'repeatable')} / {mm(nf, 'nonrepeatable')} mm" in flat
     assert f"against {mm(q, 'repeatable')} / {mm(q, 'nonrepeatable')} for `q-ilc-force`" in flat
     assert f"`noilc@observer-pd` at {mm(no, 'repeatable')} / {mm(no, 'nonrepeatable')}." in flat
@@ -1339,15 +1341,15 @@ def test_noilc_design_claims_match_the_design_runs() -> None:
         return ", ".join(f"{1e3 * v:.3f}" for v in rows[(run, nf)]["t10"])
 
     assert f"creeps up: {l5('noilc_decay0', no)} mm over" in flat
-    assert f"against {l5('noilc_force', no)} with the default" in flat
-    assert f"it is at {l5('noilc_decay0', nf)} against {l5('noilc_force', nf)}." in flat
-    k0 = [rows[(r, nf)]["last5"] for r in ("noilc_decay3", "noilc_force", "noilc_decay10")]
+    assert f"against {l5('noilc_default30', no)} with the default" in flat
+    assert f"it is at {l5('noilc_decay0', nf)} against {l5('noilc_default30', nf)}." in flat
+    k0 = [rows[(r, nf)]["last5"] for r in ("noilc_decay3", "noilc_default30", "noilc_decay10")]
     assert f"({1e3 * min(k0):.3f}–{1e3 * max(k0):.3f} mm over" in flat
-    obs = [rows[(r, no)]["last5"] for r in ("noilc_decay3", "noilc_force", "noilc_decay10")]
+    obs = [rows[(r, no)]["last5"] for r in ("noilc_decay3", "noilc_default30", "noilc_decay10")]
     assert min(obs) == obs[1]  # "k0 = 5 is the lowest"
-    mine = l5("noilc_force", no)
+    mine = l5("noilc_default30", no)
     assert f"({mine} against {l5('noilc_decay3', no)} and {l5('noilc_decay10', no)})" in flat
-    default_t10 = rows[("noilc_force", nf)]["t10"]
+    default_t10 = rows[("noilc_default30", nf)]["t10"]
     assert (
         sum(v > 1e-4 for v in default_t10) == 1
         and f"one seed ({1e3 * max(default_t10):.3f})" in flat

@@ -54,6 +54,12 @@ SMALL = {
     "sac_buffer": 10_000,
     "sac_search_steps": 777,
     "sac_stagger": False,  # SHORT's 512 samples are no whole number of SAC's 5-sample steps
+    "td3_steps": 1024,
+    "td3_envs": 2,
+    "td3_learning_starts": 256,
+    "td3_buffer": 10_000,
+    "td3_search_steps": 777,
+    "td3_stagger": False,
     "oracle_iterations": 1,
     "oracle_spacing": 64,
 }
@@ -100,7 +106,7 @@ def test_every_row_builds_runs_two_trials_counts_and_round_trips(name: str) -> N
         built = row.build(task, cfg, seed=0)
     # the budget is the steps the envs took; a design-time search is recorded beside it
     assert built.tuning_steps == taken.steps
-    for search in ("ppo_search_steps", "sac_search_steps"):
+    for search in ("ppo_search_steps", "sac_search_steps", "td3_search_steps"):
         if hasattr(cfg, search):
             assert built.info["search_steps"] == getattr(cfg, search) == 777
     if row.loop is not None:  # the loop's tuning is in the row's budget

@@ -480,3 +480,39 @@ def test_sac_rows_train_count_their_steps_and_the_residual_starts_at_its_base() 
     r_base = run_trials(env, base.agent, 1, seed=5, keep="none").rms_true[0, 0]
     # SAC's deterministic action is the squashed mean, near 0 before any update
     assert abs(r_res - r_base) < 0.5 * r_base
+
+
+def test_td3_settings_map_to_sb3_and_a_residual_refuses_staggering() -> None:
+    from agents.rl.configs import TD3Config, TD3ResidualConfig
+
+    hp = TD3Config(td3_horizon=0.1, td3_action_noise=0.3, td3_policy_delay=3).sb3_kwargs(1e-3)
+    assert hp["gamma"] == pytest.approx(0.95)  # 5 ms per policy step
+    assert hp["action_noise_std"] == 0.3 and hp["policy_delay"] == 3
+    assert hp["target_policy_noise"] == 0.2 and hp["target_noise_clip"] == 0.5
+    assert hp["policy_kwargs"] == {"net_arch": [256, 256], "activation_fn": "relu"}
+    assert not TD3ResidualConfig().td3_stagger and TD3ResidualConfig().rl_preview == 0.05
+    with pytest.raises(ValueError, match="td3_stagger must be False"):
+        TD3ResidualConfig(td3_stagger=True)
+    with pytest.raises(ValueError, match="td3_action_noise"):
+        TD3Config(td3_action_noise=-0.1)
+    with pytest.raises(ValueError, match="td3_stagger needs a trial of whole policy steps"):
+        TD3Config().check(TrialConfig(duration=0.512))  # before any env is built
+
+
+@requires_sb3
+def test_td3_explores_with_its_gaussian_noise_and_counts_its_steps() -> None:
+    from agents.rl.configs import TD3Config
+    from agents.rl.td3 import train_td3
+
+    task = TrialConfig(duration=0.5)
+    cfg = TD3Config(td3_envs=2, td3_learning_starts=200, td3_action_noise=0.2)
+    res = train_td3(task, cfg, total_steps=2000, seed=0)
+    assert res.env_steps >= 2000 and res.curve[-1][0] == res.env_steps
+    assert res.hyperparameters["action_noise_std"] == 0.2  # recorded as given (JSON-able)
+    noise = res.agent.model.action_noise  # SB3 wraps it per env: one N(0, 0.2) per plant
+    assert len(noise.noises) == 2 and all(n._sigma.tolist() == [0.2] for n in noise.noises)
+    plain = methods.get("td3")
+    built = plain.build(task, plain.config(td3_steps=2000, td3_envs=2, td3_learning_starts=200))
+    steps, _ = built.info["curve"][-1]
+    assert built.tuning_steps == steps + built.info["eval_steps"]
+    assert built.agent.name == "TD3"

@@ -50,6 +50,8 @@ from agents.rl.configs import (
     PPOResidualConfig,
     SACConfig,
     SACResidualConfig,
+    TD3Config,
+    TD3ResidualConfig,
 )
 
 __all__ = [
@@ -237,6 +239,28 @@ register_method(
     summary="SAC residual on a feedback loop (rl extra)",
     config_cls=SACResidualConfig,
     build=learners.sac_residual,
+    check=learners.check_rl,
+    learns=False,
+    takes_loop=True,
+    default_loop="force-pd",
+    family="rl",
+    cost=110.0,
+)
+register_method(
+    "td3",
+    summary="stable-baselines3 TD3 (rl extra)",
+    config_cls=TD3Config,
+    build=learners.td3,
+    check=learners.check_rl,
+    learns=False,
+    family="rl",
+    cost=100.0,
+)
+register_method(
+    "td3-residual",
+    summary="TD3 residual on a feedback loop (rl extra)",
+    config_cls=TD3ResidualConfig,
+    build=learners.td3_residual,
     check=learners.check_rl,
     learns=False,
     takes_loop=True,

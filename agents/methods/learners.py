@@ -39,7 +39,7 @@ from agents.ilc.noilc import NOILCAgent, identify_response
 from agents.ilc.wavelet import lowpass
 from agents.ilc.wilc import TFWILCAgent, WaveletILCAgent, WILCSpec
 from agents.methods.loops import zn_for
-from agents.rl.configs import PPOConfig, PPOLagrangianConfig, RLIOConfig, SACConfig
+from agents.rl.configs import PPOConfig, PPOLagrangianConfig, RLIOConfig, SACConfig, TD3Config
 from agents.rl.safety import Lagrangian
 from pneumatic_gym.config import TrialConfig
 
@@ -61,6 +61,8 @@ __all__ = [
     "repeatable",
     "sac",
     "sac_residual",
+    "td3",
+    "td3_residual",
     "warn_if_not_contracting",
     "wilc",
     "wilc_ga",
@@ -381,10 +383,17 @@ def oracle(ctx: Context, cfg: OracleConfig, loop: Loop) -> Built:
 
 
 def _train(ctx: Context, cfg: Any, base: Any, cost: Any = None) -> Built:
-    """Train the RL method of ``cfg`` (a :class:`PPOConfig` or :class:`SACConfig`) on the rig,
-    its budget, curve and design-time search in ``info``."""
+    """Train the RL method of ``cfg`` (a :class:`PPOConfig`, :class:`SACConfig` or
+    :class:`TD3Config`) on the rig, its budget, curve and design-time search in ``info``."""
     tb = None if ctx.log_dir is None else str(Path(ctx.log_dir) / "tensorboard")
-    if isinstance(cfg, SACConfig):
+    if isinstance(cfg, TD3Config):
+        from agents.rl.td3 import train_td3
+
+        res = train_td3(
+            ctx.rig, cfg, seed=ctx.seed, base=base, tensorboard_log=tb, progress=ctx.progress
+        )
+        search, key = cfg.td3_search_steps, "td3"
+    elif isinstance(cfg, SACConfig):
         from agents.rl.sac import train_sac
 
         res = train_sac(
@@ -494,6 +503,36 @@ def sac_residual(ctx: Context, cfg: SACConfig, loop: Loop) -> Built:
         The built agent.
     """
     return _residual(ctx, cfg, loop, "SAC")
+
+
+def td3(ctx: Context, cfg: TD3Config) -> Built:
+    """``td3``: stable-baselines3 TD3 on the env (the rl extra), counted as ``ppo`` is.
+
+    Args:
+        ctx: the build context.
+        cfg: its settings.
+
+    Returns:
+        The built agent.
+    """
+    built = _train(ctx, cfg, None)
+    built.agent.name = "TD3"
+    return built
+
+
+def td3_residual(ctx: Context, cfg: TD3Config, loop: Loop) -> Built:
+    """``td3-residual``: TD3 whose action is added to the loop's command, counted as
+    ``ppo-residual`` is.
+
+    Args:
+        ctx: the build context.
+        cfg: its settings.
+        loop: the loop under the policy.
+
+    Returns:
+        The built agent.
+    """
+    return _residual(ctx, cfg, loop, "TD3")
 
 
 def _residual(ctx: Context, cfg: Any, loop: Loop, algo: str) -> Built:

@@ -18,6 +18,8 @@ __all__ = [
     "RLIOConfig",
     "SACConfig",
     "SACResidualConfig",
+    "TD3Config",
+    "TD3ResidualConfig",
 ]
 
 #: the training layout of PPO's hyperparameter search (``benchmarks/ppo_search.py``): 8 plants
@@ -607,6 +609,161 @@ class SACResidualConfig(SACConfig):
         if self.sac_stagger:
             raise ValueError(
                 "SACResidualConfig.sac_stagger must be False: the residual's base restarts all "
+                "its plants at once"
+            )
+
+
+@dataclass(frozen=True)
+class TD3Config(_SB3Config):
+    """``td3``: stable-baselines3 TD3 on the env (the ``rl`` extra), off-policy with a replay
+    buffer, twin critics, delayed actor updates and target-policy smoothing; its exploration is
+    a Gaussian action noise of ``td3_action_noise`` (SB3's TD3 explores with none unless given
+    one). The discount is a horizon in seconds, as PPO's and SAC's.
+
+    The defaults are set by reasoning, not searched: SB3's TD3 defaults (lr 1e-3, batch 256,
+    τ 0.005, policy delay 2, target noise 0.2 clipped at 0.5) with ``sac``'s layout and budget
+    (64 staggered plants, a 5 ms action hold, 4 gradient steps per vector step, (256, 256)
+    ReLU MLPs, so the two off-policy rows differ by the algorithm only) and an exploration
+    noise of 0.1 (the TD3 paper's); ``td3_search_steps`` is 0.
+
+    The policy-IO fields (``rl_*``) are :class:`RLIOConfig`'s.
+
+    Attributes:
+        td3_steps: training env steps per seed, ≥ 1.
+        td3_envs: parallel envs (plants trained side by side), in [1, 4096].
+        td3_stagger: run the training plants' trials out of phase
+            (:class:`~agents.rl.sb3.PolicyVecEnv`); a plain policy's setting (a residual base
+            restarts all plants at once).
+        td3_lr: the learning rate of the actor and the critics, in (0, 1].
+        td3_buffer: the replay buffer's size [transitions], ≥ 1.
+        td3_batch: the minibatch size, ≥ 1.
+        td3_learning_starts: transitions collected before the first update, ≥ 0.
+        td3_train_freq: vector steps (one policy step of every plant) between updates, ≥ 1.
+        td3_gradient_steps: gradient steps per update, ≥ 1.
+        td3_horizon: the discount horizon [s], in (0, 1000].
+        td3_tau: the target networks' soft-update coefficient, in (0, 1].
+        td3_policy_delay: critic updates per actor (and target) update, ≥ 1.
+        td3_target_noise: the target-policy smoothing noise's standard deviation (in the
+            action's units, [-1, 1]), in [0, 10].
+        td3_target_noise_clip: the bound of that noise, in [0, 10].
+        td3_action_noise: the exploration noise's standard deviation (action units), in
+            [0, 10].
+        td3_net_arch: the MLPs' hidden layer sizes, each in [1, 4096].
+        td3_activation: the MLPs' activation, ``"tanh"`` or ``"relu"``.
+        td3_eval_trials: the evaluation interval during training, in trials' worth of training
+            env steps, ≥ 1.
+        td3_search_steps: env steps of the design-time runs behind these defaults, ≥ 0:
+            recorded beside every seed's budget (``info["search_steps"]``), not in it.
+    """
+
+    _prefix: ClassVar[str] = "td3"
+
+    rl_repeat: int = setting(5, "env steps each policy action is held (action repeat)", low=1)
+    td3_steps: int = setting(1_000_000, "TD3 training env steps per seed", low=1)
+    td3_envs: int = setting(64, "TD3 parallel envs", low=1, high=4096)
+    td3_stagger: bool = setting(
+        True, "TD3: run the training plants' trials out of phase (plain policies only)"
+    )
+    td3_lr: float = setting(1e-3, "TD3 learning rate", low=0.0, low_open=True, high=1.0)
+    td3_buffer: int = setting(1_000_000, "TD3 replay buffer size [transitions]", low=1)
+    td3_batch: int = setting(256, "TD3 minibatch size", low=1)
+    td3_learning_starts: int = setting(
+        10_000, "TD3 transitions collected before the first update", low=0
+    )
+    td3_train_freq: int = setting(1, "TD3 vector steps between updates", low=1)
+    td3_gradient_steps: int = setting(4, "TD3 gradient steps per update", low=1)
+    td3_horizon: float = setting(
+        0.2, "TD3 discount horizon", unit="s", low=0.0, low_open=True, high=1000.0
+    )
+    td3_tau: float = setting(
+        0.005, "TD3 target networks' soft-update coefficient", low=0.0, low_open=True, high=1.0
+    )
+    td3_policy_delay: int = setting(2, "TD3 critic updates per actor update", low=1)
+    td3_target_noise: float = setting(
+        0.2, "TD3 target-policy smoothing noise (std)", low=0.0, high=10.0
+    )
+    td3_target_noise_clip: float = setting(
+        0.5, "TD3 bound of the target-policy smoothing noise", low=0.0, high=10.0
+    )
+    td3_action_noise: float = setting(
+        0.1, "TD3 exploration noise (std of a Gaussian on the action)", low=0.0, high=10.0
+    )
+    td3_net_arch: tuple[int, ...] = setting(
+        (256, 256), "TD3 MLP hidden layer sizes", low=1, high=4096
+    )
+    td3_activation: str = setting("relu", "TD3 MLP activation", choices=("tanh", "relu"))
+    td3_eval_trials: int = setting(
+        25, "TD3 evaluation interval in trials' worth of training steps", low=1
+    )
+    td3_search_steps: int = setting(
+        0,
+        "env steps of the design-time runs behind these defaults (recorded beside every "
+        "seed's budget, not in it)",
+        low=0,
+    )
+
+    def sb3_kwargs(self, dt: float = 1.0e-3) -> dict[str, Any]:
+        """Keyword arguments of ``stable_baselines3.TD3`` (besides policy, env and seed) for
+        sample time ``dt`` [s].
+
+        Args:
+            dt: the env's sample time [s] (sets ``gamma``).
+
+        Returns:
+            The keyword arguments; the exploration noise as its standard deviation
+            ``action_noise_std`` (:func:`agents.rl.sb3.train_sb3` makes SB3's
+            ``NormalActionNoise`` of the action's shape from it), the activation by name.
+        """
+        return {
+            "learning_rate": self.td3_lr,
+            "buffer_size": self.td3_buffer,
+            "batch_size": self.td3_batch,
+            "learning_starts": self.td3_learning_starts,
+            "train_freq": self.td3_train_freq,
+            "gradient_steps": self.td3_gradient_steps,
+            "gamma": self.gamma(dt),
+            "tau": self.td3_tau,
+            "policy_delay": self.td3_policy_delay,
+            "target_policy_noise": self.td3_target_noise,
+            "target_noise_clip": self.td3_target_noise_clip,
+            "action_noise_std": self.td3_action_noise,
+            "policy_kwargs": {
+                "net_arch": list(self.td3_net_arch),
+                "activation_fn": self.td3_activation,
+            },
+        }
+
+
+@dataclass(frozen=True)
+class TD3ResidualConfig(TD3Config):
+    """``td3-residual``: TD3 whose action is added to a feedback loop's command (residual RL),
+    the loop under it (``td3-residual@LOOP``, default the force loop) built by its own recipe
+    and counted, as ``sac-residual``'s. Its policy IO is ``ppo-residual``'s searched one (a 5 ms
+    action hold and a 50 ms reference preview); its TD3 settings are ``td3``'s.
+
+    The fields are :class:`TD3Config`'s (and :class:`RLIOConfig`'s); these defaults differ:
+
+    Attributes:
+        rl_preview: reference preview horizon beyond the env's one step [s], ≥ 0; default
+            0.05 s (``ppo-residual``'s).
+        td3_stagger: must stay False (the base restarts all its plants at once).
+    """
+
+    rl_preview: float = setting(
+        0.05,
+        "reference preview horizon beyond the env's one step (0: none)",
+        unit="s",
+        low=0.0,
+    )
+    td3_stagger: bool = setting(
+        False, "TD3: run the training plants' trials out of phase (plain policies only)"
+    )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.td3_stagger:
+            raise ValueError(
+                "TD3ResidualConfig.td3_stagger must be False: the residual's base restarts all "
                 "its plants at once"
             )
 

@@ -789,7 +789,9 @@ def train_sb3(
         algo: the SB3 algorithm (its class, or its name in ``stable_baselines3``).
         hyperparameters: its keyword arguments besides policy, env, seed and device
             (``policy_kwargs["activation_fn"]`` may be ``"tanh"`` or ``"relu"``; ``gamma`` also
-            discounts the reward normalization).
+            discounts the reward normalization; ``action_noise_std`` σ becomes SB3's
+            ``NormalActionNoise(0, σ)`` of the action's shape, an off-policy algorithm's
+            exploration).
         spec: the policy IO settings.
         total_steps: training env steps, ≥ 1.
         n_envs: plants trained side by side (per task), ≥ 1.
@@ -845,6 +847,12 @@ def train_sb3(
         else MixtureVecEnv(tasks, n_envs, spec, base, stagger)
     )
     vec.seed(seed)
+    if "action_noise_std" in hp:  # an exploration noise by its std: SB3 wants the noise object
+        from stable_baselines3.common.noise import NormalActionNoise
+
+        shape = vec.action_space.shape
+        std = float(hp.pop("action_noise_std"))
+        hp["action_noise"] = NormalActionNoise(np.zeros(shape), std * np.ones(shape))
     vecnorm = VecNormalize(
         VecMonitor(vec), norm_obs=True, norm_reward=True, clip_obs=10.0,
         gamma=hp.get("gamma", 0.99),
