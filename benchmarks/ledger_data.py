@@ -80,6 +80,15 @@ DEV = (
     "nonrep-drift",
     "mismatch-payload",
 )
+#: today's 16 dev tasks (the 13 above, the Stribeck task and the two new families'), in the
+#: suite's order: the dev split of the NOILC runs on the newton loops
+DEV_16 = (
+    *DEV[:9],
+    "stribeck-5mm-s",
+    "valve-lag-8ms",
+    "stroke-cap-end",
+    *DEV[9:],
+)
 #: the repeatable dev tasks (``benchmarks.force_loop.dev_tasks``)
 REPEATABLE_DEV = tuple(t for t in DEV if not t.startswith("nonrep-"))
 
@@ -387,21 +396,22 @@ def _noilc_budget(row: str, steps: int, charged: list[list[Any]]) -> dict:
     }
 
 
-def _noilc_check(run: str, label: str, steps: int, setting: tuple[str, str]) -> dict:
+def _noilc_check(run: str, label: str, steps: int, setting: tuple[str, str] | None) -> dict:
     """A committed design run of NOILC on the newton loops (default task, 3 seeds × 30 trials):
-    one setting (``noilc_<name>``, value) changed on both rows (``decay``) or on the force
-    loop's only (``cutoff``)."""
-    name, value = setting
+    the defaults (``setting`` None), or one setting (``noilc_<name>``, value) changed on both
+    rows (``decay``) or on the force loop's only (``cutoff``)."""
+    name, value = setting or ("decay", "")
     rows = ("noilc@force-pd", "noilc@observer-pd") if name == "decay" else ("noilc@force-pd",)
-    scoped = " ".join(f"--{r}.noilc-{name} {value}" for r in rows)
+    scoped = "".join(f" --{r}.noilc-{name} {value}" for r in rows) if setting else ""
     cmd = (
         "pneumatic-servo bench --task default --trials 30 --seeds 3 --workers 2 --out "
-        f"benchmarks/figures --no-progress --methods {','.join(rows)} {scoped} --name {run}"
+        f"benchmarks/figures --no-progress --methods {','.join(rows)}{scoped} --name {run}"
     )
     return {
         "kind": "check",
         "name": f"{label} on the benchmark's seeds",
-        "what": "one setting changed from the defaults, 3 seeds × 30 trials",
+        "what": ("one setting changed from the defaults" if setting else "the defaults")
+        + ", 3 seeds × 30 trials",
         "chose": "nothing: the defaults were fixed before (docs/observer.md, the design table)",
         "command": cmd,
         "command_source": _bench_argv(run),
@@ -768,7 +778,8 @@ METHODS: list[dict[str, Any]] = [
                 "name": "the decreasing gain and the cut-off on the newton loops, scratch runs",
                 "what": "noilc@force-pd and noilc@observer-pd with k0 ∈ {0, 3, 5, 10}, the "
                 "cut-off 10, 20, 40 Hz and one-weight grids (0.1, 0.3, 1, 3, 10), 30 trials, "
-                "one or 3 seeds, "
+                "one or 3 seeds, the identification's PRBS held 10 samples (before the hold "
+                "became 40), "
                 "evaluation seeds other than the benchmark's; judged by the true RMS at trial 10 "
                 "and over trials 26–30",
                 "chose": "k0 = 5 and 20 Hz on both loops; the probe 20 N was set by hand (the "
@@ -795,6 +806,42 @@ METHODS: list[dict[str, Any]] = [
                     ),
                 ],
             },
+            {
+                "kind": "check",
+                "name": "the first dev-suite run, the PRBS held 10 samples (stopped)",
+                "what": "noilc@force-pd and noilc@observer-pd on every dev task, 3 seeds × 30 "
+                "trials; stopped after 46 of 96 units when freq-0.25hz seed 2 diverged",
+                "chose": "the hold 40 (the identification's hold sweep above)",
+                "command": "pneumatic-servo bench --task dev --methods "
+                "noilc@force-pd,noilc@observer-pd --trials 30 --seeds 3 --workers 2 --out "
+                "benchmarks/figures --name noilc_dev --no-progress (at the commit before the "
+                "hold became 40)",
+                "where": "its log; its folder was not kept",
+                "tasks": list(DEV_16),
+                "figures": [
+                    comp(
+                        "the finished units' counted env steps, summed from its log",
+                        8_786_800,
+                        f(8_786_800, "env steps its 46 finished units counted (its log)"),
+                        at_least=True,
+                    )
+                ],
+            },
+            {
+                "kind": "check",
+                "name": "dev-split check",
+                "what": "noilc@force-pd and noilc@observer-pd on every dev task, 3 seeds × 30 "
+                "trials (docs/observer.md's NOILC dev table)",
+                "chose": "nothing: the defaults were fixed before it ran",
+                "command": "pneumatic-servo bench --task dev --methods "
+                "noilc@force-pd,noilc@observer-pd --trials 30 --seeds 3 --workers 2 --out "
+                "benchmarks/figures --name noilc_dev --no-progress",
+                "command_source": _bench_argv("noilc_dev"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev"),
+                "figures": _dev_check("noilc_dev", 26_867_520, "96 rows"),
+            },
+            _noilc_check("noilc_default30", "the defaults", 2_316_720, None),
             _noilc_check("noilc_decay0", "k0 = 0", 2_316_720, ("decay", "0")),
             _noilc_check("noilc_decay3", "k0 = 3", 2_316_720, ("decay", "3")),
             _noilc_check("noilc_decay10", "k0 = 10", 2_316_720, ("decay", "10")),

@@ -1014,12 +1014,11 @@ def observer_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
 
 
 #: the design runs of NOILC on the force and observer loops (default task, 30 trials, 3 seeds):
-#: (committed run, the setting it changes from the default); the default's figures come from
-#: the first 30 trials of ``noilc_force``
+#: (committed run, the setting it changes from the default)
 NOILC_DESIGN = (
     ("noilc_decay0", "noilc_decay 0"),
     ("noilc_decay3", "noilc_decay 3"),
-    ("noilc_force", "defaults (noilc_decay 5, noilc_cutoff 20 Hz)"),
+    ("noilc_default30", "defaults (noilc_decay 5, noilc_cutoff 20 Hz)"),
     ("noilc_decay10", "noilc_decay 10"),
     ("noilc_force_cutoff10", "noilc_cutoff 10 Hz"),
     ("noilc_force_cutoff40", "noilc_cutoff 40 Hz"),
@@ -1029,8 +1028,9 @@ NOILC_LEARNERS = ("noilc@force-pd", "noilc@observer-pd")
 
 
 def noilc_design_figures() -> list[dict[str, Any]]:
-    """Per design run and NOILC row (:data:`NOILC_DESIGN`): the RMS at trial 10 per seed and
-    the means at trial 30 and over trials 26-30 [m]."""
+    """Per design run and NOILC row (:data:`NOILC_DESIGN`): the RMS at trial 10 per seed, the
+    means at trial 30 and over trials 26-30 [m], the repeatable and non-repeatable parts of
+    trials 26-30 (means over seeds) [m] and the worst seed's command RMS above 50 Hz."""
     out = []
     for name, label in NOILC_DESIGN:
         by: dict[str, list[dict[str, Any]]] = {}
@@ -1041,10 +1041,14 @@ def noilc_design_figures() -> list[dict[str, Any]]:
             if m not in by:
                 continue
             rs = sorted(by[m], key=lambda r: r["seed"])
-            c = np.array([r["rms_per_trial_m"][:30] for r in rs])
+            c = np.array([r["rms_per_trial_m"] for r in rs])
+            d = [r["diagnostics"] for r in rs]
             out.append({
                 "run": name, "setting": label, "row": m, "t10": list(c[:, 9]),
                 "t30": float(c[:, 29].mean()), "last5": float(c[:, 25:30].mean()),
+                "repeatable": float(np.mean([x["repeatable_rms_m"] for x in d])),
+                "nonrepeatable": float(np.mean([x["nonrepeatable_rms_m"] for x in d])),
+                "hf": float(max(x["u_rms_above_high"] for x in d)),
             })  # fmt: skip
     return out
 
@@ -1052,13 +1056,15 @@ def noilc_design_figures() -> list[dict[str, Any]]:
 def _noilc_design() -> str:
     lines = [
         "| setting | row | trial 10 per seed [mm] | trial 30, mean [mm] | "
-        "trials 26-30, mean [mm] |",
-        "|---|---|---|---:|---:|",
+        "trials 26-30, mean [mm] | repeatable / non-repeatable, trials 26-30 [mm] | "
+        "command above 50 Hz, worst seed |",
+        "|---|---|---|---:|---:|---|---:|",
     ]
     for r in noilc_design_figures():
         lines.append(
             f"| {r['setting']} | {r['row']} | {', '.join(f'{1e3 * v:.3f}' for v in r['t10'])} | "
-            f"{1e3 * r['t30']:.3f} | {1e3 * r['last5']:.3f} |"
+            f"{1e3 * r['t30']:.3f} | {1e3 * r['last5']:.3f} | {1e3 * r['repeatable']:.3f} / "
+            f"{1e3 * r['nonrepeatable']:.3f} | {r['hf']:.3f} |"
         )
     return "\n".join(lines)
 

@@ -1332,39 +1332,81 @@ def test_noilc_design_claims_match_the_design_runs() -> None:
 
     rows = {(r["run"], r["row"]): r for r in noilc_design_figures()}
     flat = " ".join(OBSERVER.between("noilc_design").split())
-    nf, no = "noilc@force-pd", "noilc@observer-pd"
+    nf, no, d = "noilc@force-pd", "noilc@observer-pd", "noilc_default30"
 
-    def l5(run: str, row: str) -> str:
-        return f"{1e3 * rows[(run, row)]['last5']:.3f}"
+    def mm(run: str, row: str, key: str = "last5") -> str:
+        return f"{1e3 * rows[(run, row)][key]:.3f}"
 
     def t10(run: str) -> str:
         return ", ".join(f"{1e3 * v:.3f}" for v in rows[(run, nf)]["t10"])
 
-    assert f"creeps up: {l5('noilc_decay0', no)} mm over" in flat
-    assert f"against {l5('noilc_default30', no)} with the default" in flat
-    assert f"it is at {l5('noilc_decay0', nf)} against {l5('noilc_default30', nf)}." in flat
-    k0 = [rows[(r, nf)]["last5"] for r in ("noilc_decay3", "noilc_default30", "noilc_decay10")]
+    assert f"creeps up: {mm('noilc_decay0', no)} mm over" in flat
+    assert f"against {mm(d, no)} with the default" in flat
+    assert f"it is at {mm('noilc_decay0', nf)} against {mm(d, nf)}." in flat
+    k0 = [rows[(r, nf)]["last5"] for r in ("noilc_decay3", d, "noilc_decay10")]
     assert f"({1e3 * min(k0):.3f}–{1e3 * max(k0):.3f} mm over" in flat
-    obs = [rows[(r, no)]["last5"] for r in ("noilc_decay3", "noilc_default30", "noilc_decay10")]
-    assert min(obs) == obs[1]  # "k0 = 5 is the lowest"
-    mine = l5("noilc_default30", no)
-    assert f"({mine} against {l5('noilc_decay3', no)} and {l5('noilc_decay10', no)})" in flat
-    default_t10 = rows[("noilc_default30", nf)]["t10"]
+    obs = {r: rows[(r, no)]["last5"] for r in ("noilc_decay3", d, "noilc_decay10")}
+    assert min(obs, key=obs.__getitem__) == "noilc_decay10"  # "k0 = 10 ends lowest"
     assert (
-        sum(v > 1e-4 for v in default_t10) == 1
-        and f"one seed ({1e3 * max(default_t10):.3f})" in flat
+        f"lowest ({mm('noilc_decay10', no)}, against {mm(d, no)} for 5 and "
+        f"{mm('noilc_decay3', no)} for 3)" in flat
     )
+    default_t10 = rows[(d, nf)]["t10"]
+    over = [v for v in default_t10 if v > 1e-4]
+    assert len(over) == 1
+    assert f"one seed ({1e3 * over[0]:.3f}, by {1e6 * (over[0] - 1e-4):.2f} µm)" in flat
     assert f"k₀ = 3 ({t10('noilc_decay3')})" in flat
-    assert f"cut-off ({t10('noilc_force_cutoff40')})" in flat
-    for run in ("noilc_decay3", "noilc_force_cutoff40"):
+    assert f"the 10 Hz cut-off ({t10('noilc_force_cutoff10')})" in flat
+    assert f"the 40 Hz cut-off ({t10('noilc_force_cutoff40')})" in flat
+    for run in ("noilc_decay3", "noilc_force_cutoff10", "noilc_force_cutoff40"):
         assert max(rows[(run, nf)]["t10"]) <= 1e-4
-    assert f"ends as low ({l5('noilc_force_cutoff40', nf)} over" in flat
-    runs = json.loads((FIGURES_RL / "noilc_force_cutoff40" / "results.json").read_text())["runs"]
-    d = [r["diagnostics"] for r in runs]
-    nr = [1e3 * x["nonrepeatable_rms_m"] for x in d]
-    hf = [x["u_rms_above_high"] for x in d]
-    assert f"{min(nr):.3f}–{max(nr):.3f} mm, its command {min(hf):.3f}–{max(hf):.3f}" in flat
-    assert f"too low**: {l5('noilc_force_cutoff10', nf)} mm" in flat
+    assert (
+        min(r["last5"] for (_, row), r in rows.items() if row == nf)
+        == (rows[("noilc_force_cutoff40", nf)]["last5"])
+    )  # "ends lowest"
+    assert f"ends lowest ({mm('noilc_force_cutoff40', nf)} over" in flat
+    nr40, nr5 = mm("noilc_force_cutoff40", nf, "nonrepeatable"), mm(d, nf, "nonrepeatable")
+    assert f"error ({nr40} against the default's {nr5} mm)" in flat
+    assert f"is {nr5} mm (force loop) and {mm(d, no, 'nonrepeatable')} (observer" in flat
+    within = [k for k, r in rows.items() if r["nonrepeatable"] <= 4e-5]
+    assert within == [("noilc_decay3", no)]
+    assert f"within 0.04 ({mm('noilc_decay3', no, 'nonrepeatable')})" in flat
+    assert f"repeatable part is {mm('noilc_decay3', no, 'repeatable')}." in flat
+    assert f"too high**: {mm('noilc_force_cutoff10', nf)} mm" in flat
+
+
+def test_noilc_dev_claims_match_the_noilc_dev_run() -> None:
+    from agents.bench.aggregate import diverged
+    from benchmarks.readme import NOILC_LEARNERS, noilc_dev_figures
+
+    f = noilc_dev_figures()
+    flat = " ".join(OBSERVER.between("noilc_dev").split())
+    rep = [t for t, r in f.items() if r["repeatable"]]
+    b20 = [t for t in rep if min(f[t][m] for m in NOILC_LEARNERS) / f[t]["zn"] <= 0.05]
+    assert f"1/20 of ZN-PID on {len(b20)} of the {len(rep)} repeatable dev tasks**" in flat
+    assert ", ".join(f"`{t}`" for t in b20) + "." in flat
+    within = {m: [t for t in rep if f[t][m] <= 1.5 * f[t]["oracles"][m]] for m in NOILC_LEARNERS}
+    out = ", ".join(f"`{t}`" for t in rep if t not in within["noilc@force-pd"])
+    assert f"`noilc@force-pd` on {len(within['noilc@force-pd'])} of the 14 (not {out})" in flat
+    assert f"`noilc@observer-pd` on {len(within['noilc@observer-pd'])}." in flat
+    runs = json.loads((FIGURES_RL / "noilc_dev" / "results.json").read_text())["runs"]
+    neg = [(r["task"], r["method"], r["seed"]) for r in runs if r["info"]["dc_gain"] <= 0]
+    div = [
+        (r["task"], r["method"], r["seed"])
+        for r in runs
+        if diverged(np.array(r["rms_per_trial_m"]))
+    ]
+    assert sorted(neg) == sorted(div) and len(neg) == 5  # "all five diverge, and no other"
+    assert {(t, s) for t, _, s in neg} == {("amp-3mm", 0), ("amp-3mm", 2), ("shape-s-curve", 2)}
+    assert ("shape-s-curve", "noilc@observer-pd", 2) in neg
+    nf = sum(r["noilc@force-pd"] < r["force"] for r in f.values())
+    no = sum(r["noilc@observer-pd"] < r["observer"] for r in f.values())
+    assert (
+        f"on {nf} of the {len(f)} dev tasks" in flat and f"`wilc-tf@observer-pd` on {no}." in flat
+    )
+    hf = {t: r["hf"] for t, r in f.items() if r["hf"] > 0.05}
+    worst = max(hf, key=hf.__getitem__)
+    assert f"above the 0.05 line on {len(hf)} tasks**, worst `{worst}` at {hf[worst]:.3f}" in flat
 
 
 def test_observer_lifted_and_oracle_claims() -> None:

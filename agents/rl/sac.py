@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 
 from agents.core.agent import EpisodicAgent
 from agents.rl.configs import SACConfig
-from agents.rl.sb3 import TrainResult, train_sb3
+from agents.rl.sb3 import TrainResult, train_off_policy
 from pneumatic_gym.config import TrialConfig
 
 __all__ = ["train_sac"]
@@ -47,23 +47,15 @@ def train_sac(
     Returns:
         The :class:`~agents.rl.sb3.TrainResult`.
     """
-    cfg = SACConfig() if config is None else config
-    dt = (tasks[0] if tasks else task or TrialConfig()).dt
-    return train_sb3(
+    return train_off_policy(
         "SAC",
-        cfg.sb3_kwargs(dt),
-        cfg,
-        total_steps=cfg.sac_steps if total_steps is None else total_steps,
-        n_envs=cfg.sac_envs,
-        eval_every_trials=cfg.sac_eval_trials,
+        SACConfig() if config is None else config,
+        total_steps=total_steps,
+        seed=seed,
         task=task,
         tasks=tasks,
-        seed=seed,
         base=base,
         tensorboard_log=tensorboard_log,
         progress=progress,
         on_eval=on_eval,
-        policy_steps_per_update=cfg.sac_train_freq,
-        desc="SAC",
-        stagger=cfg.sac_envs if cfg.sac_stagger else 1,
     )

@@ -68,6 +68,7 @@ __all__ = [
     "SB3VecEnv",
     "TrainResult",
     "algorithm",
+    "train_off_policy",
     "train_sb3",
 ]
 
@@ -903,3 +904,61 @@ try:
     _ACTIVATIONS = {"tanh": _nn.Tanh, "relu": _nn.ReLU}
 except ImportError:  # pragma: no cover - torch comes with SB3
     pass
+
+
+def train_off_policy(
+    algo: str,
+    cfg: Any,
+    *,
+    total_steps: int | None,
+    seed: int,
+    task: TrialConfig | None,
+    tasks: Sequence[TrialConfig] | None,
+    base: Callable[[], EpisodicAgent] | None,
+    tensorboard_log: str | None,
+    progress: bool,
+    on_eval: Callable[[int, float], bool] | None,
+) -> TrainResult:
+    """:func:`train_sb3` for an off-policy configuration (``SACConfig``, ``TD3Config``) whose
+    settings are named ``<prefix>_*``: its steps, plants, evaluation interval, update period
+    and staggering read from the fields of its prefix.
+
+    Args:
+        algo: the SB3 algorithm's name (``"SAC"``, ``"TD3"``).
+        cfg: its configuration (``sb3_kwargs(dt)`` gives the algorithm's keywords).
+        total_steps: training env steps (None: ``<prefix>_steps``).
+        seed: the training seed.
+        task: the task (None with ``tasks``: several; None and no tasks: the default task).
+        tasks: several tasks at once instead of ``task``, or None.
+        base: a factory of the residual's feedback law, or None.
+        tensorboard_log: a TensorBoard log folder, or None.
+        progress: show a progress bar.
+        on_eval: called with (env steps, RMS [m]) after each evaluation; False stops.
+
+    Returns:
+        The :class:`TrainResult`.
+    """
+    p = cfg._prefix
+
+    def own(name: str) -> Any:
+        return getattr(cfg, f"{p}_{name}")
+
+    dt = (tasks[0] if tasks else task or TrialConfig()).dt
+    return train_sb3(
+        algo,
+        cfg.sb3_kwargs(dt),
+        cfg,
+        total_steps=own("steps") if total_steps is None else total_steps,
+        n_envs=own("envs"),
+        eval_every_trials=own("eval_trials"),
+        task=task,
+        tasks=tasks,
+        seed=seed,
+        base=base,
+        tensorboard_log=tensorboard_log,
+        progress=progress,
+        on_eval=on_eval,
+        policy_steps_per_update=own("train_freq"),
+        desc=algo,
+        stagger=own("envs") if own("stagger") else 1,
+    )

@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 
 from agents.core.agent import EpisodicAgent
 from agents.rl.configs import TD3Config
-from agents.rl.sb3 import TrainResult, train_sb3
+from agents.rl.sb3 import TrainResult, train_off_policy
 from pneumatic_gym.config import TrialConfig
 
 __all__ = ["train_td3"]
@@ -47,23 +47,15 @@ def train_td3(
     Returns:
         The :class:`~agents.rl.sb3.TrainResult`.
     """
-    cfg = TD3Config() if config is None else config
-    dt = (tasks[0] if tasks else task or TrialConfig()).dt
-    return train_sb3(
+    return train_off_policy(
         "TD3",
-        cfg.sb3_kwargs(dt),
-        cfg,
-        total_steps=cfg.td3_steps if total_steps is None else total_steps,
-        n_envs=cfg.td3_envs,
-        eval_every_trials=cfg.td3_eval_trials,
+        TD3Config() if config is None else config,
+        total_steps=total_steps,
+        seed=seed,
         task=task,
         tasks=tasks,
-        seed=seed,
         base=base,
         tensorboard_log=tensorboard_log,
         progress=progress,
         on_eval=on_eval,
-        policy_steps_per_update=cfg.td3_train_freq,
-        desc="TD3",
-        stagger=cfg.td3_envs if cfg.td3_stagger else 1,
     )
