@@ -1658,6 +1658,45 @@ METHODS: list[dict[str, Any]] = [
         "runs": [],
     },
     {
+        "method": "td3",
+        "budgets": [
+            {
+                "row": "td3 (td3_dev, seed 0)",
+                "steps": 1_044_000,
+                "note": "not a default row (no quick-run figure): its run on the default task "
+                "with --td3-steps 1000000",
+                "sources": [
+                    {
+                        "file": "benchmarks/figures/td3_dev/results.json",
+                        "path": "runs[method=td3,task=default,seed=0].tuning_steps",
+                        "agg": "one",
+                    }
+                ],
+            },
+            {
+                "row": "td3-residual (td3_dev, seed 0)",
+                "steps": 1_172_080,
+                "note": "its training, evaluation trials and its force-pd base's tuning",
+                "sources": [
+                    {
+                        "file": "benchmarks/figures/td3_dev/results.json",
+                        "path": "runs[method=td3-residual,task=default,seed=0].tuning_steps",
+                        "agg": "one",
+                    }
+                ],
+            },
+        ],
+        "defaults": [
+            (
+                "its hyperparameters",
+                "SB3's TD3 defaults with sac's layout and budget (64 staggered plants, a 5 ms "
+                "action hold, 4 gradient steps per vector step, (256, 256) ReLU) and a Gaussian "
+                "exploration noise of 0.1, set by reasoning; no search (td3_search_steps 0)",
+            ),
+        ],
+        "runs": [],
+    },
+    {
         "method": "oracle",
         "budgets": [
             {

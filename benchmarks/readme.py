@@ -130,6 +130,8 @@ RL_ROWS = (
     ("SAC, 64 staggered plants", "sac_dev_g4", "sac"),
     ("SAC, 64 staggered plants, 4 M steps", "rl_sac_4m", "sac"),
     ("residual SAC on the force loop", "sac_dev_g4", "sac-residual"),
+    ("TD3, 64 staggered plants", "td3_dev", "td3"),
+    ("residual TD3 on the force loop", "td3_dev", "td3-residual"),
 )
 #: the valve-safe residual's runs on the default task: (committed run, what it changes)
 VALVE_RUNS = (
@@ -158,6 +160,7 @@ RL_BASE = {
     ("rl_residual_fuzzy", "ppo-residual"): "fuzzy-pd",
     ("rl_residual_observer", "ppo-residual@observer-pd"): "observer-pd",
     ("sac_dev_g4", "sac-residual"): "force-pd",
+    ("td3_dev", "td3-residual"): "force-pd",
 }
 #: training budgets at which the RL rows' curves are read [env steps]
 RL_BUDGETS = (500_000, 1_000_000, 2_000_000, 4_000_000, 8_000_000, 16_000_000)

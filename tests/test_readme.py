@@ -634,7 +634,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 10
+    assert len(rows) == 12
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -2029,3 +2029,31 @@ def test_the_cross_trial_test_split_is_as_docs_rl_says() -> None:
         and f"(Q-ILC {1e3 * qp['trial10_m']:.3f} → {1e3 * qp['trial30_m']:.3f} mm)" in flat
     )
     assert all(r["trial30_m"] > r["trial10_m"] for r in p["peers"].values())
+
+
+def test_td3_claims_match_the_td3_run() -> None:
+    from benchmarks.readme import rl_rows
+
+    by = {r["label"]: r for r in rl_rows()}
+    block = " ".join(_claims_block("td3").split())
+
+    def spread(label: str) -> str:
+        v = np.array(by[label]["rms30_m"]) * 1e3
+        return f"{v.mean():.3f} mm ({v.min():.3f}–{v.max():.3f})"
+
+    def mean(label: str) -> str:
+        return f"{1e3 * np.mean(by[label]['rms30_m']):.3f}"
+
+    plain, res = "TD3, 64 staggered plants", "residual TD3 on the force loop"
+    assert f"after 1 M steps**: {spread(plain).replace(' mm', ' mm', 1)}" in block
+    assert f"plain SAC's {mean('SAC, 64 staggered plants')} at the same budget" in block
+    runs = json.loads((FIGURES_RL / "td3_dev" / "results.json").read_text())["runs"]
+    u = sorted(r["diagnostics"]["u_rms_above_high"] for r in runs if r["method"] == "td3")
+    assert f"sits still ({u[0]:.3f} above 50 Hz), the other chatters ({u[1]:.3f})" in block
+    assert f"ends at {spread(res)}**" in block
+    assert f"below its base's {1e3 * by[res]['base_rms30_m']:.3f} mm" in block
+    assert f"near residual SAC's {mean('residual SAC on the force loop')}" in block
+    assert f"above residual PPO's {mean('residual PPO on the force loop')}" in block
+    assert f"as they do: {by[res]['u_high']:.3f} above 50 Hz" in block
+    speed = [r["info"]["train_steps_per_s"] for r in runs]
+    assert f"trained at {min(speed):,.0f}–{max(speed):,.0f} env steps per second" in block
