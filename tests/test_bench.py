@@ -90,7 +90,7 @@ def test_shared_and_scoped_options() -> None:
 @pytest.mark.parametrize(
     "args, match",
     [
-        (["--methods", "wilc,td3"], "unknown method"),
+        (["--methods", "wilc,ddpg-x"], "unknown method"),
         (["--ppo-steps", "0"], "ppo_steps"),
         (["--seeds", "-1"], "positive integer"),
         (["--target-mm", "nan"], "positive number"),
