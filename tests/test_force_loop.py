@@ -191,3 +191,44 @@ def test_identification_runs_on_a_user_array_reference() -> None:
     task = TrialConfig(reference=0.1 - 0.03 * np.cos(np.pi * t), duration=2.0)
     model = identify(task, _zn_loop(task))
     assert model.mass == pytest.approx(2.0, rel=0.2)
+
+
+def test_the_modelled_response_has_the_outer_pds_static_gain() -> None:
+    from agents.controllers.force_loop import closed_loop_response
+    from agents.controllers.identify import IdentifiedPlant
+
+    model = IdentifiedPlant(
+        mass=2.0, viscous=100.0, coulomb=30.0, offset=0.0, flow_gain=9000.0, dead_band=0.05,
+        fit_rms=1.0, env_steps=0,
+    )  # fmt: skip
+    h = closed_loop_response(model, wn=90.0, zeta=0.8, wf=350.0, dt=1e-3, taps=400)
+    assert h.sum() == pytest.approx(1.0 / (2.0 * 90.0**2), rel=1e-4)  # settled within 0.4 s
+    assert h[0] > 0 and np.argmax(h) > 3  # causal, through the inner loop's lag
+    stiffer = closed_loop_response(model, wn=180.0, zeta=0.8, wf=350.0, dt=1e-3, taps=400)
+    assert stiffer.sum() == pytest.approx(h.sum() / 4, rel=1e-3)
+
+
+def test_noilc_replaces_an_identification_of_the_wrong_sign_by_the_loops_model(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A stick-spoiled identification (here: the real one, negated) fails the check on the
+    loop's own model and the model is used; a good one passes and is kept."""
+    from agents.methods import learners
+
+    real = learners.identify_response
+    row = methods.get("noilc@force-pd")
+    cfg = row.config(noilc_taps=200, noilc_weights=(1.0,), tune_trials=2)
+    good = row.build(SHORT, cfg, seed=0)
+    assert good.info["model_source"] == "identified"
+    ratio = good.info["dc_gain"] / good.info["loop_model_dc_gain"]
+    assert 0.5 <= ratio <= 2.0
+
+    def negated(*args, **kwargs):  # type: ignore[no-untyped-def]
+        h, steps = real(*args, **kwargs)
+        return -h, steps
+
+    monkeypatch.setattr(learners, "identify_response", negated)
+    bad = row.build(SHORT, cfg, seed=0)
+    assert bad.info["model_source"] == "loop model" and bad.info["dc_gain"] < 0
+    assert bad.agent.h.sum() == pytest.approx(bad.info["loop_model_dc_gain"])
+    assert bad.tuning_steps == good.tuning_steps  # the model costs no env step

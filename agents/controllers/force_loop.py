@@ -30,7 +30,7 @@ from agents.controllers.pid import PID
 from agents.core.rig import Rig, as_rig
 from pneumatic_gym.config import TrialConfig
 
-__all__ = ["ForceActuator", "actuator_factory", "force_loop"]
+__all__ = ["ForceActuator", "actuator_factory", "closed_loop_response", "force_loop"]
 
 
 class ForceActuator:
@@ -203,3 +203,43 @@ def force_loop(
         predict=predict,
     )
     return outer, inner
+
+
+def closed_loop_response(
+    model: IdentifiedPlant, *, wn: float, zeta: float, wf: float, dt: float, taps: int
+) -> np.ndarray:
+    """The force loop's modelled impulse response float64[taps] from a learned force [N]
+    added to the outer PD's demand to the position [m], for a profile held one sample:
+    h[j] is the position at sample t + 1 + j per newton at sample t.
+
+    The model is the identified rigid body m̂ ẍ + b̂ ẋ = F under the outer PD
+    m̂ (ω_n² e + 2 ζ ω_n ė) and an inner loop that tracks the demand as a first-order lag
+    ω_f / (s + ω_f); the friction, the dead band and the derivative filter are left out:
+
+        X / F^l = ω_f / (m̂ s³ + (b̂ + m̂ ω_f) s² + ω_f (b̂ + 2 ζ ω_n m̂) s + ω_f m̂ ω_n²),
+
+    whose static gain is 1 / (m̂ ω_n²). Discretized with a zero-order hold
+    (``scipy.signal.cont2discrete``).
+
+    Args:
+        model: the identified plant (``mass`` [kg], ``viscous`` [N s/m]).
+        wn: outer position-loop bandwidth ω_n [rad/s].
+        zeta: outer position-loop damping ζ [-].
+        wf: inner force-loop bandwidth ω_f [rad/s].
+        dt: sample time [s].
+        taps: the length of h [samples], ≥ 1.
+
+    Returns:
+        float64[taps] [m/N].
+    """
+    from scipy.signal import cont2discrete, tf2ss
+
+    m, b = model.mass, model.viscous
+    den = [m, b + m * wf, wf * (b + 2.0 * zeta * wn * m), wf * m * wn**2]
+    a, bb, c, _, _ = cont2discrete(tf2ss([wf], den), dt, method="zoh")
+    out = np.empty(taps)
+    x = bb[:, 0].copy()  # the state one sample after a unit pulse held one sample
+    for j in range(taps):
+        out[j] = float(c[0] @ x)
+        x = a @ x
+    return out

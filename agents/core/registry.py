@@ -132,6 +132,9 @@ class Loop:
         label: the loop's name in tables and agent names (default: ``name``).
         info: JSON-able tuned values of the loop.
         tuned: the tuning results themselves.
+        response: ``response(M)`` the loop's modelled impulse response float[M] from its
+            learned profile to the position [m per profile unit] (h[j]: sample t + 1 + j per
+            unit at t), from the model it was designed on; None when it has none.
     """
 
     name: str
@@ -145,6 +148,7 @@ class Loop:
     label: str = ""
     info: dict[str, Any] = field(default_factory=dict)
     tuned: dict[str, Any] = field(default_factory=dict)
+    response: Callable[[int], Any] | None = None
 
     def __post_init__(self) -> None:
         self.label = self.label or self.name

@@ -251,6 +251,11 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
     """``noilc``: norm-optimal ILC with the loop's impulse response identified from two trials
     (counted), its weight r grid-tuned over ``tune_trials`` trials (counted).
 
+    A loop that has a model of itself (``loop.response``: the force and observer loops) checks
+    the identification on it: an identified static gain outside [0.5, 2]× the model's (of the
+    wrong sign, or near zero, when stick-slip dominates the identification trials) is replaced
+    by the loop's modelled response; ``info["model_source"]`` says which was used.
+
     Args:
         ctx: the build context.
         cfg: its settings.
@@ -269,6 +274,13 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
         task, loop.feedback(2), taps=cfg.noilc_taps, probe=cfg.noilc_probe, hold=cfg.noilc_hold,
         seed=seed, actuator=_actuator(loop, 2), u_max=loop.u_max,
     )  # fmt: skip
+    dc_gain, source = float(h.sum()), "identified"
+    model_gain = None
+    if loop.response is not None:  # the loop knows its model: check the identified one on it
+        h_model = np.asarray(loop.response(cfg.noilc_taps), dtype=float)
+        model_gain = float(h_model.sum())
+        if not 0.5 <= dc_gain / model_gain <= 2.0:
+            h, source = h_model, "loop model"  # stick-slip spoiled the identification
     weights = np.array(cfg.noilc_weights, dtype=float)
     first = _first_trial(cfg, loop)
     common = {"cutoff": cfg.noilc_cutoff, "dt": task.dt, "decay": cfg.noilc_decay,
@@ -299,7 +311,9 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
     info = {
         "weight": float(weights[best]),
         "sigma": agent.sigma,
-        "dc_gain": float(h.sum()),  # the model's static gain [m per unit]: > 0 for a position loop
+        "dc_gain": dc_gain,  # the identified static gain [m per unit]: > 0 for a position loop
+        "loop_model_dc_gain": model_gain,  # the loop's own model's, or None
+        "model_source": source,
         "taps": int(h.size),
         "identification_steps": id_steps,
         "grid": table,

@@ -31,7 +31,7 @@ from agents.controllers.configs import (
     ObserverLoopConfig,
     ZNConfig,
 )
-from agents.controllers.force_loop import force_loop
+from agents.controllers.force_loop import closed_loop_response, force_loop
 from agents.controllers.fuzzy_pd import (
     PAPER_CHROMOSOME,
     FuzzyFeedback,
@@ -218,9 +218,17 @@ def _newton_loop(
     inner: Any,
     info: dict[str, Any],
     model: IdentifiedPlant,
+    gains: tuple[float, float, float],
 ) -> Loop:
     """A model-based loop whose learned profile is a force [N]: ``outer(B)`` and ``inner(B)``
-    the feedback law and the force loop, the profile bounded by the supply's largest force."""
+    the feedback law and the force loop, the profile bounded by the supply's largest force;
+    ``gains`` (ω_n [rad/s], ζ, ω_f [rad/s]) give its modelled response
+    (:func:`agents.controllers.force_loop.closed_loop_response`)."""
+    wn, zeta, wf = gains
+
+    def response(taps: int) -> np.ndarray:
+        return closed_loop_response(model, wn=wn, zeta=zeta, wf=wf, dt=task.dt, taps=taps)
+
     f_max = task.datasheet.force_max
 
     def alone() -> FixedFeedforward:
@@ -241,6 +249,7 @@ def _newton_loop(
         unit="N",
         info=info,
         tuned={"model": model},
+        response=response,
     )
 
 
@@ -267,6 +276,7 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
         inner,
         {"model": model.to_dict(), "loop": cfg.loop_kwargs(), "model_based": True},
         model,
+        (cfg.loop_kwargs()["wn"], cfg.loop_kwargs()["zeta"], cfg.loop_kwargs()["wf"]),
     )
 
 
@@ -318,7 +328,8 @@ def build_observer_loop(rig: Rig | TrialConfig, cfg: ObserverLoopConfig, seed: i
         "dead_volume_m3": None if schedule is None else schedule.dead_volume,
         "model_based": True,
     }
-    return _newton_loop("observer-pd", "observer loop", task, outer, inner, info, model)
+    gains = (wn, kw["zeta"], wf)
+    return _newton_loop("observer-pd", "observer loop", task, outer, inner, info, model, gains)
 
 
 def observer_pd(ctx: Context, cfg: ObserverLoopConfig) -> Loop:
