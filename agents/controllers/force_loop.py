@@ -24,6 +24,7 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
+from scipy.signal import cont2discrete, tf2ss
 
 from agents.controllers.identify import IdentifiedPlant
 from agents.controllers.pid import PID
@@ -232,8 +233,6 @@ def closed_loop_response(
     Returns:
         float64[taps] [m/N].
     """
-    from scipy.signal import cont2discrete, tf2ss
-
     m, b = model.mass, model.viscous
     den = [m, b + m * wf, wf * (b + 2.0 * zeta * wn * m), wf * m * wn**2]
     a, bb, c, _, _ = cont2discrete(tf2ss([wf], den), dt, method="zoh")
