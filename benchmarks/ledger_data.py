@@ -80,6 +80,9 @@ DEV = (
     "nonrep-drift",
     "mismatch-payload",
 )
+#: the commit of the first committed NOILC dev-suite run on the newton loops (before the check
+#: of the identification on the loop's own model)
+NOILC_DEV_BEFORE = "113e7af"
 #: today's 16 dev tasks (the 13 above, the Stribeck task and the two new families'), in the
 #: suite's order: the dev split of the NOILC runs on the newton loops
 DEV_16 = (
@@ -826,6 +829,23 @@ METHODS: list[dict[str, Any]] = [
                         at_least=True,
                     )
                 ],
+            },
+            {
+                "kind": "check",
+                "name": "dev-split check, before the check on the loop's model",
+                "what": "noilc@force-pd and noilc@observer-pd on every dev task, 3 seeds × 30 "
+                "trials, the identified model used as it came",
+                "chose": "the check on the loop's own model: the five diverging seeds were "
+                "those whose identified static gain was negative",
+                "command": "pneumatic-servo bench --task dev --methods "
+                "noilc@force-pd,noilc@observer-pd --trials 30 --seeds 3 --workers 2 --out "
+                "benchmarks/figures --name noilc_dev --no-progress",
+                "command_source": _bench_argv("noilc_dev", NOILC_DEV_BEFORE),
+                "record": "`benchmarks/figures/noilc_dev/results.json` as committed in "
+                f"{NOILC_DEV_BEFORE}",
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev", NOILC_DEV_BEFORE),
+                "figures": _dev_check("noilc_dev", 26_867_520, "96 rows", NOILC_DEV_BEFORE),
             },
             {
                 "kind": "check",

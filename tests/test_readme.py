@@ -1390,15 +1390,22 @@ def test_noilc_dev_claims_match_the_noilc_dev_run() -> None:
     assert f"`noilc@force-pd` on {len(within['noilc@force-pd'])} of the 14 (not {out})" in flat
     assert f"`noilc@observer-pd` on {len(within['noilc@observer-pd'])}." in flat
     runs = json.loads((FIGURES_RL / "noilc_dev" / "results.json").read_text())["runs"]
-    neg = [(r["task"], r["method"], r["seed"]) for r in runs if r["info"]["dc_gain"] <= 0]
-    div = [
+    assert not any(diverged(np.array(r["rms_per_trial_m"])) for r in runs)  # "no seed"
+    swapped = {
         (r["task"], r["method"], r["seed"])
         for r in runs
-        if diverged(np.array(r["rms_per_trial_m"]))
-    ]
-    assert sorted(neg) == sorted(div) and len(neg) == 5  # "all five diverge, and no other"
-    assert {(t, s) for t, _, s in neg} == {("amp-3mm", 0), ("amp-3mm", 2), ("shape-s-curve", 2)}
-    assert ("shape-s-curve", "noilc@observer-pd", 2) in neg
+        if r["info"]["model_source"] != "identified"
+    }
+    expect = {
+        (t, m, s)
+        for t in ("shape-s-curve", "amp-3mm")
+        for m in NOILC_LEARNERS
+        for s in ((1, 2) if t == "shape-s-curve" else (0, 2))
+    } | {("payload-6kg", "noilc@force-pd", 0)}
+    assert swapped == expect and f"own on {len(swapped)} of the {len(runs)} (row" in flat
+    for r in runs:  # the model is used exactly where the identified gain is off the band
+        ratio = r["info"]["dc_gain"] / r["info"]["loop_model_dc_gain"]
+        assert (r["info"]["model_source"] == "identified") == (0.5 <= ratio <= 2.0)
     nf = sum(r["noilc@force-pd"] < r["force"] for r in f.values())
     no = sum(r["noilc@observer-pd"] < r["observer"] for r in f.values())
     assert (
@@ -2057,3 +2064,22 @@ def test_td3_claims_match_the_td3_run() -> None:
     assert f"as they do: {by[res]['u_high']:.3f} above 50 Hz" in block
     speed = [r["info"]["train_steps_per_s"] for r in runs]
     assert f"trained at {min(speed):,.0f}–{max(speed):,.0f} env steps per second" in block
+
+
+def test_the_default_task_noilc_runs_stand_under_the_model_check() -> None:
+    """The runs made before NOILC checked its identification on the loop's model: on the
+    default task every seed's identified static gain is within the check's band of the
+    model's 1/(m ω_n²), so the check keeps the identified model and the runs are the code's."""
+    from benchmarks.readme import NOILC_DESIGN
+
+    ratios = []
+    for run in ("noilc_force", *(r for r, _ in NOILC_DESIGN)):
+        res = json.loads((FIGURES_RL / run / "results.json").read_text())
+        for r in res["runs"]:
+            if not r["method"].startswith("noilc@"):
+                continue
+            info = r["info"]
+            wn = info.get("bandwidths", {}).get("wn", info["loop"]["wn"])
+            ratios.append(info["dc_gain"] * info["model"]["mass"] * wn**2)
+            assert 0.5 <= ratios[-1] <= 2.0, (run, r["method"], r["seed"])
+    assert OBSERVER.claim(f"within {min(ratios):.2f}–{max(ratios):.2f}× of the model's")
