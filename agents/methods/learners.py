@@ -400,20 +400,15 @@ def _train(ctx: Context, cfg: Any, base: Any, cost: Any = None) -> Built:
     """Train the RL method of ``cfg`` (a :class:`PPOConfig`, :class:`SACConfig` or
     :class:`TD3Config`) on the rig, its budget, curve and design-time search in ``info``."""
     tb = None if ctx.log_dir is None else str(Path(ctx.log_dir) / "tensorboard")
-    if isinstance(cfg, TD3Config):
-        from agents.rl.td3 import train_td3
+    if isinstance(cfg, (SACConfig, TD3Config)):
+        from agents.rl.sb3 import train_off_policy
 
-        res = train_td3(
-            ctx.rig, cfg, seed=ctx.seed, base=base, tensorboard_log=tb, progress=ctx.progress
-        )
-        search, key = cfg.td3_search_steps, "td3"
-    elif isinstance(cfg, SACConfig):
-        from agents.rl.sac import train_sac
-
-        res = train_sac(
-            ctx.rig, cfg, seed=ctx.seed, base=base, tensorboard_log=tb, progress=ctx.progress
-        )
-        search, key = cfg.sac_search_steps, "sac"
+        key = cfg._prefix
+        res = train_off_policy(
+            key.upper(), cfg, total_steps=None, seed=ctx.seed, task=ctx.rig, tasks=None,
+            base=base, tensorboard_log=tb, progress=ctx.progress, on_eval=None,
+        )  # fmt: skip
+        search = getattr(cfg, f"{key}_search_steps")
     else:
         from agents.rl.ppo import train_ppo
 

@@ -267,16 +267,17 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
     """
     task = as_rig(rig)
     model, _ = force_model_for(task, cfg, seed)
-    outer, inner = force_loop(task, model, **cfg.loop_kwargs())
+    kw = cfg.loop_kwargs()
+    outer, inner = force_loop(task, model, **kw)
     return _newton_loop(
         "force-pd",
         "force loop",
         task,
         outer,
         inner,
-        {"model": model.to_dict(), "loop": cfg.loop_kwargs(), "model_based": True},
+        {"model": model.to_dict(), "loop": kw, "model_based": True},
         model,
-        (cfg.loop_kwargs()["wn"], cfg.loop_kwargs()["zeta"], cfg.loop_kwargs()["wf"]),
+        (kw["wn"], kw["zeta"], kw["wf"]),
     )
 
 
