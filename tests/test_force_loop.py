@@ -232,3 +232,39 @@ def test_noilc_replaces_an_identification_of_the_wrong_sign_by_the_loops_model(
     assert bad.info["model_source"] == "loop model" and bad.info["dc_gain"] < 0
     assert bad.agent.h.sum() == pytest.approx(bad.info["loop_model_dc_gain"])
     assert bad.tuning_steps == good.tuning_steps  # the model costs no env step
+
+
+def test_noilc_on_the_loops_own_model_identifies_nothing() -> None:
+    """``noilc_model="loop"`` takes the loop's model and spends no identification trial;
+    ``"identified"`` keeps even a wrong-sign identification; a loop with no model of itself
+    refuses ``"loop"`` before any work."""
+    row = methods.get("noilc@force-pd")
+    base = {"noilc_taps": 200, "noilc_weights": (1.0,), "tune_trials": 2}
+    checked = row.build(SHORT, row.config(**base), seed=0)
+    own = row.build(SHORT, row.config(**base, noilc_model="loop"), seed=0)
+    assert own.info["model_source"] == "loop model" and own.info["dc_gain"] is None
+    assert own.info["identification_steps"] == 0
+    assert checked.tuning_steps - own.tuning_steps == checked.info["identification_steps"] > 0
+    assert own.agent.h.sum() == pytest.approx(own.info["loop_model_dc_gain"])
+    with pytest.raises(ValueError, match=r"noilc_model='loop'.*fuzzy-pd has none"):
+        methods.get("noilc").check(SHORT, methods.get("noilc").config(noilc_model="loop"))
+    with pytest.raises(ValueError, match="noilc_model"):
+        row.config(noilc_model="model")
+
+
+def test_noilc_identified_keeps_the_identification_unchecked(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from agents.methods import learners
+
+    real = learners.identify_response
+
+    def negated(*args, **kwargs):  # type: ignore[no-untyped-def]
+        h, steps = real(*args, **kwargs)
+        return -h, steps
+
+    monkeypatch.setattr(learners, "identify_response", negated)
+    row = methods.get("noilc@force-pd")
+    cfg = row.config(noilc_taps=200, noilc_weights=(1.0,), tune_trials=2, noilc_model="identified")
+    built = row.build(SHORT, cfg, seed=0)
+    assert built.info["model_source"] == "identified" and built.agent.h.sum() < 0

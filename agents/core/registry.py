@@ -168,6 +168,7 @@ class LoopSpec:
         default: the loop alone is a row of the default benchmark.
         cost: relative cost of its row per trial sample.
         unit: the unit of the profile a learner learns on it.
+        modelled: its built :class:`Loop` has a ``response`` (a model of itself).
     """
 
     name: str
@@ -179,6 +180,7 @@ class LoopSpec:
     default: bool = False
     cost: float = 1.0
     unit: str = "valve command"
+    modelled: bool = False
 
 
 @dataclass(frozen=True)
@@ -254,6 +256,7 @@ def register_loop(
     default: bool = False,
     cost: float = 1.0,
     unit: str = "valve command",
+    modelled: bool = False,
 ) -> LoopSpec:
     """Register a feedback loop: every method that takes a loop can then run on it.
 
@@ -271,6 +274,8 @@ def register_loop(
         cost: relative cost of the loop's row per trial sample (the scheduler starts the
             costliest units first).
         unit: the unit of the profile a learner learns on it (``"valve command"``, ``"N"``).
+        modelled: its built :class:`Loop` has a ``response`` (a model of itself), which a
+            learner's settings may ask for (:meth:`MethodConfig.loop_model_needed`).
 
     Returns:
         The :class:`LoopSpec`.
@@ -281,7 +286,9 @@ def register_loop(
         m: {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
         for m, d in (learner_defaults or {}).items()
     }
-    spec = LoopSpec(name, summary, config_cls, build, check, defaults, default, cost, unit)
+    spec = LoopSpec(
+        name, summary, config_cls, build, check, defaults, default, cost, unit, bool(modelled)
+    )
     _LOOPS[name] = spec
     _NAMED[name] = None
     return spec
@@ -718,9 +725,17 @@ class Row:
         rig = task if isinstance(task, Rig) else self.rig(task)
         if self.loop is not None and self.loop.check is not None:
             self.loop.check(rig, config_part(cfg, self.loop.config_cls))
-        if self.method is not None and self.method.check is not None:
+        if self.method is not None:
             part = cfg if self.loop is None else config_part(cfg, self.method.config_cls)
-            self.method.check(rig, part)
+            needed = part.loop_model_needed()
+            if needed is not None and not (self.loop is not None and self.loop.modelled):
+                loop = "it has no loop" if self.loop is None else f"{self.loop.name} has none"
+                raise ValueError(
+                    f"{self.name}: {needed}={getattr(part, needed)!r} needs a loop with a model "
+                    f"of itself; {loop} (use a newton loop, e.g. @force-pd)"
+                )
+            if self.method.check is not None:
+                self.method.check(rig, part)
 
     def build(
         self,
@@ -781,6 +796,11 @@ class Row:
         loop = self.loop.build(ctx, cfg)
         steps = ctx.rig.env_steps - before
         _agree(self.name, f"its loop {self.loop.name!r}", loop.env_steps, steps)
+        if self.loop.modelled and loop.response is None:
+            raise RuntimeError(
+                f"row {self.name!r}: the loop {self.loop.name!r} is registered modelled=True "
+                "but its builder gave no response"
+            )
         return dataclasses.replace(loop, env_steps=steps)
 
 

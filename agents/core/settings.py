@@ -390,3 +390,14 @@ class MethodConfig:
     def to_dict(self) -> dict[str, Any]:
         """JSON-able field values."""
         return describe(self)
+
+    def loop_model_needed(self) -> str | None:
+        """The setting that asks for the loop's own model (``Loop.response``), or None.
+
+        A row whose loop is not registered with ``modelled=True`` refuses such a configuration
+        before any work (:meth:`agents.core.registry.Row.check`).
+
+        Returns:
+            The setting's name, or None (the base: nothing asks for it).
+        """
+        return None

@@ -86,6 +86,10 @@ class NOILCConfig(MethodConfig):
         noilc_cutoff: Q-filter cut-off of the NOILC update [Hz], ≥ 0 (0: none).
         noilc_decay: k₀ of the decreasing gain min(1, k₀/k) on the update after trial k
             [trials], ≥ 0 (0: a constant gain).
+        noilc_model: the model G: ``"checked"`` (identified, replaced by the loop's own
+            model when its static gain is outside [0.5, 2]× the model's), ``"identified"``
+            (identified, used as it comes) or ``"loop"`` (the loop's own model, no
+            identification trials; only on a loop that has one).
         tune_trials: trials per grid point of the tuning, in [2, 1000].
         first_trial: controller of trial 1, ``"pid"`` (the loop's start-up law: the ZN-PID of
             the fuzzy-PD loop) or ``"loop"`` (the loop's own feedback law).
@@ -108,6 +112,11 @@ class NOILCConfig(MethodConfig):
         unit="trials",
         low=0,
     )
+    noilc_model: str = setting(
+        "checked",
+        "the model G: identified and checked on the loop's own, identified, or the loop's own",
+        choices=("checked", "identified", "loop"),
+    )
     tune_trials: int = setting(8, "trials per grid point of the ILC tuning", low=2, high=1000)
     first_trial: str = setting(
         "loop",
@@ -115,6 +124,10 @@ class NOILCConfig(MethodConfig):
         "loop's own feedback law",
         choices=("pid", "loop"),
     )
+
+    def loop_model_needed(self) -> str | None:
+        """``"noilc_model"`` when it is ``"loop"`` (no identification), else None."""
+        return "noilc_model" if self.noilc_model == "loop" else None
 
 
 @dataclass(frozen=True)

@@ -167,6 +167,7 @@ register_loop(
     learner_defaults=FORCE_LOOP_DEFAULTS,
     unit="N",
     default=True,
+    modelled=True,
 )
 register_alias("q-ilc-force", "q-ilc@force-pd", default=True)
 register_loop(
@@ -177,6 +178,7 @@ register_loop(
     build=loops.observer_pd,
     learner_defaults=FORCE_LOOP_DEFAULTS,
     unit="N",
+    modelled=True,
 )
 register_alias("wilc-force", "wilc@force-pd", default=True)
 register_method(

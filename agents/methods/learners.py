@@ -252,9 +252,11 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
     (counted), its weight r grid-tuned over ``tune_trials`` trials (counted).
 
     A loop that has a model of itself (``loop.response``: the force and observer loops) checks
-    the identification on it: an identified static gain outside [0.5, 2]× the model's (of the
-    wrong sign, or near zero, when stick-slip dominates the identification trials) is replaced
-    by the loop's modelled response; ``info["model_source"]`` says which was used.
+    the identification on it (``noilc_model="checked"``): an identified static gain outside
+    [0.5, 2]× the model's (of the wrong sign, or near zero, when stick-slip dominates the
+    identification trials) is replaced by the loop's modelled response. ``"loop"`` uses that
+    model without identifying (no identification trials), ``"identified"`` the identification
+    unchecked; ``info["model_source"]`` says which was used.
 
     Args:
         ctx: the build context.
@@ -270,17 +272,24 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
     """
 
     task, seed = ctx.rig, ctx.seed
-    h, id_steps = identify_response(
-        task, loop.feedback(2), taps=cfg.noilc_taps, probe=cfg.noilc_probe, hold=cfg.noilc_hold,
-        seed=seed, actuator=_actuator(loop, 2), u_max=loop.u_max,
-    )  # fmt: skip
-    dc_gain, source = float(h.sum()), "identified"
-    model_gain = None
-    if loop.response is not None:  # the loop knows its model: check the identified one on it
+    h_model = model_gain = None
+    if loop.response is not None:
         h_model = np.asarray(loop.response(cfg.noilc_taps), dtype=float)
         model_gain = float(h_model.sum())
-        if not 0.5 <= dc_gain / model_gain <= 2.0:
-            h, source = h_model, "loop model"  # stick-slip spoiled the identification
+    if cfg.noilc_model == "loop":
+        if h_model is None:  # the registry refuses this row before any work; a direct call
+            raise ValueError(f"noilc_model='loop' needs a loop with a model; {loop.name} has none")
+        h, id_steps, dc_gain, source = h_model, 0, None, "loop model"
+    else:
+        h, id_steps = identify_response(
+            task, loop.feedback(2), taps=cfg.noilc_taps, probe=cfg.noilc_probe,
+            hold=cfg.noilc_hold, seed=seed, actuator=_actuator(loop, 2), u_max=loop.u_max,
+        )  # fmt: skip
+        dc_gain, source = float(h.sum()), "identified"
+        # the loop knows its model: check the identified one on it
+        if cfg.noilc_model == "checked" and h_model is not None and model_gain is not None:
+            if not 0.5 <= dc_gain / model_gain <= 2.0:
+                h, source = h_model, "loop model"  # stick-slip spoiled the identification
     weights = np.array(cfg.noilc_weights, dtype=float)
     first = _first_trial(cfg, loop)
     common = {"cutoff": cfg.noilc_cutoff, "dt": task.dt, "decay": cfg.noilc_decay,
@@ -311,7 +320,7 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
     info = {
         "weight": float(weights[best]),
         "sigma": agent.sigma,
-        "dc_gain": dc_gain,  # the identified static gain [m per unit]: > 0 for a position loop
+        "dc_gain": dc_gain,  # the identified static gain [m per unit] (None: not identified)
         "loop_model_dc_gain": model_gain,  # the loop's own model's, or None
         "model_source": source,
         "taps": int(h.size),
