@@ -75,6 +75,7 @@ SOURCES = {
     "noilc_design": FIGURES / "noilc_force_cutoff40" / "results.json",
     "noilc_dev": FIGURES / "noilc_dev" / "results.json",
     "noilc_test": FIGURES / "noilc_test" / "results.json",
+    "noilc_model": FIGURES / "noilc_dev_loop_model" / "results.json",
     "observer_families_dev": FIGURES / "families_dev" / "results.json",
     "observer_families_test": FIGURES / "families_test" / "results.json",
     "observer_estimator": FIGURES / "estimator" / "estimator.json",
@@ -1147,6 +1148,67 @@ def _noilc_dev(split: str = "dev") -> str:
     return "\n".join(lines)
 
 
+#: the dev-suite runs of NOILC's model choice: (run, its ``noilc_model``)
+NOILC_MODELS = (("noilc_dev", "checked"), ("noilc_dev_loop_model", "loop"))
+
+
+def noilc_model_figures() -> dict[str, dict[str, Any]]:
+    """Per dev task, per NOILC row and per model choice (:data:`NOILC_MODELS`): the trial-30
+    RMS (mean of 3 seeds) [m], its ratio to the loop's noise-aware oracle (None without one),
+    the seeds that diverged (the suite's rule), the worst seed's command RMS above 50 Hz, the
+    mean over trials 26-30 [m] and the tuning env steps (summed over seeds)."""
+    from agents.bench.aggregate import diverged
+
+    oracles = suite_oracles()
+    loop_of = {"noilc@force-pd": "force", "noilc@observer-pd": "observer-pd"}
+    out: dict[str, dict[str, Any]] = {}
+    for name, model in NOILC_MODELS:
+        res = _load_path(FIGURES / name / "results.json")
+        meta = res["meta"]["tasks"]
+        for row in res["runs"]:
+            t, m = row["task"], row["method"]
+            c = np.asarray(row["rms_per_trial_m"])
+            r = out.setdefault(t, {"repeatable": bool(meta[t]["repeatable"])})
+            d = r.setdefault((m, model), {"t30": [], "last5": [], "diverged": [], "hf": 0.0,
+                                          "tuning_steps": 0})  # fmt: skip
+            d["t30"].append(float(c[29]))
+            d["last5"].append(float(c[25:30].mean()))
+            d["hf"] = max(d["hf"], float(row["diagnostics"]["u_rms_above_high"]))
+            d["tuning_steps"] += int(row["tuning_steps"])
+            if diverged(c):
+                d["diverged"].append(int(row["seed"]))
+    for t, r in out.items():
+        for key, d in list(r.items()):
+            if key == "repeatable":
+                continue
+            d["t30"], d["last5"] = float(np.mean(d["t30"])), float(np.mean(d["last5"]))
+            o = oracles.get((t, loop_of[key[0]]))
+            d["oracle_ratio"] = None if o is None else d["t30"] / o
+    order = list(suite.TASKS)
+    return dict(sorted(out.items(), key=lambda kv: order.index(kv[0])))
+
+
+def _noilc_model() -> str:
+    models = [m for _, m in NOILC_MODELS]
+    head = [f"{m.split('@')[1]}: {c}" for m in NOILC_LEARNERS for c in models]
+    lines = [
+        "| task | " + " | ".join(f"{h} [mm]" for h in head) + " | "
+        + " | ".join(f"{h} / oracle" for h in head) + " | diverged seeds |",
+        "|---|" + "---:|" * (2 * len(head)) + "---|",
+    ]  # fmt: skip
+    for t, r in noilc_model_figures().items():
+        keys = [(m, c) for m in NOILC_LEARNERS for c in models]
+        rep = "" if r["repeatable"] else " (non-rep.)"
+        div = [f"{m.split('@')[1]} {c}: {', '.join(map(str, r[(m, c)]['diverged']))}"
+               for m, c in keys if r[(m, c)]["diverged"]]  # fmt: skip
+        cells = [f"{t}{rep}", *(f"{1e3 * r[k]['t30']:.3f}" for k in keys)]
+        cells += ["–" if r[k]["oracle_ratio"] is None else f"{r[k]['oracle_ratio']:.2f}"
+                  for k in keys]  # fmt: skip
+        cells.append("; ".join(div) or "none")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def _observer_dev(split: str = "dev") -> str:
     lines = [
         "| task | ZN-PID | best fuzzy-loop learner | best force-loop learner | observer-pd | "
@@ -1328,6 +1390,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "noilc_design": _noilc_design,
     "noilc_dev": _noilc_dev,
     "noilc_test": lambda: _noilc_dev("test"),
+    "noilc_model": _noilc_model,
     "observer_families_dev": lambda: _families("observer_families_dev"),
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,

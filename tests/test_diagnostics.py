@@ -148,7 +148,8 @@ def test_noilc_on_the_force_loop_learns_a_force_through_its_inner_loop() -> None
     """The model is identified and the profile learned in newtons, through the inner loop."""
     task = TrialConfig(duration=2.0)  # one period: the loop's identification needs both ways
     recipe = methods.get("noilc@force-pd")
-    cfg = recipe.config(noilc_taps=200, noilc_weights=(1.0,), tune_trials=2)
+    assert recipe.config().noilc_model == "loop"  # the loop's default: its own model
+    cfg = recipe.config(noilc_taps=200, noilc_weights=(1.0,), tune_trials=2, noilc_model="checked")
     assert cfg.noilc_probe == 20.0  # the loop's default, in newtons
     built = recipe.build(task, cfg, seed=0)
     agent = built.agent
@@ -161,7 +162,7 @@ def test_noilc_on_the_force_loop_learns_a_force_through_its_inner_loop() -> None
     # the profile is a force: far outside the valve's ±1
     assert np.abs(agent.u_l).max() > 1.0
     with pytest.raises(ValueError, match="noilc_probe"):
-        recipe.build(task, recipe.config(noilc_probe=1e6, noilc_taps=200), seed=0)
+        recipe.build(task, cfg.replace(noilc_probe=1e6), seed=0)
 
 
 def test_noilc_decreasing_gain_scales_the_step_as_k0_over_k() -> None:

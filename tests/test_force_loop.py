@@ -217,7 +217,7 @@ def test_noilc_replaces_an_identification_of_the_wrong_sign_by_the_loops_model(
 
     real = learners.identify_response
     row = methods.get("noilc@force-pd")
-    cfg = row.config(noilc_taps=200, noilc_weights=(1.0,), tune_trials=2)
+    cfg = row.config(noilc_taps=200, noilc_weights=(1.0,), tune_trials=2, noilc_model="checked")
     good = row.build(SHORT, cfg, seed=0)
     assert good.info["model_source"] == "identified"
     ratio = good.info["dc_gain"] / good.info["loop_model_dc_gain"]
@@ -240,12 +240,17 @@ def test_noilc_on_the_loops_own_model_identifies_nothing() -> None:
     refuses ``"loop"`` before any work."""
     row = methods.get("noilc@force-pd")
     base = {"noilc_taps": 200, "noilc_weights": (1.0,), "tune_trials": 2}
-    checked = row.build(SHORT, row.config(**base), seed=0)
-    own = row.build(SHORT, row.config(**base, noilc_model="loop"), seed=0)
+    checked = row.build(SHORT, row.config(**base, noilc_model="checked"), seed=0)
+    own = row.build(SHORT, row.config(**base), seed=0)  # the newton loops' default
     assert own.info["model_source"] == "loop model" and own.info["dc_gain"] is None
     assert own.info["identification_steps"] == 0
     assert checked.tuning_steps - own.tuning_steps == checked.info["identification_steps"] > 0
     assert own.agent.h.sum() == pytest.approx(own.info["loop_model_dc_gain"])
+    from agents.core.evaluate import evaluate
+
+    _, ran = evaluate(SHORT, own.agent, 6, 0)
+    rms = ran["rms_per_trial_m"]
+    assert rms[-1] < 0.6 * rms[0]  # it learns on the model alone
     with pytest.raises(ValueError, match=r"noilc_model='loop'.*fuzzy-pd has none"):
         methods.get("noilc").check(SHORT, methods.get("noilc").config(noilc_model="loop"))
     with pytest.raises(ValueError, match="noilc_model"):

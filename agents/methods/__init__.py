@@ -70,7 +70,8 @@ __all__ = [
 ]
 
 #: the learners' defaults on the force loop, where gains are in newtons per metre: the grid and
-#: the oracle's step chosen on the default (dev) task when the force loop was added
+#: the oracle's step chosen on the default (dev) task when the force loop was added; NOILC's
+#: model is the loop's own (chosen on the dev suite against the checked identification)
 FORCE_LOOP_DEFAULTS = {
     "p-ilc": {"ilc_gammas": (2000.0, 4000.0, 8000.0, 16000.0), "ilc_leads": (5, 10, 20)},
     "q-ilc": {
@@ -78,7 +79,7 @@ FORCE_LOOP_DEFAULTS = {
         "ilc_cutoffs": (10.0, 20.0, 40.0),
         "ilc_leads": (5, 10, 20),
     },
-    "noilc": {"noilc_probe": 20.0, "noilc_hold": 40, "noilc_decay": 5},
+    "noilc": {"noilc_probe": 20.0, "noilc_hold": 40, "noilc_decay": 5, "noilc_model": "loop"},
     "oracle": {"oracle_delta": 0.5},
 }
 
