@@ -376,6 +376,10 @@ def _tasks_of(run: str, commit: str = "") -> dict:
     return out
 
 
+#: the last commit with NOILC's default-task design runs made with the identified (checked)
+#: model on the newton loops, before the loop's own model became their default
+NOILC_IDENTIFIED = "1042dd2"
+
 #: the memoized tunings the force loop's NOILC row was charged for in ``noilc_force``
 _MEMO_FORCE = [
     ["Ziegler-Nichols scan (memoized)", 108_000],
@@ -399,10 +403,14 @@ def _noilc_budget(row: str, steps: int, charged: list[list[Any]]) -> dict:
     }
 
 
-def _noilc_check(run: str, label: str, steps: int, setting: tuple[str, str] | None) -> dict:
+def _noilc_check(
+    run: str, label: str, steps: int, setting: tuple[str, str] | None, commit: str = ""
+) -> dict:
     """A committed design run of NOILC on the newton loops (default task, 3 seeds × 30 trials):
     the defaults (``setting`` None), or one setting (``noilc_<name>``, value) changed on both
-    rows (``decay``) or on the force loop's only (``cutoff``)."""
+    rows (``decay``) or on the force loop's only (``cutoff``). With ``commit``: the record as
+    committed there, made with the identified (checked) model, before the loop's own model
+    became the default."""
     name, value = setting or ("decay", "")
     rows = ("noilc@force-pd", "noilc@observer-pd") if name == "decay" else ("noilc@force-pd",)
     scoped = "".join(f" --{r}.noilc-{name} {value}" for r in rows) if setting else ""
@@ -410,18 +418,22 @@ def _noilc_check(run: str, label: str, steps: int, setting: tuple[str, str] | No
         "pneumatic-servo bench --task default --trials 30 --seeds 3 --workers 2 --out "
         f"benchmarks/figures --no-progress --methods {','.join(rows)}{scoped} --name {run}"
     )
-    return {
+    out = {
         "kind": "check",
-        "name": f"{label} on the benchmark's seeds",
+        "name": f"{label} on the benchmark's seeds" + (", identified model" if commit else ""),
         "what": ("one setting changed from the defaults" if setting else "the defaults")
-        + ", 3 seeds × 30 trials",
+        + ", 3 seeds × 30 trials"
+        + (", the model identified and checked (then the default)" if commit else ""),
         "chose": "nothing: the defaults were fixed before (docs/observer.md, the design table)",
         "command": cmd,
-        "command_source": _bench_argv(run),
+        "command_source": _bench_argv(run, commit),
         "tasks": ["default"],
-        "tasks_source": _tasks_of(run),
-        "figures": _dev_check(run, steps, f"{3 * len(rows)} rows"),
+        "tasks_source": _tasks_of(run, commit),
+        "figures": _dev_check(run, steps, f"{3 * len(rows)} rows", commit),
     }
+    if commit:
+        out["record"] = f"`benchmarks/figures/{run}/results.json` as committed in {commit}"
+    return out
 
 
 FORCE_LOOP_CMD = (
@@ -691,8 +703,8 @@ METHODS: list[dict[str, Any]] = [
         "rows": "noilc (noilc@fuzzy-pd), noilc@force-pd, noilc@observer-pd",
         "budgets": [
             budget("noilc", 244_000, [["Ziegler-Nichols scan (memoized)", 108_000]]),
-            _noilc_budget("noilc@force-pd", 264_080, _MEMO_FORCE),
-            _noilc_budget("noilc@observer-pd", 268_160, []),
+            _noilc_budget("noilc@force-pd", 256_080, _MEMO_FORCE),
+            _noilc_budget("noilc@observer-pd", 260_160, []),
         ],
         "defaults": [
             (
@@ -705,6 +717,11 @@ METHODS: list[dict[str, Any]] = [
                 "k0 = 5 (constant elsewhere), the same weights, taps and 20 Hz cut-off",
                 "the newton loops' scratch sweep below (the probe by hand; the hold from the "
                 "identification check on freq-0.25hz)",
+            ),
+            (
+                "on the force and observer loops: the loop's own model (noilc_model loop, no "
+                "identification; checked elsewhere)",
+                "the model sweep below, on the dev suite",
             ),
         ],
         "runs": [
@@ -861,12 +878,41 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("noilc_dev"),
                 "figures": _dev_check("noilc_dev", 26_867_520, "96 rows"),
             },
-            _noilc_check("noilc_default30", "the defaults", 2_316_720, None),
+            {
+                "kind": "sweep",
+                "name": "the model: the loop's own against the checked identification",
+                "what": "noilc@force-pd and noilc@observer-pd on every dev task, 3 seeds × 30 "
+                "trials, with the loop's own model (the other side: the dev-split check above)",
+                "chose": "the loop's own model on both newton loops, by the rule set before "
+                "the run: no divergence, at least as many repeatable dev tasks within 1.5x of "
+                "the oracle (13 against 12, 9 against 8), a geometric-mean trial-30 RMS no "
+                "higher (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods "
+                "noilc@force-pd,noilc@observer-pd --trials 30 --seeds 3 --workers 2 --out "
+                "benchmarks/figures --name noilc_dev_loop_model --no-progress "
+                "--noilc@force-pd.noilc-model loop --noilc@observer-pd.noilc-model loop",
+                "command_source": _bench_argv("noilc_dev_loop_model"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev_loop_model"),
+                "figures": _dev_check("noilc_dev_loop_model", 26_399_520, "96 rows"),
+            },
+            _noilc_check("noilc_default30", "the defaults", 2_268_720, None),
             _noilc_check("noilc_decay0", "k0 = 0", 2_316_720, ("decay", "0")),
             _noilc_check("noilc_decay3", "k0 = 3", 2_316_720, ("decay", "3")),
             _noilc_check("noilc_decay10", "k0 = 10", 2_316_720, ("decay", "10")),
             _noilc_check("noilc_force_cutoff10", "a 10 Hz cut-off", 1_152_240, ("cutoff", "10")),
             _noilc_check("noilc_force_cutoff40", "a 40 Hz cut-off", 1_152_240, ("cutoff", "40")),
+            *(
+                _noilc_check(run, label, steps, setting, NOILC_IDENTIFIED)
+                for run, label, steps, setting in (
+                    ("noilc_default30", "the defaults", 2_316_720, None),
+                    ("noilc_decay0", "k0 = 0", 2_316_720, ("decay", "0")),
+                    ("noilc_decay3", "k0 = 3", 2_316_720, ("decay", "3")),
+                    ("noilc_decay10", "k0 = 10", 2_316_720, ("decay", "10")),
+                    ("noilc_force_cutoff10", "a 10 Hz cut-off", 1_152_240, ("cutoff", "10")),
+                    ("noilc_force_cutoff40", "a 40 Hz cut-off", 1_152_240, ("cutoff", "40")),
+                )
+            ),
         ],
     },
     {

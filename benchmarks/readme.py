@@ -73,7 +73,7 @@ SOURCES = {
     "observer": FIGURES / "observer" / "results.json",
     "noilc_force": FIGURES / "noilc_force" / "results.json",
     "noilc_design": FIGURES / "noilc_force_cutoff40" / "results.json",
-    "noilc_dev": FIGURES / "noilc_dev" / "results.json",
+    "noilc_dev": FIGURES / "noilc_dev_loop_model" / "results.json",
     "noilc_test": FIGURES / "noilc_test" / "results.json",
     "noilc_model": FIGURES / "noilc_dev_loop_model" / "results.json",
     "observer_families_dev": FIGURES / "families_dev" / "results.json",
@@ -696,13 +696,13 @@ def _ppo_search(name: str) -> str:
 #: the headline table's families: (label, rows); the oracle is listed apart (model access)
 FAMILIES = (
     ("feedback", ("zn-pid", "grid-pid", "fuzzy-pd", "force-pd")),
-    ("ILC", ("p-ilc", "q-ilc", "noilc", "q-ilc-force")),
+    ("ILC", ("p-ilc", "q-ilc", "noilc", "q-ilc-force", "noilc@force-pd", "noilc@observer-pd")),
     ("wavelet ILC", ("wilc-paper", "wilc-ga", "wilc-force", "wilc-tf")),
     ("RL", ("ppo", "ppo-residual")),
 )
 #: the committed multi-seed runs of the default task a headline row may come from: a row comes
 #: from the one with the most seeds that has it at :data:`HEADLINE_TRIAL` (ties: the earlier)
-HEADLINE_RUNS = ("rl_residual", "suite", "precision", "rl_ppo_staggered", "rl_ppo")
+HEADLINE_RUNS = ("rl_residual", "suite", "precision", "noilc_force", "rl_ppo_staggered", "rl_ppo")
 #: the trial whose RMS the headline compares
 HEADLINE_TRIAL = 30
 #: the committed suite runs of the test split (each row's ratio is to its own run's ZN-PID)
@@ -794,10 +794,12 @@ def _headline() -> str:
         )
     o = h["oracle"]
     steps = o["search_env_steps"] + o["loop_tuning_steps"]
+    aware = suite_oracles().get(("default", o["loop"]))
+    searched = "" if aware is None else f"; {_mm(aware)} searched under the noise"
     lines.append(
         f"| oracle (model access, not a learner) | `oracle`, {o['loop']} loop | "
         f"{_mm(o['replayed_mean_rms_m'])} with the noise replayed ({_mm(o['noise_free_rms_m'])} "
-        f"noise-free) | – | {steps / 1e6:.2f} M | `oracle` | not run | – |"
+        f"noise-free){searched} | – | {steps / 1e6:.2f} M | `oracle` | not run | – |"
     )
     fam = {f["family"]: f["default"] for f in h["families"]}
     w, r = fam["wavelet ILC"], fam["RL"]
@@ -823,6 +825,12 @@ def _headline() -> str:
         f"{o['start']} --delta {o['delta']:g} --tol {o['tol']:g} --iterations 40 --out "
         "benchmarks/figures/oracle`"
     )
+    if aware is not None:
+        lines.append(
+            "* searched under the noise (new noise draws every iteration, the lower of two knot "
+            "spacings, replayed on the evaluation's seeds): `python -m benchmarks.oracle_suite "
+            "--out benchmarks/figures/oracle_suite` ([docs/observer.md](docs/observer.md))"
+        )
     return "\n".join(lines)
 
 
@@ -1073,9 +1081,13 @@ def _noilc_design() -> str:
     return "\n".join(lines)
 
 
+#: the NOILC suite run of each split, at the defaults (the newton loops' own model)
+NOILC_SPLIT_RUNS = {"dev": "noilc_dev_loop_model", "test": "noilc_test"}
+
+
 def noilc_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
-    """Per task of the committed ``noilc_dev`` (or ``noilc_test``) run: the trial-30 RMS (mean
-    of 3 seeds) [m] of
+    """Per task of the committed NOILC suite run of ``split`` (:data:`NOILC_SPLIT_RUNS`): the
+    trial-30 RMS (mean of 3 seeds) [m] of
     ZN-PID, the best earlier force-loop and observer-loop learners (:data:`SUITE_LEARNERS`),
     the two NOILC rows, each loop's noise-aware oracle (None where not run), whether the task is
     repeatable, the NOILC rows' worst command above 50 Hz and the NOILC rows that diverged on a
@@ -1083,8 +1095,8 @@ def noilc_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
     from agents.bench.aggregate import diverged
 
     runs, _ = OBSERVER_SPLITS[split]
-    t30 = _trial30((*runs, f"noilc_{split}"))
-    res = _load(f"noilc_{split}")
+    t30 = _trial30((*runs, NOILC_SPLIT_RUNS[split]))
+    res = _load_path(FIGURES / NOILC_SPLIT_RUNS[split] / "results.json")
     meta = res["meta"]["tasks"]
     hf: dict[str, float] = {}
     div: dict[str, set[str]] = {}
@@ -1186,6 +1198,27 @@ def noilc_model_figures() -> dict[str, dict[str, Any]]:
             d["oracle_ratio"] = None if o is None else d["t30"] / o
     order = list(suite.TASKS)
     return dict(sorted(out.items(), key=lambda kv: order.index(kv[0])))
+
+
+def noilc_model_summary() -> dict[tuple[str, str], dict[str, Any]]:
+    """Per (NOILC row, model choice), over the repeatable dev tasks of
+    :func:`noilc_model_figures`: how many are within 1.5× of the loop's noise-aware oracle
+    (``within`` of ``tasks``), the geometric mean of their trial-30 RMS [m], and over every dev
+    task the seeds that diverged and the tuning env steps (summed)."""
+    f = noilc_model_figures()
+    rep = [t for t, r in f.items() if r["repeatable"]]
+    out = {}
+    for m in NOILC_LEARNERS:
+        for _, c in NOILC_MODELS:
+            ratios = [f[t][(m, c)]["oracle_ratio"] for t in rep]
+            out[(m, c)] = {
+                "within": sum(x is not None and x <= 1.5 for x in ratios),
+                "tasks": len(rep),
+                "geomean": float(np.exp(np.mean([np.log(f[t][(m, c)]["t30"]) for t in rep]))),
+                "diverged": sum(len(r[(m, c)]["diverged"]) for r in f.values()),
+                "tuning_steps": sum(r[(m, c)]["tuning_steps"] for r in f.values()),
+            }
+    return out
 
 
 def _noilc_model() -> str:

@@ -827,12 +827,12 @@ def test_readme_generalization_budget_claim() -> None:
 #: the headline's families, as the README names them
 FAMILIES = {
     "feedback": ("zn-pid", "grid-pid", "fuzzy-pd", "force-pd"),
-    "ILC": ("p-ilc", "q-ilc", "noilc", "q-ilc-force"),
+    "ILC": ("p-ilc", "q-ilc", "noilc", "q-ilc-force", "noilc@force-pd", "noilc@observer-pd"),
     "wavelet ILC": ("wilc-paper", "wilc-ga", "wilc-force", "wilc-tf"),
     "RL": ("ppo", "ppo-residual"),
 }
 #: the default-task runs a headline row may come from, in the README's tie order
-DEFAULT_RUNS = ("rl_residual", "suite", "precision", "rl_ppo_staggered", "rl_ppo")
+DEFAULT_RUNS = ("rl_residual", "suite", "precision", "noilc_force", "rl_ppo_staggered", "rl_ppo")
 
 
 def test_readme_is_short_and_starts_with_the_quick_start() -> None:
@@ -939,9 +939,13 @@ def test_readme_headline_cells_match_the_committed_runs() -> None:
     o = oracles[lp]
     c = cells["oracle (model access, not a learner)"]
     assert c[1] == f"`oracle`, {lp} loop"
+    from benchmarks.readme import suite_oracles
+
+    aware = suite_oracles()[("default", lp)]
     assert c[2] == (
         f"{1e3 * o['replayed_mean_rms_m']:.3f} with the noise replayed "
-        f"({1e3 * o['noise_free_rms_m']:.3f} noise-free)"
+        f"({1e3 * o['noise_free_rms_m']:.3f} noise-free); {1e3 * aware:.3f} searched under the "
+        "noise"
     )
     assert c[4] == f"{(o['search_env_steps'] + o['loop_tuning_steps']) / 1e6:.2f} M"
     assert "best" not in " ".join(c).lower()
@@ -1309,9 +1313,11 @@ def test_noilc_claims_match_the_noilc_force_run() -> None:
     assert min(f[m]["t30"] for m in f) == nf["t30"]  # "the most accurate row at trial 30"
     assert f"At trial 100 it is at {mm(nf, 't100')} against {mm(q, 't100')}" in flat
     a, b, c = nf["t10"]
-    assert f"its seeds are at {1e3 * a:.3f}, {1e3 * b:.3f} and {1e3 * c:.3f} mm**" in flat
-    assert [v > 1e-4 for v in nf["t10"]] == [False, True, False]
-    assert f"the second is {1e6 * (b - 1e-4):.2f} µm above 0.10 mm" in flat
+    assert (
+        f"every seed is within 0.10 mm: {1e3 * a:.3f}, {1e3 * b:.3f} and {1e3 * c:.3f} mm" in flat
+    )
+    assert max(nf["t10"]) <= 1e-4
+    assert f"creeps up by {1e6 * (nf['t100'] - nf['t30']):.0f} µm from trial 30" in flat
     qa, qb, qc = q["t10"]
     assert f"`q-ilc-force`'s are {1e3 * qa:.3f}, {1e3 * qb:.3f} and {1e3 * qc:.3f}." in flat
     assert f"at {mm(nf, 'repeatable')} / {mm(nf, 'nonrepeatable')} mm" in flat
@@ -1325,6 +1331,29 @@ def test_noilc_claims_match_the_noilc_force_run() -> None:
     assert f"{nf['hf']:.3f} for `noilc@force-pd`, {no['hf']:.3f}" in flat
     assert max(r["hf"] for r in f.values()) <= 0.05
     assert not any(r["diverged"] for r in f.values())
+
+
+def test_noilc_force_claims_of_the_identified_model_match_its_record() -> None:
+    """The trial-10 figures with the identified model, from the design run as committed
+    before the loop's own model became the default (git history; skipped without it)."""
+    from benchmarks import ledger, ledger_data
+
+    try:
+        old = ledger.load(
+            "benchmarks/figures/noilc_default30/results.json", ledger_data.NOILC_IDENTIFIED
+        )
+    except ledger.Unavailable:
+        pytest.skip("a clone without the history of the identified model's record")
+    rows = sorted(
+        (r for r in old["runs"] if r["method"] == "noilc@force-pd"), key=lambda r: r["seed"]
+    )
+    assert all(r["info"]["identification_steps"] > 0 < r["info"]["dc_gain"] for r in rows)
+    t10 = [r["rms_per_trial_m"][9] for r in rows]
+    flat = " ".join(OBSERVER.between("noilc_force").split())
+    over = [v for v in t10 if v > 1e-4]
+    assert len(over) == 1 and f"one seed was {1e6 * (over[0] - 1e-4):.2f} µm above" in flat
+    assert ", ".join(f"{1e3 * v:.3f}" for v in t10[:2]) + f" and {1e3 * t10[2]:.3f} mm" in flat
+    assert f"committed at {ledger_data.NOILC_IDENTIFIED}" in flat
 
 
 def test_noilc_design_claims_match_the_design_runs() -> None:
@@ -1377,35 +1406,25 @@ def test_noilc_design_claims_match_the_design_runs() -> None:
 
 def test_noilc_dev_claims_match_the_noilc_dev_run() -> None:
     from agents.bench.aggregate import diverged
-    from benchmarks.readme import NOILC_LEARNERS, noilc_dev_figures
+    from benchmarks.readme import NOILC_LEARNERS, NOILC_SPLIT_RUNS, noilc_dev_figures
 
     f = noilc_dev_figures()
     flat = " ".join(OBSERVER.between("noilc_dev").split())
     rep = [t for t, r in f.items() if r["repeatable"]]
-    b20 = [t for t in rep if min(f[t][m] for m in NOILC_LEARNERS) / f[t]["zn"] <= 0.05]
+    best = {t: min(f[t][m] for m in NOILC_LEARNERS) / f[t]["zn"] for t in rep}
+    b20 = [t for t in rep if best[t] <= 0.05]
     assert f"1/20 of ZN-PID on {len(b20)} of the {len(rep)} repeatable dev tasks**" in flat
     assert ", ".join(f"`{t}`" for t in b20) + "." in flat
+    over = [t for t in rep if best[t] > 0.1]
+    assert over == ["valve-lag-8ms"] and f"`valve-lag-8ms` ({best[over[0]]:.3f})" in flat
     within = {m: [t for t in rep if f[t][m] <= 1.5 * f[t]["oracles"][m]] for m in NOILC_LEARNERS}
     out = ", ".join(f"`{t}`" for t in rep if t not in within["noilc@force-pd"])
     assert f"`noilc@force-pd` on {len(within['noilc@force-pd'])} of the 14 (not {out})" in flat
     assert f"`noilc@observer-pd` on {len(within['noilc@observer-pd'])}." in flat
-    runs = json.loads((FIGURES_RL / "noilc_dev" / "results.json").read_text())["runs"]
+    run = FIGURES_RL / NOILC_SPLIT_RUNS["dev"] / "results.json"
+    runs = json.loads(run.read_text())["runs"]
     assert not any(diverged(np.array(r["rms_per_trial_m"])) for r in runs)  # "no seed"
-    swapped = {
-        (r["task"], r["method"], r["seed"])
-        for r in runs
-        if r["info"]["model_source"] != "identified"
-    }
-    expect = {
-        (t, m, s)
-        for t in ("shape-s-curve", "amp-3mm")
-        for m in NOILC_LEARNERS
-        for s in ((1, 2) if t == "shape-s-curve" else (0, 2))
-    } | {("payload-6kg", "noilc@force-pd", 0)}
-    assert swapped == expect and f"own on {len(swapped)} of the {len(runs)} (row" in flat
-    for r in runs:  # the model is used exactly where the identified gain is off the band
-        ratio = r["info"]["dc_gain"] / r["info"]["loop_model_dc_gain"]
-        assert (r["info"]["model_source"] == "identified") == (0.5 <= ratio <= 2.0)
+    assert {r["info"]["model_source"] for r in runs} == {"loop model"}  # the defaults' model
     nf = sum(r["noilc@force-pd"] < r["force"] for r in f.values())
     no = sum(r["noilc@observer-pd"] < r["observer"] for r in f.values())
     assert (
@@ -1414,6 +1433,77 @@ def test_noilc_dev_claims_match_the_noilc_dev_run() -> None:
     hf = {t: r["hf"] for t, r in f.items() if r["hf"] > 0.05}
     worst = max(hf, key=hf.__getitem__)
     assert f"above the 0.05 line on {len(hf)} tasks**, worst `{worst}` at {hf[worst]:.3f}" in flat
+    alone: dict[str, float] = {}
+    for name in ("force_dev", "families_dev"):
+        for r in json.loads((FIGURES_RL / name / "results.json").read_text())["runs"]:
+            if r["method"] == "force-pd":
+                u = r["diagnostics"]["u_rms_above_high"]
+                alone[r["task"]] = max(alone.get(r["task"], 0.0), u)
+    assert all(alone[t] > 0.05 for t in hf)  # "force-pd alone is above 0.05 on each of the 8"
+    assert f"{alone['valve-lag-8ms']:.3f} on `valve-lag-8ms`" in flat
+    obs = {}
+    for r in runs:
+        if r["method"] == "noilc@observer-pd":
+            u = r["diagnostics"]["u_rms_above_high"]
+            obs[r["task"]] = max(obs.get(r["task"], 0.0), u)
+    above = {t: u for t, u in obs.items() if u > 0.05}
+    assert list(above) == ["freq-2hz", "amp-3mm"]
+    assert f"above it on 2: `freq-2hz` ({above['freq-2hz']:.3f}) and `amp-3mm`" in flat
+    assert f"`amp-3mm` ({above['amp-3mm']:.3f})." in flat
+
+
+def test_noilc_model_claims_match_the_two_dev_runs() -> None:
+    from agents.bench.aggregate import diverged
+    from benchmarks.readme import NOILC_LEARNERS, noilc_model_figures, noilc_model_summary
+
+    flat = " ".join(OBSERVER.between("noilc_model").split())
+    s = noilc_model_summary()
+    nf, no = NOILC_LEARNERS
+    for m, label in ((nf, "force"), (no, "observer")):
+        loop, ident = s[(m, "loop")], s[(m, "checked")]
+        # the rule, as set before the run
+        assert loop["diverged"] == 0 and ident["diverged"] == 0
+        assert loop["within"] >= ident["within"] and loop["geomean"] <= ident["geomean"]
+        g = f"{1e3 * loop['geomean']:.3f} mm against {1e3 * ident['geomean']:.3f} ({label} loop)"
+        assert g.replace(" mm", "") in flat or g in flat
+        steps = f"{loop['tuning_steps']:,} against {ident['tuning_steps']:,} ({label} loop)"
+        assert steps in flat
+    assert (
+        f"on {s[(nf, 'loop')]['within']} of the 14 repeatable dev tasks on the force loop "
+        f"({s[(nf, 'checked')]['within']} identified) and on {s[(no, 'loop')]['within']} on "
+        f"the observer loop ({s[(no, 'checked')]['within']})" in flat
+    )
+    f = noilc_model_figures()
+
+    def mm(t: str, m: str, c: str) -> str:
+        return f"{1e3 * f[t][(m, c)]['t30']:.3f}"
+
+    sc = "shape-s-curve"
+    assert f"goes from {mm(sc, nf, 'checked')} to {mm(sc, nf, 'loop')} mm on the force" in flat
+    assert f"from {mm(sc, no, 'checked')} to {mm(sc, no, 'loop')} on the observer" in flat
+    worse = {m: [t for t in f if f[t][(m, "loop")]["t30"] > f[t][(m, "checked")]["t30"]]
+             for m in NOILC_LEARNERS}  # fmt: skip
+    assert f"worse on {len(worse[no])} of the 16 dev tasks on the observer loop" in flat
+    assert f"and on {len(worse[nf])} on the force loop" in flat
+    for t in ("valve-lag-8ms", "freq-0.25hz"):
+        assert f"`{t}` ({mm(t, no, 'loop')} against {mm(t, no, 'checked')}" in flat
+    runs = json.loads((FIGURES_RL / "noilc_dev" / "results.json").read_text())["runs"]
+    assert not any(diverged(np.array(r["rms_per_trial_m"])) for r in runs)
+    swapped = {
+        (r["task"], r["method"], r["seed"])
+        for r in runs
+        if r["info"]["model_source"] != "identified"
+    }
+    expect = {
+        (t, m, sd)
+        for t in ("shape-s-curve", "amp-3mm")
+        for m in NOILC_LEARNERS
+        for sd in ((1, 2) if t == "shape-s-curve" else (0, 2))
+    } | {("payload-6kg", "noilc@force-pd", 0)}
+    assert swapped == expect and f"on {len(swapped)} of its {len(runs)} units" in flat
+    for r in runs:  # the model is used exactly where the identified gain is off the band
+        ratio = r["info"]["dc_gain"] / r["info"]["loop_model_dc_gain"]
+        assert (r["info"]["model_source"] == "identified") == (0.5 <= ratio <= 2.0)
 
 
 def test_observer_lifted_and_oracle_claims() -> None:
@@ -2066,20 +2156,16 @@ def test_td3_claims_match_the_td3_run() -> None:
     assert f"trained at {min(speed):,.0f}–{max(speed):,.0f} env steps per second" in block
 
 
-def test_the_default_task_noilc_runs_stand_under_the_model_check() -> None:
-    """The runs made before NOILC checked its identification on the loop's model: on the
-    default task every seed's identified static gain is within the check's band of the
-    model's 1/(m ω_n²), so the check keeps the identified model and the runs are the code's."""
+def test_the_default_task_noilc_runs_are_at_the_defaults_model() -> None:
+    """Every committed default-task NOILC run on the newton loops (the 100-trial table and the
+    design runs) was made with the defaults' model, the loop's own: no identification trial."""
     from benchmarks.readme import NOILC_DESIGN
 
-    ratios = []
     for run in ("noilc_force", *(r for r, _ in NOILC_DESIGN)):
         res = json.loads((FIGURES_RL / run / "results.json").read_text())
-        for r in res["runs"]:
-            if not r["method"].startswith("noilc@"):
-                continue
-            info = r["info"]
-            wn = info.get("bandwidths", {}).get("wn", info["loop"]["wn"])
-            ratios.append(info["dc_gain"] * info["model"]["mass"] * wn**2)
-            assert 0.5 <= ratios[-1] <= 2.0, (run, r["method"], r["seed"])
-    assert OBSERVER.claim(f"within {min(ratios):.2f}–{max(ratios):.2f}× of the model's")
+        rows = [r for r in res["runs"] if r["method"].startswith("noilc@")]
+        assert rows, run
+        for r in rows:
+            assert r["info"]["model_source"] == "loop model", (run, r["method"], r["seed"])
+            assert r["info"]["identification_steps"] == 0 and r["info"]["dc_gain"] is None
+            assert r["config"]["noilc_model"] == "loop"
