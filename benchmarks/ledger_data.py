@@ -897,11 +897,11 @@ METHODS: list[dict[str, Any]] = [
                 "figures": _dev_check("noilc_dev_loop_model", 26_399_520, "96 rows"),
             },
             _noilc_check("noilc_default30", "the defaults", 2_268_720, None),
-            _noilc_check("noilc_decay0", "k0 = 0", 2_316_720, ("decay", "0")),
-            _noilc_check("noilc_decay3", "k0 = 3", 2_316_720, ("decay", "3")),
-            _noilc_check("noilc_decay10", "k0 = 10", 2_316_720, ("decay", "10")),
-            _noilc_check("noilc_force_cutoff10", "a 10 Hz cut-off", 1_152_240, ("cutoff", "10")),
-            _noilc_check("noilc_force_cutoff40", "a 40 Hz cut-off", 1_152_240, ("cutoff", "40")),
+            _noilc_check("noilc_decay0", "k0 = 0", 2_268_720, ("decay", "0")),
+            _noilc_check("noilc_decay3", "k0 = 3", 2_268_720, ("decay", "3")),
+            _noilc_check("noilc_decay10", "k0 = 10", 2_268_720, ("decay", "10")),
+            _noilc_check("noilc_force_cutoff10", "a 10 Hz cut-off", 1_128_240, ("cutoff", "10")),
+            _noilc_check("noilc_force_cutoff40", "a 40 Hz cut-off", 1_128_240, ("cutoff", "40")),
             *(
                 _noilc_check(run, label, steps, setting, NOILC_IDENTIFIED)
                 for run, label, steps, setting in (
@@ -1812,6 +1812,16 @@ NOT_IN_LEDGER: list[tuple[str, str]] = [
         "force_test, the suite's test tasks",
         "the test split, run after the defaults were fixed (and re-run when every tuner "
         "changed to select on the measured RMS)",
+    ),
+    (
+        "observer_test, families_test, noilc_test",
+        "the observer loop's, the new families' and NOILC's test split, each run once after "
+        "its defaults were fixed",
+    ),
+    (
+        "noilc_force, observer",
+        "benchmark results of the newton loops' rows at their defaults on the default task, "
+        "100 trials",
     ),
     (
         "generalization, generalization_memory",

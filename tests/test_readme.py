@@ -1370,37 +1370,36 @@ def test_noilc_design_claims_match_the_design_runs() -> None:
         return ", ".join(f"{1e3 * v:.3f}" for v in rows[(run, nf)]["t10"])
 
     assert f"creeps up: {mm('noilc_decay0', no)} mm over" in flat
-    assert f"against {mm(d, no)} with the default" in flat
+    assert f"against {mm(d, no)} with the default, its non-repeatable part" in flat
+    assert f"part {mm('noilc_decay0', no, 'nonrepeatable')} mm." in flat
     assert f"it is at {mm('noilc_decay0', nf)} against {mm(d, nf)}." in flat
     k0 = [rows[(r, nf)]["last5"] for r in ("noilc_decay3", d, "noilc_decay10")]
     assert f"({1e3 * min(k0):.3f}–{1e3 * max(k0):.3f} mm over" in flat
     obs = {r: rows[(r, no)]["last5"] for r in ("noilc_decay3", d, "noilc_decay10")}
-    assert min(obs, key=obs.__getitem__) == "noilc_decay10"  # "k0 = 10 ends lowest"
+    assert min(obs, key=obs.__getitem__) == d  # "the default ends lowest"
     assert (
-        f"lowest ({mm('noilc_decay10', no)}, against {mm(d, no)} for 5 and "
-        f"{mm('noilc_decay3', no)} for 3)" in flat
+        f"lowest ({mm(d, no)}, against {mm('noilc_decay3', no)} for 3 and "
+        f"{mm('noilc_decay10', no)} for 10)" in flat
     )
-    default_t10 = rows[(d, nf)]["t10"]
-    over = [v for v in default_t10 if v > 1e-4]
-    assert len(over) == 1
-    assert f"one seed ({1e3 * over[0]:.3f}, by {1e6 * (over[0] - 1e-4):.2f} µm)" in flat
-    assert f"k₀ = 3 ({t10('noilc_decay3')})" in flat
-    assert f"the 10 Hz cut-off ({t10('noilc_force_cutoff10')})" in flat
-    assert f"the 40 Hz cut-off ({t10('noilc_force_cutoff40')})" in flat
+    assert max(rows[(d, nf)]["t10"]) <= 1e-4 and f"every seed** ({t10(d)})" in flat
     for run in ("noilc_decay3", "noilc_force_cutoff10", "noilc_force_cutoff40"):
-        assert max(rows[(run, nf)]["t10"]) <= 1e-4
+        assert max(rows[(run, nf)]["t10"]) <= 1e-4, run
+    assert rows[("noilc_decay0", nf)]["t10"] == rows[("noilc_decay10", nf)]["t10"]
+    over = [v for v in rows[("noilc_decay0", nf)]["t10"] if v > 1e-4]
+    assert len(over) == 1 and f"by {1e6 * (over[0] - 1e-4):.2f} µm ({t10('noilc_decay0')})" in flat
+    nr5, nro = mm(d, nf, "nonrepeatable"), mm(d, no, "nonrepeatable")
+    assert f"is {nr5} mm (force loop) and {nro} (observer" in flat
+    assert not [k for k, r in rows.items() if r["nonrepeatable"] <= 4e-5]  # "none is within"
+    low = min(rows, key=lambda k: rows[k]["nonrepeatable"])
+    assert low == ("noilc_decay3", no)
+    assert f"at {mm('noilc_decay3', no, 'nonrepeatable')}, with a repeatable part of" in flat
+    assert f"part of {mm('noilc_decay3', no, 'repeatable')}." in flat
+    c40 = "noilc_force_cutoff40"
     assert (
-        min(r["last5"] for (_, row), r in rows.items() if row == nf)
-        == (rows[("noilc_force_cutoff40", nf)]["last5"])
-    )  # "ends lowest"
-    assert f"ends lowest ({mm('noilc_force_cutoff40', nf)} over" in flat
-    nr40, nr5 = mm("noilc_force_cutoff40", nf, "nonrepeatable"), mm(d, nf, "nonrepeatable")
-    assert f"error ({nr40} against the default's {nr5} mm)" in flat
-    assert f"is {nr5} mm (force loop) and {mm(d, no, 'nonrepeatable')} (observer" in flat
-    within = [k for k, r in rows.items() if r["nonrepeatable"] <= 4e-5]
-    assert within == [("noilc_decay3", no)]
-    assert f"within 0.04 ({mm('noilc_decay3', no, 'nonrepeatable')})" in flat
-    assert f"repeatable part is {mm('noilc_decay3', no, 'repeatable')}." in flat
+        f"{mm(c40, nf)} mm over trials 26–30, {mm(c40, nf, 'repeatable')} repeatable and "
+        f"{mm(c40, nf, 'nonrepeatable')} non-repeatable, against the default's "
+        f"{mm(d, nf, 'repeatable')} / {nr5}" in flat
+    )
     assert f"too high**: {mm('noilc_force_cutoff10', nf)} mm" in flat
 
 
@@ -1450,6 +1449,75 @@ def test_noilc_dev_claims_match_the_noilc_dev_run() -> None:
     assert list(above) == ["freq-2hz", "amp-3mm"]
     assert f"above it on 2: `freq-2hz` ({above['freq-2hz']:.3f}) and `amp-3mm`" in flat
     assert f"`amp-3mm` ({above['amp-3mm']:.3f})." in flat
+
+
+def test_noilc_test_claims_match_the_noilc_test_run() -> None:
+    from agents.bench.aggregate import diverged
+    from benchmarks.readme import NOILC_LEARNERS, noilc_dev_figures
+
+    f = noilc_dev_figures("test")
+    flat = " ".join(OBSERVER.between("noilc_test").split())
+    nf, no = NOILC_LEARNERS
+    rep = [t for t, r in f.items() if r["repeatable"]]
+    tr = f["shape-trapezoid"]
+    ratio = tr[nf] / tr["oracles"][nf]
+    assert ratio == max(f[t][nf] / f[t]["oracles"][nf] for t in rep)  # the worst task
+    assert f"ends at {1e3 * tr[nf]:.3f} mm, {ratio:.2f}× its loop's oracle" in flat
+    assert f"against {1e3 * tr['force']:.3f} for the best earlier force-loop learner" in flat
+    assert f"`{no}` at {1e3 * tr[no]:.3f} against {1e3 * tr['observer']:.3f}." in flat
+    behind = [
+        t
+        for t in rep
+        if f[t]["force"] is not None and f[t][nf] > f[t]["force"] and f[t][no] > f[t]["observer"]
+    ]
+    assert behind == ["shape-trapezoid", "freq-1hz"]
+    fr = f["freq-1hz"]
+    assert f"({1e3 * fr[nf]:.3f} against {1e3 * fr['force']:.3f} mm, force loop)" in flat
+    zn = [t for t in rep if f[t]["zn"] is not None]
+    best = {t: min(f[t][m] for m in NOILC_LEARNERS) / f[t]["zn"] for t in zn}
+    b20 = [t for t in zn if best[t] <= 0.05]
+    worst = max(best, key=best.__getitem__)
+    assert f"1/20 of ZN-PID on {len(b20)} of the {len(zn)} repeatable test tasks**" in flat
+    assert max(best.values()) <= 0.1 and f"1/10 on all {len(zn)}" in flat
+    assert f"the worst is `{worst}` at {best[worst]:.3f}." in flat
+    within = {m: [t for t in rep if f[t][m] <= 1.5 * f[t]["oracles"][m]] for m in NOILC_LEARNERS}
+    out = ", ".join(f"`{t}`" for t in rep if t not in within[nf])
+    assert (
+        f"`{nf}` on {len(within[nf])} of the {len(rep)} repeatable test tasks (not {out})" in flat
+    )
+    assert f"`{no}` on {len(within[no])}. On the dev split" in flat
+    below_f = sum(r["force"] is not None and r[nf] < r["force"] for r in f.values())
+    below_o = sum(r["observer"] is not None and r[no] < r["observer"] for r in f.values())
+    assert (
+        f"below the best of them on {below_f} of the {len(f)} test tasks, `{no}` on {below_o}"
+        in flat
+    )
+    from benchmarks.readme import FAMILY_FORCE, FAMILY_FUZZY, family_figures
+
+    fam = family_figures("observer_families_test")["valve-lag-5ms"]
+    vl = f["valve-lag-5ms"]
+    fuzzy = min(fam[m] for m in FAMILY_FUZZY)
+    assert fuzzy == fam["wilc-ga"] and f"({1e3 * fuzzy:.3f}, `wilc-ga`)" in flat
+    others = [fuzzy, *(fam[m] for m in FAMILY_FORCE), vl["observer"], vl[nf]]
+    assert vl[no] < min(others)  # "the best learner of any loop"
+    assert (
+        f"at {1e3 * vl[no]:.3f} mm, {vl[no] / vl['zn']:.3f} of ZN-PID and {vl[no] / fuzzy:.2f}"
+        in flat
+    )
+    sr = f["stroke-rod-end"]
+    assert f"the better NOILC row is at {min(sr[m] for m in NOILC_LEARNERS) / sr['zn']:.3f}" in flat
+    runs = json.loads((FIGURES_RL / "noilc_test" / "results.json").read_text())["runs"]
+    assert not any(diverged(np.array(r["rms_per_trial_m"])) for r in runs)
+    hf = {t: r["hf"] for t, r in f.items() if r["hf"] > 0.05}
+    w = max(hf, key=hf.__getitem__)
+    assert f"above the 0.05 line on {len(hf)} test tasks, worst `{w}` at {hf[w]:.3f}" in flat
+    obs: dict[str, float] = {}
+    for r in runs:
+        if r["method"] == no:
+            obs[r["task"]] = max(obs.get(r["task"], 0.0), r["diagnostics"]["u_rms_above_high"])
+    above = {t: u for t, u in obs.items() if u > 0.05}
+    cells = ", ".join(f"`{t}` {u:.3f}" for t, u in above.items())
+    assert f"above it on {len(above)} ({cells})" in flat
 
 
 def test_noilc_model_claims_match_the_two_dev_runs() -> None:
