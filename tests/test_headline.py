@@ -66,7 +66,7 @@ def _check_against(
 
 
 #: quick-run rows whose tuning the headline test below re-runs against its own run
-_IN_HEADLINE = {"force-pd", "q-ilc-force", "wilc-tf"}
+_IN_HEADLINE = {"force-pd", "wilc-tf"}
 
 
 @pytest.mark.parametrize("method", sorted(set(ROWS) - RL - _IN_HEADLINE))
@@ -99,7 +99,7 @@ def test_a_quick_run_policy_is_re_evaluated(method: str) -> None:
 
 
 def test_every_quick_run_row_is_covered() -> None:
-    """No row of the committed quick run escapes the re-measurement (the three force-loop rows
+    """No row of the committed quick run escapes the re-measurement (the two force-loop rows
     of the headline are re-run to trial 30 against their own runs, with their tuning)."""
     assert set(ROWS) == set(COMMITTED["meta"]["configs"]) | RL
     assert _IN_HEADLINE <= {r["method"] for r in HEADLINE}
