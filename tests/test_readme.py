@@ -1060,8 +1060,20 @@ def test_pages_attribute_no_error_figure_to_the_paper() -> None:
 
 
 def test_readme_status_claims() -> None:
-    """The README's one-line results of the RL side, from the committed runs."""
-    from benchmarks.readme import rl_rows
+    """The README's one-line results, of NOILC and of the RL side, from the committed runs."""
+    from benchmarks.readme import headline_rows, noilc_dev_figures, observer_figures, rl_rows
+
+    rows = [f["default"] for f in headline_rows()["families"]]
+    low = min(rows, key=lambda r: float(np.mean(r["rms_m"])))
+    assert low["method"] == "noilc@force-pd" and low["run"] == "noilc_force"
+    nf = observer_figures("noilc_force", ("noilc@force-pd",))["noilc@force-pd"]
+    assert max(nf["t10"]) <= 1e-4
+    assert README.claim(
+        f"is the lowest row on the default task ({1e3 * float(np.mean(low['rms_m'])):.3f} mm at "
+        "trial 30, every seed within 0.10 mm at trial 10) but fails on the held-out trapezoid"
+    )
+    tr = noilc_dev_figures("test")["shape-trapezoid"]
+    assert tr["noilc@force-pd"] > 2 * tr["force"]  # "fails"
 
     by = {r["label"]: r for r in rl_rows()}
     res = by["residual PPO on the force loop"]
