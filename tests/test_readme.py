@@ -1477,6 +1477,15 @@ def test_noilc_test_claims_match_the_noilc_test_run() -> None:
     assert f"ends at {1e3 * tr[nf]:.3f} mm, {ratio:.2f}× its loop's oracle" in flat
     assert f"against {1e3 * tr['force']:.3f} for the best earlier force-loop learner" in flat
     assert f"`{no}` at {1e3 * tr[no]:.3f} against {1e3 * tr['observer']:.3f}." in flat
+
+    def t30(run: str, method: str, task: str = "shape-trapezoid") -> float:
+        rs = [r for r in _rows(run) if r["method"] == method and r["task"] == task]
+        return float(np.mean([r["rms_per_trial_m"][29] for r in rs]))
+
+    assert tr["force"] == t30("force_test", "q-ilc-force")  # "both of those are Q-ILC"
+    assert tr["observer"] == t30("observer_test", "q-ilc@observer-pd")
+    assert f"`wilc-tf` is at {1e3 * t30('force_test', 'wilc-tf'):.3f}" in flat
+    assert f"`noilc` at {1e3 * t30('suite', 'noilc'):.3f} mm in the `suite` run" in flat
     behind = [
         t
         for t in rep
