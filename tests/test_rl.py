@@ -3,6 +3,7 @@ settings' checks, PPO training through it, and saved policies."""
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import gymnasium as gym
@@ -170,6 +171,52 @@ def test_ppo_trains_through_the_io_and_round_trips(tmp_path: Path) -> None:
     # (approx: the last evaluation may run before the final update's last minibatch)
     assert res.effort[-1] == pytest.approx(command_above_high(last.u, TASK.dt), rel=1e-3)
     assert res.effort[-1] > 0
+
+
+def test_a_fixed_feedforward_of_one_profile_serves_any_batch() -> None:
+    from agents.ilc.law import FixedFeedforward
+
+    class Zero:
+        def reset(self, batch: int) -> None:
+            pass
+
+        def __call__(self, e: np.ndarray) -> np.ndarray:
+            return 0.0 * e
+
+    profile = np.linspace(-1.0, 1.0, 5)
+    ff = FixedFeedforward(Zero(), profile)
+    ff.begin_trial(3, 5, 1e-3)
+    assert ff.u_l is not None and ff.u_l.shape == (3, 5)
+    np.testing.assert_array_equal(ff.u_l, np.repeat(profile[None], 3, axis=0))
+    with pytest.raises(ValueError, match="5 samples, the trial 6"):
+        ff.begin_trial(1, 6, 1e-3)
+    with pytest.raises(ValueError, match="u_l"):
+        FixedFeedforward(Zero(), np.full(4, np.nan))
+
+
+@requires_sb3
+def test_a_residual_on_a_frozen_ilc_counts_the_ilc_and_keeps_its_profile() -> None:
+    """``rl_base_ilc``: the ILC learns on the loop for its trials (counted in the row's budget),
+    then its profile is frozen under the policy: evaluation trials do not change it."""
+    task = TrialConfig(duration=2.0)
+    row = methods.get("ppo-residual@force-pd")
+    cfg = row.config(ppo_steps=2048, ppo_envs=2, rl_base_ilc="noilc", rl_base_ilc_trials=2)
+    built = row.build(task, cfg, seed=0)
+    info = built.info
+    ilc = methods.get("noilc@force-pd").build(task, seed=0)
+    loop_steps = info["base_steps"]  # the loop's own build, counted once
+    assert info["base_ilc_steps"] == ilc.tuning_steps - loop_steps + 2 * task.n_steps
+    assert built.tuning_steps >= loop_steps + info["base_ilc_steps"] + 2048
+    assert len(info["base_ilc_rms_meas_m"]) == 2
+    base = copy.deepcopy(built.agent.io.base)  # type: ignore[attr-defined]
+    env = gym.make("PneumaticServo-v0", config=task)
+    before = np.array(base.u_l[0])
+    assert np.abs(before).max() > 1.0  # a learned force profile [N], not zeros
+    run_trials(env, base, 2, seed=5, keep="none")  # the base alone, two trials
+    np.testing.assert_array_equal(base.u_l[0], before)  # nothing learned between them
+    run_trials(env, built.agent, 1, seed=5, keep="none")
+    with pytest.raises(ValueError, match="rl_base_ilc"):
+        row.config(rl_base_ilc="wilc")
 
 
 @requires_sb3

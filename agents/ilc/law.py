@@ -175,13 +175,17 @@ def _gain(value: float | np.ndarray, name: str) -> np.ndarray:
 
 
 class FixedFeedforward(FeedbackILCAgent):
-    """A fixed feedforward u^l float[B, N] plus the feedback loop (nothing is learned).
+    """A fixed feedforward u^l plus the feedback loop (nothing is learned).
 
     Args:
         feedback: the feedback law.
-        u_l: float[B, N] the feedforward profile (command, or the actuator's units).
+        u_l: float[B, N] the feedforward profile of B plants, or float[N] one profile that
+            every plant of any batch gets (command, or the actuator's units).
         kwargs: :class:`FeedbackILCAgent`'s keywords (``first_trial``, ``u_max``,
             ``actuator``).
+
+    Raises:
+        ValueError: ``u_l`` is neither 1-D nor 2-D, or not finite.
     """
 
     name = "fixed feedforward"
@@ -189,7 +193,20 @@ class FixedFeedforward(FeedbackILCAgent):
 
     def __init__(self, feedback: Feedback, u_l: np.ndarray, **kwargs: Any) -> None:
         super().__init__(feedback, **kwargs)
-        self.u_l = np.asarray(u_l, dtype=float)
+        profile = np.asarray(u_l, dtype=float)
+        if profile.ndim not in (1, 2) or not np.all(np.isfinite(profile)):
+            raise ValueError(f"u_l must be a finite float[N] or float[B, N], got {profile.shape}")
+        self._shared = profile if profile.ndim == 1 else None
+        self.u_l = profile[None] if profile.ndim == 1 else profile
+
+    def begin_trial(self, batch: int, n_steps: int, dt: float) -> None:
+        if self._shared is not None:  # one profile for every plant of the batch
+            if self._shared.size != n_steps:
+                raise ValueError(
+                    f"the profile has {self._shared.size} samples, the trial {n_steps}"
+                )
+            self.u_l = np.repeat(self._shared[None], batch, axis=0)
+        super().begin_trial(batch, n_steps, dt)
 
     def update(self, u_l: np.ndarray, u_f: np.ndarray, e: np.ndarray) -> np.ndarray:
         return u_l

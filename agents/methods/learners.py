@@ -22,7 +22,8 @@ from agents.analysis.oracle import check_task, oracle_feedforward
 from agents.controllers.fuzzy_pd import PAPER_CHROMOSOME
 from agents.controllers.pid import ZNResult
 from agents.core.agent import Feedback, rollout
-from agents.core.registry import Built, Context, Loop
+from agents.core.registry import Built, Context, Loop, config_part
+from agents.core.registry import get as get_row
 from agents.core.rig import Rig
 from agents.ilc.configs import (
     ILCConfig,
@@ -553,11 +554,37 @@ def td3_residual(ctx: Context, cfg: TD3Config, loop: Loop) -> Built:
     return _residual(ctx, cfg, loop, "TD3")
 
 
+def _frozen_ilc_base(ctx: Context, cfg: Any, loop: Loop) -> tuple[FixedFeedforward, dict]:
+    """The loop plus the feedforward its ILC ``cfg.rl_base_ilc`` learns in
+    ``cfg.rl_base_ilc_trials`` trials from trial 1, then frozen; the ILC's tuning and trials
+    are run on the row's rig (counted) with its defaults on this loop."""
+    row = get_row(f"{cfg.rl_base_ilc}@{loop.name}")
+    assert row.method is not None
+    before = ctx.rig.env_steps
+    built = row.method.build(ctx, config_part(row.config(), row.method.config_cls), loop)
+    n = int(cfg.rl_base_ilc_trials)
+    hist = rollout(ctx.rig, built.agent, n, batch=1, seed=ctx.seed)
+    u_l = np.asarray(built.agent.u_l, dtype=float)[0]  # the profile after its n trials
+    base = FixedFeedforward(loop.feedback(1), u_l, actuator=_actuator(loop, 1), u_max=loop.u_max)
+    base.name = f"{loop.label} + frozen {cfg.rl_base_ilc}"
+    info = {
+        "base_ilc": cfg.rl_base_ilc,
+        "base_ilc_trials": n,
+        "base_ilc_info": built.info,
+        "base_ilc_rms_meas_m": [float(x) for x in hist.rms_meas[:, 0]],
+        "base_ilc_steps": ctx.rig.env_steps - before,
+    }
+    return base, info
+
+
 def _residual(ctx: Context, cfg: Any, loop: Loop, algo: str) -> Built:
-    base = loop.alone()
+    base, frozen = loop.alone(), {}
+    if cfg.rl_base_ilc != "none":
+        base, frozen = _frozen_ilc_base(ctx, cfg, loop)
     built = _train(ctx, cfg, lambda: copy.deepcopy(base))
     built.agent.name = f"residual {algo} + {base.name}"
     built.info |= {"base": loop.name, "base_info": loop.info, "base_steps": loop.env_steps}
+    built.info |= frozen
     return built
 
 

@@ -70,6 +70,12 @@ class RLIOConfig(MethodConfig):
             and the preview, so within a trial the action is a function of the phase alone and
             no sensor noise reaches it (a feedforward; on a residual base, the base alone
             feeds back). The trial memory and the action low-pass's output still join when set.
+        rl_base_ilc: residual policies only: ``"none"`` (the base is the loop alone) or an ILC
+            (``"noilc"``, ``"q-ilc"``) that is built on the loop, learns for
+            ``rl_base_ilc_trials`` trials (all counted) and is then frozen: the base is the loop
+            plus that fixed feedforward, and the policy learns on top of a converged ILC.
+        rl_base_ilc_trials: residual policies with a learned base: the ILC's trials before it
+            is frozen, in [1, 1000].
     """
 
     rl_repeat: int = setting(1, "env steps each policy action is held (action repeat)", low=1)
@@ -131,6 +137,14 @@ class RLIOConfig(MethodConfig):
         "all",
         "the env's observation entries the policy sees: all, or the reference's only",
         choices=("all", "reference"),
+    )
+    rl_base_ilc: str = setting(
+        "none",
+        "residual policies: the ILC whose learned feedforward, frozen, joins the base loop",
+        choices=("none", "noilc", "q-ilc"),
+    )
+    rl_base_ilc_trials: int = setting(
+        30, "residual policies with an ILC base: its trials before it is frozen", low=1, high=1000
     )
 
     def check(self, task: Any) -> None:
