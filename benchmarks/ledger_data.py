@@ -1508,6 +1508,24 @@ METHODS: list[dict[str, Any]] = [
             },
             {
                 "kind": "check",
+                "name": "a residual on a frozen ILC",
+                "what": "the residual row's settings with --rl-base-ilc noilc (the loop plus "
+                "the feedforward noilc learns on it in 30 trials, frozen), on the force and "
+                "observer loops, 5 seeds × 1 M steps, beside each loop and each ILC row",
+                "chose": "nothing: both end above their ILC rows (0.129 against 0.088 mm, 0.173 "
+                "against 0.104) and chatter (0.156, 0.112 above 50 Hz); rl_base_ilc stays none",
+                "command": "pneumatic-servo bench --task default --methods "
+                "observer-pd,noilc@observer-pd,ppo-residual@observer-pd,force-pd,noilc@force-pd,"
+                "ppo-residual --ppo-residual@observer-pd.rl-base-ilc noilc --ppo-residual.rl-base-"
+                "ilc noilc --ppo-steps 1000000 --trials 30 --seeds 5 --workers 2 --out "
+                "benchmarks/figures --name rl_residual_ilc --no-progress",
+                "command_source": _bench_argv("rl_residual_ilc"),
+                "tasks": ["default"],
+                "tasks_source": _tasks_of("rl_residual_ilc"),
+                "figures": _dev_check("rl_residual_ilc", 21_778_800, "30 rows"),
+            },
+            {
+                "kind": "check",
                 "name": "a valve-safe residual: action low-pass and effort term",
                 "what": "the residual row's settings with --rl-action-tau 0.01 or 0.02, or "
                 "--rl-du-cost 0.02, 0.1 or 0.5: 2 seeds × 1 M steps each, beside force-pd",

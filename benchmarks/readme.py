@@ -133,6 +133,12 @@ RL_ROWS = (
     ("residual SAC on the force loop", "sac_dev_g4", "sac-residual"),
     ("TD3, 64 staggered plants", "td3_dev", "td3"),
     ("residual TD3 on the force loop", "td3_dev", "td3-residual"),
+    ("residual PPO on the force loop + frozen NOILC", "rl_residual_ilc", "ppo-residual"),
+    (
+        "residual PPO on the observer loop + frozen NOILC",
+        "rl_residual_ilc",
+        "ppo-residual@observer-pd",
+    ),
 )
 #: the valve-safe residual's runs on the default task: (committed run, what it changes)
 VALVE_RUNS = (
@@ -162,6 +168,9 @@ RL_BASE = {
     ("rl_residual_observer", "ppo-residual@observer-pd"): "observer-pd",
     ("sac_dev_g4", "sac-residual"): "force-pd",
     ("td3_dev", "td3-residual"): "force-pd",
+    # on a frozen ILC: judged against the ILC itself at trial 30, in the same run
+    ("rl_residual_ilc", "ppo-residual"): "noilc@force-pd",
+    ("rl_residual_ilc", "ppo-residual@observer-pd"): "noilc@observer-pd",
 }
 #: training budgets at which the RL rows' curves are read [env steps]
 RL_BUDGETS = (500_000, 1_000_000, 2_000_000, 4_000_000, 8_000_000, 16_000_000)
@@ -573,7 +582,8 @@ def rl_rows() -> list[dict[str, Any]]:
                 "seeds": len(mine),
                 "rms30_m": [r["rms_per_trial_m"][29] for r in mine],
                 "curves": [r["info"]["curve"] for r in mine],
-                "extra_steps": info.get("base_steps", 0),
+                # the base loop's tuning, and a frozen ILC's tuning and trials
+                "extra_steps": info.get("base_steps", 0) + info.get("base_ilc_steps", 0),
                 "search_steps": info.get("search_steps", 0),
                 "u_high": float(np.mean([r["diagnostics"]["u_rms_above_high"] for r in mine])),
                 "base": base,

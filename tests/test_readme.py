@@ -634,7 +634,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 12
+    assert len(rows) == 14
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -1461,6 +1461,41 @@ def test_noilc_dev_claims_match_the_noilc_dev_run() -> None:
     assert list(above) == ["freq-2hz", "amp-3mm"]
     assert f"above it on 2: `freq-2hz` ({above['freq-2hz']:.3f}) and `amp-3mm`" in flat
     assert f"`amp-3mm` ({above['amp-3mm']:.3f})." in flat
+
+
+def test_the_residual_on_a_frozen_ilc_claims() -> None:
+    runs = json.loads((FIGURES_RL / "rl_residual_ilc/results.json").read_text())["runs"]
+    flat = " ".join(RL.between("rl_residual_ilc").split())
+
+    def of(m: str) -> list[dict]:
+        return sorted((r for r in runs if r["method"] == m), key=lambda r: r["seed"])
+
+    def mm(x: float) -> str:
+        return f"{1e3 * x:.3f}"
+
+    for res, ilc in (
+        ("ppo-residual", "noilc@force-pd"),
+        ("ppo-residual@observer-pd", "noilc@observer-pd"),
+    ):
+        mine, base = of(res), of(ilc)
+        assert len(mine) == 5 and all(r["config"]["rl_base_ilc"] == "noilc" for r in mine)
+        v = [r["rms_per_trial_m"][29] for r in mine]
+        b = float(np.mean([r["rms_per_trial_m"][29] for r in base]))
+        assert f"{mm(np.mean(v))} mm (" in flat or f"at {mm(np.mean(v))} (" in flat
+        assert f"({mm(min(v))}–{mm(max(v))}" in flat and f"against {mm(b)} for `{ilc}`" in flat
+        assert min(v) > b  # "every seed ends above its ILC row's mean"
+        hf = np.mean([r["diagnostics"]["u_rms_above_high"] for r in mine])
+        hb = np.mean([r["diagnostics"]["u_rms_above_high"] for r in base])
+        assert f"{hf:.3f}" in flat and f"{hb:.3f}" in flat and hf > 0.05
+        curves = [r["info"]["curve"] for r in mine]
+        first = [c[0][1] for c in curves]
+        at400 = [[v for s, v in c if s <= 400_040 * 1.001][-1] for c in curves]
+        last = [c[-1][1] for c in curves]
+        for xs in (first, at400, last):
+            assert f"{mm(min(xs))}–{mm(max(xs))}" in flat
+        assert min(last) > max(first)  # "does not come back in 1 M steps"
+        assert max(first) < min(at400)  # "moves it away"
+        assert all(c[-1][0] >= 1_000_000 for c in curves)
 
 
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
