@@ -217,6 +217,9 @@ def test_a_residual_on_a_frozen_ilc_counts_the_ilc_and_keeps_its_profile() -> No
     run_trials(env, built.agent, 1, seed=5, keep="none")
     with pytest.raises(ValueError, match="rl_base_ilc"):
         row.config(rl_base_ilc="wilc")
+    plain = methods.get("ppo")
+    with pytest.raises(ValueError, match="rl_base_ilc='noilc' is for residual rows"):
+        plain.check(task, plain.config(rl_base_ilc="noilc"))
 
 
 @requires_sb3

@@ -48,6 +48,7 @@ __all__ = [
     "check_ilc",
     "check_noilc",
     "check_oracle",
+    "check_plain_rl",
     "check_rl",
     "check_tf",
     "check_wavelet",
@@ -180,6 +181,25 @@ def check_rl(task: TrialConfig, cfg: RLIOConfig) -> None:
     if importlib.util.find_spec("stable_baselines3") is None:
         raise ValueError("the RL methods need the rl extra: pip install torch==2.13.0 -e '.[rl]'")
     cfg.check(task)
+
+
+def check_plain_rl(task: TrialConfig, cfg: RLIOConfig) -> None:
+    """:func:`check_rl`, and no residual-only setting that would change nothing: a plain policy
+    has no base for ``rl_base_ilc`` to freeze an ILC into.
+
+    Args:
+        task: the trial configuration.
+        cfg: the RL method's settings.
+
+    Raises:
+        ValueError: the rl extra is missing, a horizon does not fit, or ``rl_base_ilc`` is set.
+    """
+    check_rl(task, cfg)
+    if cfg.rl_base_ilc != "none":
+        raise ValueError(
+            f"rl_base_ilc={cfg.rl_base_ilc!r} is for residual rows (e.g. ppo-residual@force-pd): "
+            "a plain policy has no base"
+        )
 
 
 # ---- learners on a loop -----------------------------------------------------------------------
