@@ -1526,6 +1526,25 @@ METHODS: list[dict[str, Any]] = [
             },
             {
                 "kind": "check",
+                "name": "a residual on a frozen ILC, less exploration",
+                "what": "the same two residual rows with --ppo-log-std-init -3, 2 seeds × 1 M "
+                "steps",
+                "chose": "the log-std of the 5-seed observer-loop run rl_residual_ilc_observer "
+                "(no default changed): both loops end below their ILC rows (0.070/0.073 against "
+                "0.094/0.094 mm, 0.099/0.095 against 0.117/0.130), the observer loop's command "
+                "within 0.05 above 50 Hz",
+                "command": "pneumatic-servo bench --task default --methods "
+                "ppo-residual@observer-pd,ppo-residual --ppo-residual@observer-pd.rl-base-ilc "
+                "noilc --ppo-residual.rl-base-ilc noilc --ppo-log-std-init -3 --ppo-steps "
+                "1000000 --trials 30 --seeds 2 --workers 2 --out benchmarks/figures --name "
+                "rl_residual_ilc_logstd3 --no-progress",
+                "command_source": _bench_argv("rl_residual_ilc_logstd3"),
+                "tasks": ["default"],
+                "tasks_source": _tasks_of("rl_residual_ilc_logstd3"),
+                "figures": _dev_check("rl_residual_ilc_logstd3", 6_198_560, "4 rows"),
+            },
+            {
+                "kind": "check",
                 "name": "a valve-safe residual: action low-pass and effort term",
                 "what": "the residual row's settings with --rl-action-tau 0.01 or 0.02, or "
                 "--rl-du-cost 0.02, 0.1 or 0.5: 2 seeds × 1 M steps each, beside force-pd",

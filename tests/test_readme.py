@@ -1498,6 +1498,39 @@ def test_the_residual_on_a_frozen_ilc_claims() -> None:
         assert all(c[-1][0] >= 1_000_000 for c in curves)
 
 
+def test_the_less_exploring_residual_on_a_frozen_ilc_claims() -> None:
+    check = json.loads((FIGURES_RL / "rl_residual_ilc_logstd3/results.json").read_text())
+    ref = json.loads((FIGURES_RL / "rl_residual_ilc/results.json").read_text())["runs"]
+    flat = " ".join(RL.between("rl_residual_ilc_logstd3").split())
+    assert check["meta"]["configs"]["ppo-residual"]["ppo_log_std_init"] == -3.0
+
+    def of(runs: list[dict], m: str) -> list[dict]:
+        return sorted((r for r in runs if r["method"] == m), key=lambda r: r["seed"])
+
+    def cells(rows: list[dict], key: str = "rms") -> str:
+        if key == "rms":
+            a, b = (f"{1e3 * r['rms_per_trial_m'][29]:.3f}" for r in rows)
+        else:
+            a, b = (f"{r['diagnostics']['u_rms_above_high']:.3f}" for r in rows)
+        return f"{a} and {b}"
+
+    for res, ilc in (
+        ("ppo-residual", "noilc@force-pd"),
+        ("ppo-residual@observer-pd", "noilc@observer-pd"),
+    ):
+        mine = of(check["runs"], res)
+        base = [r for r in of(ref, ilc) if r["seed"] in (0, 1)]
+        assert [r["seed"] for r in mine] == [0, 1]
+        assert f"{cells(mine)}" in flat and f"against {cells(base)}" in flat
+        for m, b in zip(mine, base, strict=True):  # "improves on the frozen ILC"
+            assert m["rms_per_trial_m"][29] < b["rms_per_trial_m"][29]
+        hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
+        assert cells(mine, "hf") in flat
+        assert (max(hf) <= 0.05) == (res == "ppo-residual@observer-pd")
+    ilc_hf = cells([r for r in of(ref, "noilc@force-pd") if r["seed"] < 2], "hf")
+    assert f"against the ILC row's {ilc_hf}" in flat
+
+
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
     from agents.bench.aggregate import diverged
     from benchmarks.readme import NOILC_LEARNERS, noilc_dev_figures
