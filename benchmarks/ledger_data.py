@@ -1545,6 +1545,23 @@ METHODS: list[dict[str, Any]] = [
             },
             {
                 "kind": "check",
+                "name": "a residual on a frozen ILC, less exploration, 5 seeds",
+                "what": "ppo-residual@observer-pd on a frozen noilc with --ppo-log-std-init -3, "
+                "5 seeds × 1 M steps, beside observer-pd and noilc@observer-pd",
+                "chose": "nothing: no default changed (rl_base_ilc stays none, the log-std as "
+                "searched); every seed within 0.10 mm and 0.05 above 50 Hz (docs/rl.md)",
+                "command": "pneumatic-servo bench --task default --methods "
+                "observer-pd,noilc@observer-pd,ppo-residual@observer-pd "
+                "--ppo-residual@observer-pd.rl-base-ilc noilc --ppo-log-std-init -3 --ppo-steps "
+                "1000000 --trials 30 --seeds 5 --workers 2 --out benchmarks/figures --name "
+                "rl_residual_ilc_observer --no-progress",
+                "command_source": _bench_argv("rl_residual_ilc_observer"),
+                "tasks": ["default"],
+                "tasks_source": _tasks_of("rl_residual_ilc_observer"),
+                "figures": _dev_check("rl_residual_ilc_observer", 10_920_000, "15 rows"),
+            },
+            {
+                "kind": "check",
                 "name": "a valve-safe residual: action low-pass and effort term",
                 "what": "the residual row's settings with --rl-action-tau 0.01 or 0.02, or "
                 "--rl-du-cost 0.02, 0.1 or 0.5: 2 seeds × 1 M steps each, beside force-pd",

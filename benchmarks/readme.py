@@ -139,6 +139,11 @@ RL_ROWS = (
         "rl_residual_ilc",
         "ppo-residual@observer-pd",
     ),
+    (
+        "residual PPO on the observer loop + frozen NOILC, log-std −3",
+        "rl_residual_ilc_observer",
+        "ppo-residual@observer-pd",
+    ),
 )
 #: the valve-safe residual's runs on the default task: (committed run, what it changes)
 VALVE_RUNS = (
@@ -171,6 +176,7 @@ RL_BASE = {
     # on a frozen ILC: judged against the ILC itself at trial 30, in the same run
     ("rl_residual_ilc", "ppo-residual"): "noilc@force-pd",
     ("rl_residual_ilc", "ppo-residual@observer-pd"): "noilc@observer-pd",
+    ("rl_residual_ilc_observer", "ppo-residual@observer-pd"): "noilc@observer-pd",
 }
 #: training budgets at which the RL rows' curves are read [env steps]
 RL_BUDGETS = (500_000, 1_000_000, 2_000_000, 4_000_000, 8_000_000, 16_000_000)

@@ -634,7 +634,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 14
+    assert len(rows) == 15
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -1529,6 +1529,39 @@ def test_the_less_exploring_residual_on_a_frozen_ilc_claims() -> None:
         assert (max(hf) <= 0.05) == (res == "ppo-residual@observer-pd")
     ilc_hf = cells([r for r in of(ref, "noilc@force-pd") if r["seed"] < 2], "hf")
     assert f"against the ILC row's {ilc_hf}" in flat
+
+
+def test_the_residual_on_a_frozen_ilc_five_seed_claims() -> None:
+    res = json.loads((FIGURES_RL / "rl_residual_ilc_observer/results.json").read_text())
+    force = json.loads((FIGURES_RL / "rl_residual_ilc/results.json").read_text())["runs"]
+    flat = " ".join(RL.between("rl_residual_ilc_observer").split())
+    assert res["meta"]["configs"]["ppo-residual@observer-pd"]["ppo_log_std_init"] == -3.0
+
+    def of(runs: list[dict], m: str) -> list[dict]:
+        return sorted((r for r in runs if r["method"] == m), key=lambda r: r["seed"])
+
+    mine, ilc = of(res["runs"], "ppo-residual@observer-pd"), of(res["runs"], "noilc@observer-pd")
+    v = [r["rms_per_trial_m"][29] for r in mine]
+    b = [r["rms_per_trial_m"][29] for r in ilc]
+    hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
+    assert len(v) == 5 and max(v) <= 1e-4 and max(hf) <= 0.05  # "every seed within"
+    listed = ", ".join(f"{1e3 * x:.3f}" for x in v[:4]) + f" and {1e3 * v[4]:.3f} mm"
+    assert listed in flat and f"(mean {1e3 * np.mean(v):.3f})" in flat
+    assert f"with {min(hf):.3f}–{max(hf):.3f} above 50 Hz" in flat
+    assert f"Seed 2 is {1e6 * (1e-4 - v[2]):.1f} µm under the line" in flat
+    assert f"{1e3 * np.mean(v):.3f} against {1e3 * np.mean(b):.3f} mm" in flat
+    lower = sum(x < y for x, y in zip(v, b, strict=True))
+    assert f"lower on {lower} of 5" in flat and v[2] > b[2]
+    assert f"on seed 2 it is at {1e3 * v[2]:.3f} against the ILC's {1e3 * b[2]:.3f}" in flat
+    nf = of(force, "noilc@force-pd")
+    nfm = np.mean([r["rms_per_trial_m"][29] for r in nf])
+    nfh = np.mean([r["diagnostics"]["u_rms_above_high"] for r in nf])
+    assert nfm < np.mean(v) and f"ends at {1e3 * nfm:.3f} mm (5 seeds" in flat
+    assert f"with {nfh:.3f} above 50 Hz" in flat
+    ih = np.mean([r["diagnostics"]["u_rms_above_high"] for r in ilc])
+    assert f"{np.mean(hf):.3f} above 50 Hz on the mean, against the observer ILC's {ih:.3f}" in flat
+    assert f"{mine[0]['tuning_steps'] / 1e6:.2f} M env steps per seed" in flat
+    assert f"against NOILC's {ilc[0]['tuning_steps'] / 1e6:.2f} M" in flat
 
 
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
