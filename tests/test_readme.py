@@ -1085,6 +1085,15 @@ def test_readme_status_claims() -> None:
     ppo = by["PPO, tuned"]
     assert min(ppo["rms30_m"]) > max(ppo["grid_rms30_m"])
     assert README.claim("plain PPO stays above the grid-tuned PID after 4 M steps")
+    frozen = by["residual PPO on the observer loop + frozen NOILC, log-std −3"]
+    assert max(frozen["rms30_m"]) <= 1e-4 and frozen["seeds"] == 5
+    runs = json.loads((FIGURES_RL / "rl_residual_ilc_observer/results.json").read_text())["runs"]
+    hf = [r["diagnostics"]["u_rms_above_high"] for r in runs if r["method"].startswith("ppo")]
+    assert len(hf) == 5 and max(hf) <= 0.05
+    assert README.claim(
+        "with less exploration, it ends within 0.10 mm and the valve's 0.05 on every seed "
+        f"({1e3 * np.mean(frozen['rms30_m']):.3f} mm"
+    )
     d = json.loads((ROOT / "benchmarks/figures/generalization/generalization.json").read_text())
     tests = list(d["outside"])
     ppo_t1 = {t: np.mean([np.mean(r["test"][t]) for r in d["ppo"]]) for t in tests}
