@@ -362,6 +362,11 @@ def _rows(name: str) -> list:
     return json.loads((ROOT / f"benchmarks/figures/{name}/results.json").read_text())["runs"]
 
 
+def _by_seed(runs: list[dict], method: str) -> list[dict]:
+    """The rows of ``method`` in ``runs``, in seed order."""
+    return sorted((r for r in runs if r["method"] == method), key=lambda r: r["seed"])
+
+
 def test_readme_force_suite_claims_match_the_dev_runs() -> None:
     new = _curves("force_dev") | _curves("tf_dev")
     worst, worst_task, diverged = _worst_force_ratio(new, _curves("suite"))
@@ -1476,9 +1481,6 @@ def test_the_residual_on_a_frozen_ilc_claims() -> None:
     runs = json.loads((FIGURES_RL / "rl_residual_ilc/results.json").read_text())["runs"]
     flat = " ".join(RL.between("rl_residual_ilc").split())
 
-    def of(m: str) -> list[dict]:
-        return sorted((r for r in runs if r["method"] == m), key=lambda r: r["seed"])
-
     def mm(x: float) -> str:
         return f"{1e3 * x:.3f}"
 
@@ -1486,7 +1488,7 @@ def test_the_residual_on_a_frozen_ilc_claims() -> None:
         ("ppo-residual", "noilc@force-pd"),
         ("ppo-residual@observer-pd", "noilc@observer-pd"),
     ):
-        mine, base = of(res), of(ilc)
+        mine, base = _by_seed(runs, res), _by_seed(runs, ilc)
         assert len(mine) == 5 and all(r["config"]["rl_base_ilc"] == "noilc" for r in mine)
         v = [r["rms_per_trial_m"][29] for r in mine]
         b = float(np.mean([r["rms_per_trial_m"][29] for r in base]))
@@ -1513,9 +1515,6 @@ def test_the_less_exploring_residual_on_a_frozen_ilc_claims() -> None:
     flat = " ".join(RL.between("rl_residual_ilc_logstd3").split())
     assert check["meta"]["configs"]["ppo-residual"]["ppo_log_std_init"] == -3.0
 
-    def of(runs: list[dict], m: str) -> list[dict]:
-        return sorted((r for r in runs if r["method"] == m), key=lambda r: r["seed"])
-
     def cells(rows: list[dict], key: str = "rms") -> str:
         if key == "rms":
             a, b = (f"{1e3 * r['rms_per_trial_m'][29]:.3f}" for r in rows)
@@ -1527,8 +1526,8 @@ def test_the_less_exploring_residual_on_a_frozen_ilc_claims() -> None:
         ("ppo-residual", "noilc@force-pd"),
         ("ppo-residual@observer-pd", "noilc@observer-pd"),
     ):
-        mine = of(check["runs"], res)
-        base = [r for r in of(ref, ilc) if r["seed"] in (0, 1)]
+        mine = _by_seed(check["runs"], res)
+        base = [r for r in _by_seed(ref, ilc) if r["seed"] in (0, 1)]
         assert [r["seed"] for r in mine] == [0, 1]
         assert f"{cells(mine)}" in flat and f"against {cells(base)}" in flat
         for m, b in zip(mine, base, strict=True):  # "improves on the frozen ILC"
@@ -1536,7 +1535,7 @@ def test_the_less_exploring_residual_on_a_frozen_ilc_claims() -> None:
         hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
         assert cells(mine, "hf") in flat
         assert (max(hf) <= 0.05) == (res == "ppo-residual@observer-pd")
-    ilc_hf = cells([r for r in of(ref, "noilc@force-pd") if r["seed"] < 2], "hf")
+    ilc_hf = cells([r for r in _by_seed(ref, "noilc@force-pd") if r["seed"] < 2], "hf")
     assert f"against the ILC row's {ilc_hf}" in flat
 
 
@@ -1546,10 +1545,8 @@ def test_the_residual_on_a_frozen_ilc_five_seed_claims() -> None:
     flat = " ".join(RL.between("rl_residual_ilc_observer").split())
     assert res["meta"]["configs"]["ppo-residual@observer-pd"]["ppo_log_std_init"] == -3.0
 
-    def of(runs: list[dict], m: str) -> list[dict]:
-        return sorted((r for r in runs if r["method"] == m), key=lambda r: r["seed"])
-
-    mine, ilc = of(res["runs"], "ppo-residual@observer-pd"), of(res["runs"], "noilc@observer-pd")
+    mine = _by_seed(res["runs"], "ppo-residual@observer-pd")
+    ilc = _by_seed(res["runs"], "noilc@observer-pd")
     v = [r["rms_per_trial_m"][29] for r in mine]
     b = [r["rms_per_trial_m"][29] for r in ilc]
     hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
@@ -1562,7 +1559,7 @@ def test_the_residual_on_a_frozen_ilc_five_seed_claims() -> None:
     lower = sum(x < y for x, y in zip(v, b, strict=True))
     assert f"lower on {lower} of 5" in flat and v[2] > b[2]
     assert f"on seed 2 it is at {1e3 * v[2]:.3f} against the ILC's {1e3 * b[2]:.3f}" in flat
-    nf = of(force, "noilc@force-pd")
+    nf = _by_seed(force, "noilc@force-pd")
     nfm = np.mean([r["rms_per_trial_m"][29] for r in nf])
     nfh = np.mean([r["diagnostics"]["u_rms_above_high"] for r in nf])
     assert nfm < np.mean(v) and f"ends at {1e3 * nfm:.3f} mm (5 seeds" in flat

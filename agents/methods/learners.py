@@ -308,9 +308,9 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
         )  # fmt: skip
         dc_gain, source = float(h.sum()), "identified"
         # the loop knows its model: check the identified one on it
-        if cfg.noilc_model == "checked" and h_model is not None and model_gain is not None:
-            if not 0.5 <= dc_gain / model_gain <= 2.0:
-                h, source = h_model, "loop model"  # stick-slip spoiled the identification
+        checked = cfg.noilc_model == "checked" and model_gain is not None
+        if checked and not 0.5 <= dc_gain / model_gain <= 2.0:  # type: ignore[operator]
+            h, source = h_model, "loop model"  # stick-slip spoiled the identification
     weights = np.array(cfg.noilc_weights, dtype=float)
     first = _first_trial(cfg, loop)
     common = {"cutoff": cfg.noilc_cutoff, "dt": task.dt, "decay": cfg.noilc_decay,
