@@ -902,6 +902,29 @@ METHODS: list[dict[str, Any]] = [
             _noilc_check("noilc_decay10", "k0 = 10", 2_268_720, ("decay", "10")),
             _noilc_check("noilc_force_cutoff10", "a 10 Hz cut-off", 1_128_240, ("cutoff", "10")),
             _noilc_check("noilc_force_cutoff40", "a 40 Hz cut-off", 1_128_240, ("cutoff", "40")),
+            {
+                "kind": "check",
+                "name": "a higher cut-off on the observer loop",
+                "what": "noilc@observer-pd with noilc_cutoff 40 or 80 Hz, 3 seeds × 30 trials, "
+                "to learn more of the reversals' repeatable error on the loop with the least "
+                "non-repeatable error of its own",
+                "chose": "nothing: the non-repeatable part rose to 0.109-0.165 mm over trials "
+                "26-30 (0.056 mm with the 20 Hz default) and trial 30 to 0.120-0.153 mm",
+                "command": "pneumatic-servo bench --task default --trials 30 --seeds 3 "
+                "--workers 1 --out benchmarks/figures --no-progress --methods noilc@observer-pd "
+                "--noilc@observer-pd.noilc-cutoff C --name noilc_observer_cutoffC",
+                "tasks": ["default"],
+                "figures": [
+                    rec(
+                        f"--noilc@observer-pd.noilc-cutoff {c}: 3 seeds",
+                        1_140_480,
+                        f"benchmarks/figures/noilc_observer_cutoff{c}/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    )
+                    for c in (40, 80)
+                ],
+            },
             *(
                 _noilc_check(run, label, steps, setting, NOILC_IDENTIFIED)
                 for run, label, steps, setting in (
@@ -1559,6 +1582,35 @@ METHODS: list[dict[str, Any]] = [
                 "tasks": ["default"],
                 "tasks_source": _tasks_of("rl_residual_ilc_observer"),
                 "figures": _dev_check("rl_residual_ilc_observer", 10_920_000, "15 rows"),
+            },
+            {
+                "kind": "sweep",
+                "name": "a valve-safe residual on a frozen ILC, force loop",
+                "what": "ppo-residual on a frozen noilc with --ppo-log-std-init -3 (0.070 and "
+                "0.073 mm with 0.062 and 0.058 above 50 Hz) and one of --rl-action-tau 0.005, "
+                "--rl-action-tau 0.01 or --rl-residual-scale 0.1: 2 seeds × 1 M steps each",
+                "chose": "--rl-residual-scale 0.1 for the 5-seed check below, by the rule set "
+                "before the runs: of the settings within 0.05 above 50 Hz on both seeds, the "
+                "lowest mean trial-30 RMS (0.081 mm, at 0.049; the filters 0.102 and 0.090 mm)",
+                "command": "pneumatic-servo bench --task default --methods ppo-residual "
+                "--ppo-residual.rl-base-ilc noilc OPTION --ppo-log-std-init -3 --ppo-steps "
+                "1000000 --trials 30 --seeds 2 --workers 2 --out benchmarks/figures --name RUN "
+                "--no-progress",
+                "tasks": ["default"],
+                "figures": [
+                    rec(
+                        f"{opt}: 2 seeds",
+                        3_095_200,
+                        f"benchmarks/figures/rl_residual_ilc_force_{run}/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    )
+                    for opt, run in (
+                        ("--ppo-residual.rl-action-tau 0.005", "tau5"),
+                        ("--ppo-residual.rl-action-tau 0.01", "tau10"),
+                        ("--ppo-residual.rl-residual-scale 0.1", "scale01"),
+                    )
+                ],
             },
             {
                 "kind": "check",

@@ -19,6 +19,11 @@ epochs, gSDE and network):
   tree, e.g. a checkout of an earlier commit, so a speed-up is measured against it in the
   same run; ``--baseline-label`` names it in the JSON.
 
+Every training also records ``update_s``, its wall time inside SB3's ``PPO.train`` (the
+epochs over the rollout buffer), so ``env_steps / update_s`` is the speed the training would
+have with a rollout that cost nothing: the ceiling of any faster rollout at the same settings.
+``--cases`` runs a subset of the cases.
+
 With ``--profile`` the first ``project-no-eval`` training also records the cProfile's top
 functions by own time, which says where a training step's time goes.
 
@@ -47,7 +52,15 @@ import cProfile, io, json, pstats, sys, time
 case, steps, seed, profile = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4] == "1"
 import torch
 torch.set_num_threads(1)
+import stable_baselines3
 from agents.rl.ppo import PPO_DEFAULTS, train_ppo
+update = [0.0]  # wall time inside PPO.train, the update, every case alike
+_train = stable_baselines3.PPO.train
+def _timed_train(self):
+    t = time.perf_counter()
+    _train(self)
+    update[0] += time.perf_counter() - t
+stable_baselines3.PPO.train = _timed_train
 prof = cProfile.Profile() if profile else None
 if case.startswith("project") or case == "baseline":
     every = 10**6 if case == "project-no-eval" else None
@@ -76,6 +89,7 @@ else:
     model.learn(total_timesteps=steps)
     out = {"env_steps": int(model.num_timesteps), "wall_s": time.perf_counter() - t0,
            "n_envs": n_envs, "n_steps": hp["n_steps"]}
+out["update_s"] = update[0]
 if prof:
     buf = io.StringIO()
     pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(25)
@@ -165,7 +179,8 @@ def run_case(
             this one).
 
     Returns:
-        ``env_steps``, ``wall_s`` [s], ``steps_per_s`` (and ``eval_steps``, ``profile``).
+        ``env_steps``, ``wall_s`` [s], ``update_s`` [s] (inside ``PPO.train``), ``steps_per_s``
+        (and ``eval_steps``, ``profile``).
 
     Raises:
         RuntimeError: the training failed.
@@ -195,6 +210,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--profile", action="store_true", help="profile the first project-no-eval training"
     )
+    ap.add_argument(
+        "--cases",
+        default=",".join(CASES),
+        help=f"comma-separated cases to run, of {', '.join(CASES)} (all)",
+    )
     ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
     ap.add_argument(
         "--baseline-src",
@@ -209,6 +229,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.steps < 2048 or args.repeats < 1:
         ap.error("--steps must be ≥ 2048 and --repeats ≥ 1")
+    chosen = [c.strip() for c in args.cases.split(",") if c.strip()]
+    unknown = sorted(set(chosen) - set(CASES))
+    if unknown or not chosen:
+        ap.error(f"--cases: unknown {unknown or 'empty list'}; choose from {', '.join(CASES)}")
     src = args.baseline_src
     if src is not None and not (src / "agents" / "rl" / "ppo.py").is_file():
         ap.error(
@@ -216,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
         )
     if args.out is not None and args.out.exists():
         ap.error(f"--out {args.out} exists: choose another file or remove it")
-    cases = (*CASES, BASELINE) if src is not None else CASES
+    cases = (*chosen, BASELINE) if src is not None else tuple(chosen)
     warm()
     if src is not None:
         warm(src.resolve())
@@ -229,17 +253,19 @@ def main(argv: list[str] | None = None) -> int:
             runs[case].append(r)
             print(f"{case} #{rep}: {r['steps_per_s']:.0f} env steps/s", flush=True)
     med = {c: statistics.median(float(r["steps_per_s"]) for r in rs) for c, rs in runs.items()}
-    print("| case | env steps/s (median) | against sb3-servo | against sb3-pendulum |")
+    ceil = {
+        c: statistics.median(float(r["env_steps"]) / float(r["update_s"]) for r in rs)
+        for c, rs in runs.items()
+    }
+    ref = cases[0]
+    print(f"| case | env steps/s (median) | against {ref} | update-only ceiling (median) |")
     print("|---|---:|---:|---:|")
     for c in cases:
-        print(
-            f"| {c} | {med[c]:.0f} | {med[c] / med['sb3-servo']:.2f} | "
-            f"{med[c] / med['sb3-pendulum']:.2f} |"
-        )
+        print(f"| {c} | {med[c]:.0f} | {med[c] / med[ref]:.2f} | {ceil[c]:.0f} |")
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         doc = {"argv": argv, "steps": args.steps, "repeats": args.repeats, "median": med,
-               "runs": runs}  # fmt: skip
+               "update_ceiling": ceil, "runs": runs}  # fmt: skip
         if src is not None:
             doc["baseline"] = args.baseline_label or "another source tree"
         write_json(args.out, doc)

@@ -218,6 +218,15 @@ def test_rl_throughput_refuses_a_budget_below_one_rollout(
     assert "--steps must be ≥ 2048" in capsys.readouterr().err
 
 
+def test_rl_throughput_refuses_an_unknown_case(capsys: pytest.CaptureFixture[str]) -> None:
+    from benchmarks.rl_throughput import main as throughput
+
+    with pytest.raises(SystemExit) as exc:
+        throughput(["--cases", "sb3-pendulum,sb3-cartpole"])
+    assert exc.value.code == 2
+    assert "--cases: unknown ['sb3-cartpole']" in capsys.readouterr().err
+
+
 def test_rl_throughput_refuses_a_foreign_baseline_tree_and_an_existing_out_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
