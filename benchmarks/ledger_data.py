@@ -1614,6 +1614,24 @@ METHODS: list[dict[str, Any]] = [
             },
             {
                 "kind": "check",
+                "name": "a valve-safe residual on a frozen ILC, force loop, 5 seeds",
+                "what": "ppo-residual on a frozen noilc with --ppo-log-std-init -3 and "
+                "--ppo-residual.rl-residual-scale 0.1, 5 seeds × 1 M steps, beside force-pd "
+                "and noilc@force-pd",
+                "chose": "nothing: no default changed; every seed within 0.10 mm and below the "
+                "ILC, two seeds 0.001 over 0.05 above 50 Hz (docs/rl.md)",
+                "command": "pneumatic-servo bench --task default --methods "
+                "force-pd,noilc@force-pd,ppo-residual --ppo-residual.rl-base-ilc noilc "
+                "--ppo-residual.rl-residual-scale 0.1 --ppo-log-std-init -3 --ppo-steps 1000000 "
+                "--trials 30 --seeds 5 --workers 2 --out benchmarks/figures --name "
+                "rl_residual_ilc_force --no-progress",
+                "command_source": _bench_argv("rl_residual_ilc_force"),
+                "tasks": ["default"],
+                "tasks_source": _tasks_of("rl_residual_ilc_force"),
+                "figures": _dev_check("rl_residual_ilc_force", 10_858_800, "15 rows"),
+            },
+            {
+                "kind": "check",
                 "name": "a valve-safe residual: action low-pass and effort term",
                 "what": "the residual row's settings with --rl-action-tau 0.01 or 0.02, or "
                 "--rl-du-cost 0.02, 0.1 or 0.5: 2 seeds × 1 M steps each, beside force-pd",

@@ -17,6 +17,7 @@ import contextlib
 import io
 import json
 import re
+import statistics
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -46,6 +47,7 @@ SOURCES = {
     "convergence": FIGURES / "convergence" / "convergence.json",
     "speed": FIGURES / "speed" / "speed.json",
     "rl_throughput": FIGURES / "speed" / "rl_throughput.json",
+    "rl_update_ceiling": FIGURES / "speed" / "rl_update_ceiling.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -144,6 +146,11 @@ RL_ROWS = (
         "rl_residual_ilc_observer",
         "ppo-residual@observer-pd",
     ),
+    (
+        "residual PPO on the force loop + frozen NOILC, log-std −3, range 0.1",
+        "rl_residual_ilc_force",
+        "ppo-residual",
+    ),
 )
 #: the valve-safe residual's runs on the default task: (committed run, what it changes)
 VALVE_RUNS = (
@@ -177,6 +184,7 @@ RL_BASE = {
     ("rl_residual_ilc", "ppo-residual"): "noilc@force-pd",
     ("rl_residual_ilc", "ppo-residual@observer-pd"): "noilc@observer-pd",
     ("rl_residual_ilc_observer", "ppo-residual@observer-pd"): "noilc@observer-pd",
+    ("rl_residual_ilc_force", "ppo-residual"): "noilc@force-pd",
 }
 #: training budgets at which the RL rows' curves are read [env steps]
 RL_BUDGETS = (500_000, 1_000_000, 2_000_000, 4_000_000, 8_000_000, 16_000_000)
@@ -1367,6 +1375,25 @@ def _rl_throughput() -> str:
     return "\n".join(lines)
 
 
+def _rl_update_ceiling() -> str:
+    res = _load("rl_update_ceiling")
+    med, ceil, pend = res["median"], res["update_ceiling"], res["median"]["sb3-pendulum"]
+    lines = [
+        "| case | what it trains | env steps/s, median | inside `PPO.train`, median [s] | "
+        "update's share of the wall time | update-only ceiling, median [env steps/s] | "
+        "ceiling against `sb3-pendulum` |",
+        "|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for case, rs in res["runs"].items():
+        upd = statistics.median(r["update_s"] for r in rs)
+        share = statistics.median(r["update_s"] / r["wall_s"] for r in rs)
+        lines.append(
+            f"| `{case}` | {THROUGHPUT_CASES.get(case, '')} | {med[case]:.0f} | {upd:.2f} | "
+            f"{100 * share:.0f} % | {ceil[case]:.0f} | {ceil[case] / pend:.2f} |"
+        )
+    return "\n".join(lines)
+
+
 #: the training env steps the layout table reads the curves at
 LAYOUT_AT = (200_000, 600_000, 1_000_000)
 
@@ -1410,6 +1437,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "convergence": _convergence,
     "speed": _speed,
     "rl_throughput": _rl_throughput,
+    "rl_update_ceiling": _rl_update_ceiling,
     "ppo_layout": _ppo_layout,
     "rl_valve": _rl_valve,
     "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),

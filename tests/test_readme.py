@@ -639,7 +639,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 15
+    assert len(rows) == 16
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -1074,8 +1074,9 @@ def test_readme_status_claims() -> None:
     nf = observer_figures("noilc_force", ("noilc@force-pd",))["noilc@force-pd"]
     assert max(nf["t10"]) <= 1e-4
     assert README.claim(
-        f"is the lowest row on the default task ({1e3 * float(np.mean(low['rms_m'])):.3f} mm at "
-        "trial 30, every seed within 0.10 mm at trial 10) but fails on the held-out trapezoid"
+        "is the headline table's lowest row on the default task "
+        f"({1e3 * float(np.mean(low['rms_m'])):.3f} mm at trial 30, every seed within 0.10 mm "
+        "at trial 10) but fails on the held-out trapezoid"
     )
     tr = noilc_dev_figures("test")["shape-trapezoid"]
     assert tr["noilc@force-pd"] > 2 * tr["force"]  # "fails"
@@ -1098,6 +1099,18 @@ def test_readme_status_claims() -> None:
     assert README.claim(
         "with less exploration, it ends within 0.10 mm and the valve's 0.05 on every seed "
         f"({1e3 * np.mean(frozen['rms30_m']):.3f} mm"
+    )
+    force = by["residual PPO on the force loop + frozen NOILC, log-std −3, range 0.1"]
+    runs = json.loads((FIGURES_RL / "rl_residual_ilc_force/results.json").read_text())["runs"]
+    hf = [r["diagnostics"]["u_rms_above_high"] for r in _by_seed(runs, "ppo-residual")]
+    ilc = [r["rms_per_trial_m"][29] for r in _by_seed(runs, "noilc@force-pd")]
+    assert np.mean(force["rms30_m"]) < np.mean(frozen["rms30_m"])  # "lower still"
+    assert all(x < y for x, y in zip(force["rms30_m"], ilc, strict=True))
+    over = [h for h in hf if h > 0.05]
+    assert len(hf) == 5 and len(over) == 2 and f"{max(over) - 0.05:.3f}" == "0.001"
+    assert README.claim(
+        f"lower still ({1e3 * np.mean(force['rms30_m']):.3f} mm, below that ILC on every seed) "
+        "but 0.001 over the 0.05 on two of five seeds"
     )
     d = json.loads((ROOT / "benchmarks/figures/generalization/generalization.json").read_text())
     tests = list(d["outside"])
@@ -1570,6 +1583,75 @@ def test_the_residual_on_a_frozen_ilc_five_seed_claims() -> None:
     assert f"against NOILC's {ilc[0]['tuning_steps'] / 1e6:.2f} M" in flat
 
 
+def test_the_valve_safe_residual_on_the_force_loops_frozen_ilc_claims() -> None:
+    from agents.rl.configs import PPOResidualConfig
+    from benchmarks.readme import suite_oracles
+
+    text = RL.flat
+    flat = " ".join(RL.between("rl_residual_ilc_force").split())
+    # the design runs and the rule set before them: within 0.05 on both seeds, lowest mean
+    design = {}
+    for name, opt in (("tau5", "rl_action_tau"), ("tau10", "rl_action_tau"),
+                      ("scale01", "rl_residual_scale")):  # fmt: skip
+        res = json.loads((FIGURES_RL / f"rl_residual_ilc_force_{name}/results.json").read_text())
+        cfg = res["meta"]["configs"]["ppo-residual"]
+        assert cfg["ppo_log_std_init"] == -3.0 and cfg["rl_base_ilc"] == "noilc"
+        assert cfg[opt] != getattr(PPOResidualConfig(), opt)  # the setting changed
+        rows = _by_seed(res["runs"], "ppo-residual")
+        assert [r["seed"] for r in rows] == [0, 1]
+        design[name] = (
+            np.mean([r["rms_per_trial_m"][29] for r in rows]),
+            [r["diagnostics"]["u_rms_above_high"] for r in rows],
+        )
+    hf = [h for _, hs in design.values() for h in hs]
+    assert max(hf) <= 0.05 and f"within 0.05 ({min(hf):.3f}–{max(hf):.3f})" in text
+    chosen = min((m, n) for n, (m, hs) in design.items() if max(hs) <= 0.05)[1]
+    assert chosen == "scale01"  # "so the range 0.1 ran on 5 seeds"
+    m = {n: f"{1e3 * v[0]:.3f}" for n, v in design.items()}
+    assert f"at {m['tau5']} mm (5 ms), {m['tau10']} mm (10 ms) and {m['scale01']} mm (range" in text
+
+    res = json.loads((FIGURES_RL / "rl_residual_ilc_force/results.json").read_text())
+    cfg = res["meta"]["configs"]["ppo-residual"]
+    assert cfg["rl_residual_scale"] == 0.1 and cfg["ppo_log_std_init"] == -3.0
+    mine = _by_seed(res["runs"], "ppo-residual")
+    ilc = _by_seed(res["runs"], "noilc@force-pd")
+    v = [r["rms_per_trial_m"][29] for r in mine]
+    b = [r["rms_per_trial_m"][29] for r in ilc]
+    assert len(v) == 5 and max(v) <= 1e-4 and all(x < y for x, y in zip(v, b, strict=True))
+
+    def listed(xs: list[float], scale: float = 1e3) -> str:
+        return ", ".join(f"{scale * x:.3f}" for x in xs[:4]) + f" and {scale * xs[4]:.3f}"
+
+    assert f"{listed(v)} mm at trial 30 (mean {1e3 * np.mean(v):.3f})" in flat
+    assert f"`noilc@force-pd`'s {listed(b)} (mean {1e3 * np.mean(b):.3f})" in flat
+    from benchmarks.readme import rl_rows
+
+    means = {r["label"]: np.mean(r["rms30_m"]) for r in rl_rows()}
+    label = "residual PPO on the force loop + frozen NOILC, log-std −3, range 0.1"
+    assert means[label] == min(means.values())  # "the lowest mean of the table"
+    oracle = suite_oracles()[("default", "force")]
+    assert np.mean(v) < oracle and f"noise-aware oracle ({1e3 * oracle:.3f} mm)" in flat
+    hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
+    assert f"{listed(hf, 1)} above 50 Hz" in flat
+    over = [r["seed"] for r, h in zip(mine, hf, strict=True) if h > 0.05]
+    assert over == [2, 4] and max(hf) - 0.05 < 0.002  # "by about a thousandth"
+    ih = [r["diagnostics"]["u_rms_above_high"] for r in ilc]
+    assert f"the ILC row is at {min(ih):.3f}–{max(ih):.3f}" in flat
+
+    def span(rows: list[dict], key: str) -> str:
+        xs = [1e3 * r["diagnostics"][key] for r in rows]
+        return f"{min(xs):.3f}–{max(xs):.3f}"
+
+    assert f"last 5 trials is {span(mine, 'nonrepeatable_rms_m')} mm, against " in flat
+    assert f"against {span(ilc, 'nonrepeatable_rms_m')} for the ILC row" in flat
+    rep = (
+        f"repeatable part {span(mine, 'repeatable_rms_m')} against {span(ilc, 'repeatable_rms_m')}"
+    )
+    assert rep in flat
+    assert f"{mine[0]['tuning_steps'] / 1e6:.2f} M env steps per seed" in flat
+    assert f"against NOILC's {ilc[0]['tuning_steps'] / 1e6:.2f} M" in flat
+
+
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
     from agents.bench.aggregate import diverged
     from benchmarks.readme import NOILC_LEARNERS, noilc_dev_figures
@@ -1996,6 +2078,42 @@ def test_observer_suite_oracle_claims_match_the_runs(split: str) -> None:
     d = ("default", "observer-pd"), ("default", "force")
     assert o[d[0]] > o[d[1]]
     assert f"it is not ({1e3 * o[d[0]]:.3f} against {1e3 * o[d[1]]:.3f} mm)" in flat
+
+
+def test_rl_update_ceiling_claims_match_the_run() -> None:
+    import statistics
+
+    res = json.loads((ROOT / "benchmarks/figures/speed/rl_update_ceiling.json").read_text())
+    assert res["argv"][:6] == [
+        "--steps",
+        "163840",
+        "--repeats",
+        "3",
+        "--cases",
+        "sb3-pendulum,project",
+    ]
+    med, ceil = res["median"], res["update_ceiling"]
+    flat = " ".join(RL.between("rl_update_ceiling").split())
+    pend, proj = med["sb3-pendulum"], med["project"]
+
+    def m(case: str, key: str) -> float:
+        return statistics.median(r[key] for r in res["runs"][case])
+
+    assert ceil["project"] / pend < 2  # "out of reach"
+    assert f"would run at {ceil['project']:.0f} env steps/s, {ceil['project'] / pend:.2f}×" in flat
+    assert f"in the same run ({pend:.0f})" in flat
+    share = statistics.median(r["update_s"] / r["wall_s"] for r in res["runs"]["project"])
+    assert f"takes {m('project', 'update_s'):.2f} s of the 163,840 steps' " in flat
+    assert f"{m('project', 'wall_s'):.2f} s ({100 * share:.0f} %, medians)" in flat
+    assert f"trains at {proj:.0f} env steps/s, {proj / pend:.2f}× plain SB3" in flat
+    table = json.loads((ROOT / "benchmarks/figures/speed/rl_throughput.json").read_text())
+    tp = table["median"]["sb3-pendulum"]
+    assert pend < tp and f"(plain SB3 at {pend:.0f} against {tp:.0f} there)" in flat
+    assert m("project", "update_s") > m("sb3-pendulum", "update_s")
+    assert (
+        f"{m('project', 'update_s'):.2f} against {m('sb3-pendulum', 'update_s'):.2f} s (medians)"
+        in flat
+    )
 
 
 def test_rl_throughput_claims_match_the_run() -> None:
