@@ -1810,6 +1810,42 @@ METHODS: list[dict[str, Any]] = [
         ],
     },
     {
+        "method": "ppo-residual-ilc",
+        "budgets": [
+            {
+                "row": "ppo-residual-ilc@observer-pd (rl_residual_ilc_observer, seed 0)",
+                "steps": 1_431_680,
+                "note": "not a default row (no quick-run figure): its settings' run on the "
+                "default task, made as ppo-residual@observer-pd with --rl-base-ilc noilc "
+                "--ppo-log-std-init -3 --ppo-steps 1000000 before the row was named (the same "
+                "configuration, checked by tests/test_registry.py): its training, evaluation "
+                "trials, the observer loop's tuning and NOILC's tuning and 30 trials",
+                "sources": [
+                    {
+                        "file": "benchmarks/figures/rl_residual_ilc_observer/results.json",
+                        "path": "runs[method=ppo-residual@observer-pd,task=default,seed=0]"
+                        ".tuning_steps",
+                        "agg": "one",
+                    }
+                ],
+            },
+        ],
+        "defaults": [
+            ("the hyperparameters and policy IO", "ppo-residual's search (above); not searched"),
+            (
+                "rl_base_ilc noilc, log-std -3, 1 M steps",
+                "ppo-residual's runs above: 'a residual on a frozen ILC', 'less exploration' "
+                "(seeds 0 and 1) and its 5-seed check",
+            ),
+            (
+                "the observer loop as the default loop",
+                "the loop on which every seed met 0.10 mm and 0.05 above 50 Hz in that check; "
+                "on the force loop the row is more accurate and above 0.05 (docs/rl.md)",
+            ),
+        ],
+        "runs": [],
+    },
+    {
         "method": "sac",
         "budgets": [
             {

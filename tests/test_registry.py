@@ -48,6 +48,7 @@ SMALL = {
     "ppo_rollout": 256,
     "ppo_batch": 256,
     "ppo_search_steps": 777,
+    "rl_base_ilc_trials": 2,
     "sac_steps": 1024,
     "sac_envs": 2,
     "sac_learning_starts": 256,
@@ -180,6 +181,31 @@ def test_a_method_that_learns_in_one_unit_is_refused_on_a_loop_in_another() -> N
     finally:
         registry._METHODS.pop("x-valve-only")
         registry._NAMED.pop("x-valve-only")
+
+
+def test_the_named_frozen_ilc_residual_is_the_committed_runs_configuration() -> None:
+    """``ppo-residual-ilc@observer-pd`` is exactly the configuration the 5-seed run measured as
+    ``ppo-residual@observer-pd`` with the base and log-std flags (docs/rl.md), and it refuses to
+    run without its ILC."""
+    import json
+    from pathlib import Path
+
+    res = Path(__file__).resolve().parents[1] / "benchmarks/figures/rl_residual_ilc_observer"
+    runs = json.loads((res / "results.json").read_text())["runs"]
+    measured = next(r for r in runs if r["method"] == "ppo-residual@observer-pd")["config"]
+    row = methods.get("ppo-residual-ilc")
+    assert row.canonical == "ppo-residual-ilc@observer-pd"
+
+    def data(cfg: dict) -> dict:
+        return {k: tuple(v) if isinstance(v, list) else v for k, v in cfg.items()}
+
+    mine = data(row.config().to_dict())
+    assert mine == data(measured)
+    plain = data(methods.get("ppo-residual@observer-pd").config().to_dict())
+    changed = {k for k in mine if mine[k] != plain[k]}
+    assert changed == {"rl_base_ilc", "ppo_log_std_init", "ppo_steps"}
+    with pytest.raises(ValueError, match="rl_base_ilc='none' leaves ppo-residual-ilc"):
+        row.config(rl_base_ilc="none")
 
 
 def test_a_row_refuses_another_rows_configuration() -> None:

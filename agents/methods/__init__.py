@@ -48,6 +48,7 @@ from agents.rl.configs import (
     PPOConfig,
     PPOLagrangianConfig,
     PPOResidualConfig,
+    PPOResidualILCConfig,
     SACConfig,
     SACResidualConfig,
     TD3Config,
@@ -226,6 +227,19 @@ register_method(
     family="rl",
     default=True,
     cost=110.0,
+)
+register_method(
+    "ppo-residual-ilc",
+    summary="PPO residual on a loop plus an ILC's feedforward, learned on it and frozen "
+    "(NOILC by default; rl extra)",
+    config_cls=PPOResidualILCConfig,
+    build=learners.ppo_residual,
+    check=learners.check_rl,
+    learns=False,
+    takes_loop=True,
+    default_loop="observer-pd",
+    family="rl",
+    cost=120.0,
 )
 register_method(
     "sac",

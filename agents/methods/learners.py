@@ -574,6 +574,37 @@ def td3_residual(ctx: Context, cfg: TD3Config, loop: Loop) -> Built:
     return _residual(ctx, cfg, loop, "TD3")
 
 
+class _AnyBatch:
+    """A loop's feedback law or inner loop (``make(B)``: for B plants) for whatever batch each
+    trial has: remade when the batch changes. A residual's base runs the training's plants
+    together and then the evaluation's one, and some laws (the fuzzy PD's per-plant rules) are
+    built for a fixed number of plants.
+
+    Args:
+        make: ``make(B)`` the law (or inner loop) for B plants.
+    """
+
+    def __init__(self, make: Any) -> None:
+        self._make, self._batch = make, 1
+        self._law = make(1)
+        #: a law that reads the step's measurements is called with them (MeasuringFeedback)
+        self.reads_info = bool(getattr(self._law, "reads_info", False))
+
+    def reset(self, batch: int) -> None:
+        """Clear the law's memory before a trial of ``batch`` plants, remaking it for a new
+        batch size.
+
+        Args:
+            batch: the number of plants B.
+        """
+        if batch != self._batch:
+            self._law, self._batch = self._make(batch), batch
+        self._law.reset(batch)
+
+    def __call__(self, *args: Any) -> Any:
+        return self._law(*args)
+
+
 def _frozen_ilc_base(ctx: Context, cfg: Any, loop: Loop) -> tuple[FixedFeedforward, dict]:
     """The loop plus the feedforward its ILC ``cfg.rl_base_ilc`` learns in
     ``cfg.rl_base_ilc_trials`` trials from trial 1, then frozen; the ILC's tuning and trials
@@ -585,7 +616,12 @@ def _frozen_ilc_base(ctx: Context, cfg: Any, loop: Loop) -> tuple[FixedFeedforwa
     n = int(cfg.rl_base_ilc_trials)
     hist = rollout(ctx.rig, built.agent, n, batch=1, seed=ctx.seed)
     u_l = np.asarray(built.agent.u_l, dtype=float)[0]  # the profile after its n trials
-    base = FixedFeedforward(loop.feedback(1), u_l, actuator=_actuator(loop, 1), u_max=loop.u_max)
+    base = FixedFeedforward(
+        _AnyBatch(loop.feedback),
+        u_l,
+        actuator=None if loop.actuator is None else _AnyBatch(loop.actuator),
+        u_max=loop.u_max,
+    )
     base.name = f"{loop.label} + frozen {cfg.rl_base_ilc}"
     info = {
         "base_ilc": cfg.rl_base_ilc,

@@ -15,6 +15,7 @@ __all__ = [
     "PPOConfig",
     "PPOLagrangianConfig",
     "PPOResidualConfig",
+    "PPOResidualILCConfig",
     "RLIOConfig",
     "SACConfig",
     "SACResidualConfig",
@@ -426,6 +427,51 @@ class PPOResidualConfig(PPOConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         _in_phase(self, "the residual's base restarts all its plants at once")
+
+
+@dataclass(frozen=True)
+class PPOResidualILCConfig(PPOResidualConfig):
+    """``ppo-residual-ilc``: ``ppo-residual`` on the loop plus the feedforward that the loop's
+    NOILC learns in 30 trials and then keeps frozen, with less exploration; the default loop is
+    the observer loop (``ppo-residual-ilc@observer-pd``). The NOILC's tuning and trials are
+    counted in the row's budget, as ``ppo-residual``'s loop is.
+
+    The settings are ``ppo-residual``'s searched ones with two changes, both made on the default
+    task (a dev task; docs/rl.md, docs/ledger.md): the base (``rl_base_ilc``), and the initial
+    log-std −3 (a standard deviation of 0.05 of the action range, against the searched 0.54).
+    With the searched log-std the training moved the policy away from the converged ILC and the
+    row ended above it on both newton loops (0.129 and 0.173 mm against 0.088 and 0.104, 5 seeds);
+    at −3 it improved on it on seeds 0 and 1. On 5 seeds on the observer loop every seed ended
+    within 0.10 mm and 0.05 RMS of command above 50 Hz (mean 0.091 mm, seeds 2–4 fresh).
+
+    The fields are :class:`PPOResidualConfig`'s; these defaults differ:
+
+    Attributes:
+        rl_base_ilc: the ILC frozen into the base, ``"noilc"`` or ``"q-ilc"``; default
+            ``"noilc"`` (``"none"`` is ``ppo-residual``'s and is refused here).
+        ppo_log_std_init: the initial log-std of the policy's Gaussian, in [-20, 2]; default -3.
+        ppo_steps: training env steps per seed, ≥ 1; default 1 M, the budget it was measured
+            at.
+
+    Raises:
+        ValueError: ``rl_base_ilc`` is ``"none"``.
+    """
+
+    rl_base_ilc: str = setting(
+        "noilc",
+        "residual policies: the ILC whose learned feedforward, frozen, joins the base loop",
+        choices=("none", "noilc", "q-ilc"),
+    )
+    ppo_log_std_init: float = setting(-3.0, "PPO initial log-std of the policy", low=-20, high=2)
+    ppo_steps: int = setting(1_000_000, "PPO training env steps per seed", low=1)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.rl_base_ilc == "none":
+            raise ValueError(
+                "rl_base_ilc='none' leaves ppo-residual-ilc without its ILC: use ppo-residual, "
+                "or choose noilc or q-ilc"
+            )
 
 
 @dataclass(frozen=True)
