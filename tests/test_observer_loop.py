@@ -256,3 +256,24 @@ def test_the_bandwidths_follow_the_valve_lag() -> None:
     wn, wf = adapted_bandwidths(slow, 1e-3, wn=60.0, wf=350.0, tau_f=1e-3)
     assert wn == pytest.approx(20.0) and wf == pytest.approx(350.0 / 3)
     assert adapted_bandwidths(MODEL, 1e-3, wn=60.0, wf=350.0, tau_f=1e-3) == (60.0, 350.0)
+
+
+def test_the_force_loop_adapts_to_the_valve_lag_only_when_asked() -> None:
+    """``force_adapt`` scales the force loop's bandwidths to the identified lag, as the observer
+    loop does; without it the loop keeps its design (its committed figures)."""
+    from agents.controllers.configs import ForceLoopConfig
+    from agents.methods.loops import build_force_loop
+
+    task = suite.get("valve-lag-8ms").tune_on
+    plain = build_force_loop(task, ForceLoopConfig(), 0)
+    cfg = ForceLoopConfig(force_adapt=True)
+    adapted = build_force_loop(task, cfg, 0)
+    assert "bandwidths" not in plain.info
+    model = adapted.tuned["model"]
+    assert model.valve_lag > LAG_REF  # the slow valve is seen
+    want = adapted_bandwidths(model, task.dt, wn=cfg.force_wn, wf=cfg.force_wf, tau_f=0.0)
+    assert adapted.info["bandwidths"] == {"wn": want[0], "wf": want[1]}
+    assert want[0] < 0.5 * cfg.force_wn
+    assert adapted.info["loop"] == plain.info["loop"]  # the settings as given
+    # the loop's own model (NOILC's on this loop) follows the bandwidths it runs at
+    assert not np.allclose(adapted.response(200), plain.response(200))

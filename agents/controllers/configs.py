@@ -174,6 +174,9 @@ class ForceLoopConfig(ForceInnerConfig):
         force_wn: outer position-loop bandwidth ω_n [rad/s], > 0.
         force_zeta: outer position-loop damping ζ [-], in (0, 5].
         force_tau_v: time constant of the outer loop's derivative filter [s], in [0, 0.1].
+        force_adapt: scale ω_n and ω_f to the valve lag identified from the rig, as the
+            observer loop does (:func:`agents.controllers.observer_loop.adapted_bandwidths`);
+            off by default (the committed force-loop figures are without it).
 
     The inner loop's settings are :class:`ForceInnerConfig`'s.
     """
@@ -187,6 +190,7 @@ class ForceLoopConfig(ForceInnerConfig):
     force_tau_v: float = setting(
         6.0e-3, "outer loop's derivative filter", unit="s", low=0.0, high=0.1
     )
+    force_adapt: bool = setting(False, "scale both bandwidths to the identified valve lag")
 
     def loop_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of :func:`agents.controllers.force_loop.force_loop`."""

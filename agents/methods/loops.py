@@ -268,16 +268,15 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
     task = as_rig(rig)
     model, _ = force_model_for(task, cfg, seed)
     kw = cfg.loop_kwargs()
+    info: dict[str, Any] = {"model": model.to_dict(), "loop": dict(kw), "model_based": True}
+    if cfg.force_adapt:
+        kw["wn"], kw["wf"] = adapted_bandwidths(
+            model, task.dt, wn=kw["wn"], wf=kw["wf"], tau_f=kw["tau_f"]
+        )
+        info["bandwidths"] = {"wn": kw["wn"], "wf": kw["wf"]}
     outer, inner = force_loop(task, model, **kw)
     return _newton_loop(
-        "force-pd",
-        "force loop",
-        task,
-        outer,
-        inner,
-        {"model": model.to_dict(), "loop": kw, "model_based": True},
-        model,
-        (kw["wn"], kw["zeta"], kw["wf"]),
+        "force-pd", "force loop", task, outer, inner, info, model, (kw["wn"], kw["zeta"], kw["wf"])
     )
 
 
