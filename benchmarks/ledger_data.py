@@ -651,6 +651,22 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("force_dev", BEFORE_RIG_RERUN),
                 "figures": _dev_check("force_dev", 51_723_360, "117 rows", commit=BEFORE_RIG_RERUN),
             },
+            {
+                "kind": "check",
+                "name": "the valve-lag adaptation on the slow valve",
+                "what": "force-pd, q-ilc-force, noilc@force-pd and wilc-tf with --force-adapt "
+                "on, on valve-lag-8ms, 3 seeds × 30 trials",
+                "chose": "nothing (force_adapt stays off): the command fell from 0.28 to 0.03 "
+                "above 50 Hz and the learners' error about threefold (docs/observer.md)",
+                "command": "pneumatic-servo bench --task valve-lag-8ms --methods "
+                "force-pd,q-ilc-force,noilc@force-pd,wilc-tf --force-adapt on --trials 30 "
+                "--seeds 3 --workers 2 --out benchmarks/figures --name force_adapt_valve8 "
+                "--no-progress",
+                "command_source": _bench_argv("force_adapt_valve8"),
+                "tasks": ["valve-lag-8ms"],
+                "tasks_source": _tasks_of("force_adapt_valve8"),
+                "figures": _dev_check("force_adapt_valve8", 4_080_960, "12 rows"),
+            },
         ],
     },
     {

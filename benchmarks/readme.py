@@ -48,6 +48,7 @@ SOURCES = {
     "speed": FIGURES / "speed" / "speed.json",
     "rl_throughput": FIGURES / "speed" / "rl_throughput.json",
     "rl_update_ceiling": FIGURES / "speed" / "rl_update_ceiling.json",
+    "force_adapt": FIGURES / "force_adapt_valve8" / "results.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -1375,6 +1376,54 @@ def _rl_throughput() -> str:
     return "\n".join(lines)
 
 
+#: the force loop's learners on ``valve-lag-8ms`` with ``--force-adapt on`` and the committed
+#: runs of the same rows without it: (row, run without)
+FORCE_ADAPT_ROWS = (
+    ("force-pd", "families_dev"),
+    ("q-ilc-force", "families_dev"),
+    ("noilc@force-pd", "noilc_dev_loop_model"),
+    ("wilc-tf", "families_dev"),
+)
+
+
+def force_adapt_figures(task: str = "valve-lag-8ms") -> dict[str, dict[str, Any]]:
+    """Per row of :data:`FORCE_ADAPT_ROWS`: trial-30 RMS per seed [m] and the worst seed's
+    command RMS above 50 Hz, ``without`` and ``with`` the force loop's valve-lag adaptation."""
+
+    def of(run: str, row: str) -> dict[str, Any]:
+        res = _load_path(FIGURES / run / "results.json")
+        rs = sorted(
+            (r for r in res["runs"] if r["method"] == row and r["task"] == task),
+            key=lambda r: r["seed"],
+        )
+        return {
+            "rms30_m": [r["rms_per_trial_m"][29] for r in rs],
+            "hf": max(r["diagnostics"]["u_rms_above_high"] for r in rs),
+        }
+
+    return {
+        row: {"without": of(run, row), "with": of("force_adapt_valve8", row)}
+        for row, run in FORCE_ADAPT_ROWS
+    }
+
+
+def _force_adapt() -> str:
+    f = force_adapt_figures()
+    lines = [
+        "| row | trial 30 without, mean [mm] | trial 30 with `--force-adapt on`, per seed "
+        "[mm] | with, mean [mm] | command above 50 Hz without / with, worst seed |",
+        "|---|---:|---|---:|---:|",
+    ]
+    for row, v in f.items():
+        w, a = v["without"], v["with"]
+        each = ", ".join(f"{1e3 * x:.3f}" for x in a["rms30_m"])
+        lines.append(
+            f"| {row} | {1e3 * np.mean(w['rms30_m']):.3f} | {each} | "
+            f"{1e3 * np.mean(a['rms30_m']):.3f} | {w['hf']:.3f} / {a['hf']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
 def _rl_update_ceiling() -> str:
     res = _load("rl_update_ceiling")
     med, ceil, pend = res["median"], res["update_ceiling"], res["median"]["sb3-pendulum"]
@@ -1438,6 +1487,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "speed": _speed,
     "rl_throughput": _rl_throughput,
     "rl_update_ceiling": _rl_update_ceiling,
+    "force_adapt": _force_adapt,
     "ppo_layout": _ppo_layout,
     "rl_valve": _rl_valve,
     "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),

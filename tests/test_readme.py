@@ -1652,6 +1652,49 @@ def test_the_valve_safe_residual_on_the_force_loops_frozen_ilc_claims() -> None:
     assert f"against NOILC's {ilc[0]['tuning_steps'] / 1e6:.2f} M" in flat
 
 
+def test_the_force_loops_valve_lag_adaptation_claims() -> None:
+    from benchmarks.readme import force_adapt_figures
+
+    f = force_adapt_figures()
+    flat = " ".join(OBSERVER.between("force_adapt").split())
+    res = json.loads((ROOT / "benchmarks/figures/force_adapt_valve8/results.json").read_text())
+    assert all(c["force_adapt"] for c in res["meta"]["configs"].values())
+    without = [v["without"]["hf"] for v in f.values()]
+    adapted = [v["with"]["hf"] for v in f.values()]
+    assert max(adapted) <= 0.05 < min(without)
+    assert f"falls from {min(without):.3f}–{max(without):.3f} to " in flat
+    assert f"to {min(adapted):.3f}–{max(adapted):.3f} on every" in flat
+    bw = next(r for r in res["runs"] if r["seed"] == 0)["info"]["bandwidths"]
+    assert f"to {bw['wn']:.1f} and {bw['wf']:.1f} rad/s" in flat
+
+    def mm(row: str, side: str) -> str:
+        return f"{1e3 * np.mean(f[row][side]['rms30_m']):.3f}"
+
+    for row in ("q-ilc-force", "noilc@force-pd", "wilc-tf"):
+        assert f"`{row}` from {mm(row, 'without')} to {mm(row, 'with')}" in flat
+        ratio = np.mean(f[row]["without"]["rms30_m"]) / np.mean(f[row]["with"]["rms30_m"])
+        assert 2.5 < ratio < 4  # "about threefold"
+    assert f"alone gains nothing ({mm('force-pd', 'without')} against {mm('force-pd', 'with')}" in (
+        flat
+    )
+    best = min(("q-ilc-force", "noilc@force-pd", "wilc-tf"), key=lambda r: mm(r, "with"))
+    assert best == "wilc-tf"
+    zn = [
+        r for r in _rows("families_dev") if r["method"] == "zn-pid" and r["task"] == "valve-lag-8ms"
+    ]
+    zn_m = float(np.mean([r["rms_per_trial_m"][29] for r in zn]))
+    b = np.mean(f[best]["with"]["rms30_m"])
+    assert b / zn_m > 0.1 and f"at {b / zn_m:.3f} of ZN-PID's {1e3 * zn_m:.3f}" in flat
+    obs = [r for r in _rows("families_dev") if r["method"] == "wilc-tf@observer-pd"
+           and r["task"] == "valve-lag-8ms"]  # fmt: skip
+    assert (
+        f"`wilc-tf@observer-pd` ({1e3 * np.mean([r['rms_per_trial_m'][29] for r in obs]):.3f})"
+        in flat
+    )
+    w = [1e3 * x for x in f["wilc-tf"]["with"]["rms30_m"]]
+    assert f"(`wilc-tf` {min(w):.3f}–{max(w):.3f} mm)" in flat
+
+
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
     from agents.bench.aggregate import diverged
     from benchmarks.readme import NOILC_LEARNERS, noilc_dev_figures
