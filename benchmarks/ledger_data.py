@@ -667,6 +667,22 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("force_adapt_valve8"),
                 "figures": _dev_check("force_adapt_valve8", 4_080_960, "12 rows"),
             },
+            {
+                "kind": "check",
+                "name": "the valve-lag adaptation on every dev task",
+                "what": "force-pd and noilc@force-pd with --force-adapt on, every dev task, "
+                "3 seeds × 30 trials, against noilc_dev_loop_model",
+                "chose": "nothing (force_adapt stays off): by the rule set before the run it "
+                "does not qualify, 12 of 14 repeatable tasks within 1.5x of the oracle "
+                "against 13 (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods force-pd,noilc@force-pd "
+                "--force-adapt on --trials 30 --seeds 3 --workers 2 --out benchmarks/figures "
+                "--name noilc_dev_force_adapt --no-progress",
+                "command_source": _bench_argv("noilc_dev_force_adapt"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev_force_adapt"),
+                "figures": _dev_check("noilc_dev_force_adapt", 22_459_680, "96 rows"),
+            },
         ],
     },
     {

@@ -49,6 +49,7 @@ SOURCES = {
     "rl_throughput": FIGURES / "speed" / "rl_throughput.json",
     "rl_update_ceiling": FIGURES / "speed" / "rl_update_ceiling.json",
     "force_adapt": FIGURES / "force_adapt_valve8" / "results.json",
+    "force_adapt_dev": FIGURES / "noilc_dev_force_adapt" / "results.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -1424,6 +1425,90 @@ def _force_adapt() -> str:
     return "\n".join(lines)
 
 
+#: the dev-suite runs of ``noilc@force-pd`` without and with the force loop's valve-lag
+#: adaptation: (committed run, label)
+FORCE_ADAPT_DEV = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt", "with"))
+
+
+def force_adapt_dev_figures() -> dict[str, dict[str, Any]]:
+    """Per dev task, ``without`` and ``with`` the adaptation (:data:`FORCE_ADAPT_DEV`):
+    ``noilc@force-pd``'s trial-30 RMS (mean of 3 seeds) [m], its ratio to the force loop's
+    noise-aware oracle (None without one), its worst seed's command RMS above 50 Hz, its
+    diverged seeds; and the task's ``repeatable`` flag."""
+    from agents.bench.aggregate import diverged
+
+    oracles = suite_oracles()
+    out: dict[str, dict[str, Any]] = {}
+    for name, label in FORCE_ADAPT_DEV:
+        res = _load_path(FIGURES / name / "results.json")
+        meta = res["meta"]["tasks"]
+        for row in res["runs"]:
+            if row["method"] != "noilc@force-pd":
+                continue
+            t, c = row["task"], np.asarray(row["rms_per_trial_m"])
+            r = out.setdefault(t, {"repeatable": bool(meta[t]["repeatable"])})
+            d = r.setdefault(label, {"t30": [], "hf": 0.0, "diverged": []})
+            d["t30"].append(float(c[29]))
+            d["hf"] = max(d["hf"], float(row["diagnostics"]["u_rms_above_high"]))
+            if diverged(c):
+                d["diverged"].append(int(row["seed"]))
+    for t, r in out.items():
+        for label in ("without", "with"):
+            d = r[label]
+            d["t30"] = float(np.mean(d["t30"]))
+            o = oracles.get((t, "force"))
+            d["oracle_ratio"] = None if o is None else d["t30"] / o
+    order = list(suite.TASKS)
+    return dict(sorted(out.items(), key=lambda kv: order.index(kv[0])))
+
+
+def force_adapt_dev_summary() -> dict[str, dict[str, Any]]:
+    """Per side (``without``, ``with``): over the repeatable dev tasks, how many are within
+    1.5× of the force loop's oracle and the geometric-mean trial-30 RMS [m]; over every dev
+    task, how many have a worst-seed command above 0.05 above 50 Hz, and the diverged seeds."""
+    f = force_adapt_dev_figures()
+    rep = [t for t, r in f.items() if r["repeatable"]]
+    out = {}
+    for label in ("without", "with"):
+        ratios = [f[t][label]["oracle_ratio"] for t in rep]
+        out[label] = {
+            "within": sum(x is not None and x <= 1.5 for x in ratios),
+            "tasks": len(rep),
+            "geomean": float(np.exp(np.mean([np.log(f[t][label]["t30"]) for t in rep]))),
+            "above": sum(r[label]["hf"] > 0.05 for r in f.values()),
+            "diverged": sum(len(r[label]["diverged"]) for r in f.values()),
+        }
+    return out
+
+
+def _force_adapt_dev() -> str:
+    lines = [
+        "| task | without [mm] | with [mm] | without / oracle | with / oracle | above 50 Hz "
+        "without / with, worst seed | diverged seeds without / with |",
+        "|---|---:|---:|---:|---:|---:|---|",
+    ]
+
+    def ratio(x: float | None) -> str:
+        return "–" if x is None else f"{x:.2f}"
+
+    for t, r in force_adapt_dev_figures().items():
+        a, b = r["without"], r["with"]
+        lines.append(
+            f"| {t} | {1e3 * a['t30']:.3f} | {1e3 * b['t30']:.3f} | {ratio(a['oracle_ratio'])} | "
+            f"{ratio(b['oracle_ratio'])} | {a['hf']:.3f} / {b['hf']:.3f} | "
+            f"{len(a['diverged'])} / {len(b['diverged'])} |"
+        )
+    s = force_adapt_dev_summary()
+    a, b = s["without"], s["with"]
+    lines.append(
+        f"| **repeatable tasks within 1.5× of the oracle; geometric mean** | "
+        f"{a['within']} of {a['tasks']}; {1e3 * a['geomean']:.3f} | "
+        f"{b['within']} of {b['tasks']}; {1e3 * b['geomean']:.3f} | | | "
+        f"{a['above']} / {b['above']} tasks above 0.05 | {a['diverged']} / {b['diverged']} |"
+    )
+    return "\n".join(lines)
+
+
 def _rl_update_ceiling() -> str:
     res = _load("rl_update_ceiling")
     med, ceil, pend = res["median"], res["update_ceiling"], res["median"]["sb3-pendulum"]
@@ -1488,6 +1573,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "rl_throughput": _rl_throughput,
     "rl_update_ceiling": _rl_update_ceiling,
     "force_adapt": _force_adapt,
+    "force_adapt_dev": _force_adapt_dev,
     "ppo_layout": _ppo_layout,
     "rl_valve": _rl_valve,
     "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),

@@ -1695,6 +1695,57 @@ def test_the_force_loops_valve_lag_adaptation_claims() -> None:
     assert f"(`wilc-tf` {min(w):.3f}–{max(w):.3f} mm)" in flat
 
 
+def test_the_force_loops_adaptation_on_the_dev_suite_claims() -> None:
+    from benchmarks.readme import force_adapt_dev_figures, force_adapt_dev_summary
+
+    f, s = force_adapt_dev_figures(), force_adapt_dev_summary()
+    flat = " ".join(OBSERVER.between("force_adapt_dev").split())
+    a, b = s["without"], s["with"]
+    assert b["within"] < a["within"]  # "it does not qualify, on the oracle count"
+    assert f"{b['within']} of the {b['tasks']} repeatable dev tasks" in flat
+    assert f"with it, {a['within']} without" in flat
+    sc = f["shape-s-curve"]
+    assert f"goes from {1e3 * sc['without']['t30']:.3f} to {1e3 * sc['with']['t30']:.3f} mm" in flat
+    assert f"({sc['with']['oracle_ratio']:.2f}×)" in flat
+    assert a["diverged"] == b["diverged"] == 0  # "no seed diverges"
+    assert (
+        b["above"] < a["above"]
+        and f"{b['above']} tasks have a command above 0.05 against {a['above']}" in flat
+    )
+    assert b["geomean"] <= a["geomean"]
+    assert f"geometric mean is {1e3 * b['geomean']:.3f} against {1e3 * a['geomean']:.3f} mm" in flat
+    v = f["valve-lag-8ms"]
+    assert (
+        f"(1.175 to {1e3 * v['with']['t30']:.3f} mm)" in flat
+        and f"{1e3 * v['without']['t30']:.3f}" == "1.175"
+    )
+    runs = [r for r in _rows("noilc_dev_force_adapt") if r["method"] == "noilc@force-pd"]
+    old = {(r["task"], r["seed"]): r for r in _rows("noilc_dev_loop_model")
+           if r["method"] == "noilc@force-pd"}  # fmt: skip
+    other = [r for r in runs if r["task"] != "valve-lag-8ms"]
+    lags = [1e3 * r["info"]["model"]["valve_lag"] for r in other]
+    assert f"({min(lags):.2f}–{max(lags):.2f} ms over the other dev tasks" in flat
+    scale = min(r["info"]["bandwidths"]["wn"] / 90.0 for r in other)
+    assert f"down to {scale:.2f} of the design" in flat
+    s2 = next(r for r in runs if r["task"] == "shape-s-curve" and r["seed"] == 2)
+    o2 = old[("shape-s-curve", 2)]
+    assert f"({s2['info']['bandwidths']['wn'] / 90.0:.2f} of the bandwidths)" in flat
+    assert (
+        f"from {1e3 * o2['rms_per_trial_m'][29]:.3f} to {1e3 * s2['rms_per_trial_m'][29]:.3f} mm"
+        in flat
+    )
+    for r in runs:  # "where the scale is 1 the run reproduces the committed figure exactly"
+        if r["info"]["bandwidths"]["wn"] == 90.0:
+            assert r["rms_per_trial_m"] == old[(r["task"], r["seed"])]["rms_per_trial_m"]
+    same = [r for r in other if r["info"]["bandwidths"]["wn"] == 90.0]
+    assert f"({len(same)} of the {len(other)} runs on the other tasks)" in flat
+    fast = {
+        t: r["with"]["hf"] for t, r in f.items() if t != "valve-lag-8ms" and r["with"]["hf"] > 0.05
+    }
+    worst = max(fast, key=fast.get)
+    assert len(fast) == 7 and f"worst `{worst}`, {fast[worst]:.3f}" in flat
+
+
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
     from agents.bench.aggregate import diverged
     from benchmarks.readme import NOILC_LEARNERS, noilc_dev_figures
