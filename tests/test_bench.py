@@ -171,6 +171,7 @@ def test_resume_refusal_names_what_differs(
         (["--duration", "0.256"], "task default config: differs in duration"),
         (["--task", "noise-free"], "tasks: stored ['default'], now ['noise-free']"),
         (["--methods", "zn-pid,grid-pid"], "methods: stored"),
+        (["--seed-start", "1"], "seed_start: stored 0, now 1"),
     ):
         with pytest.raises(SystemExit):
             main([*argv, *extra, "--resume", str(tmp_path / "r")])
@@ -178,6 +179,25 @@ def test_resume_refusal_names_what_differs(
     with pytest.raises(SystemExit):
         main([*argv, "--out", str(tmp_path), "--name", "r"])  # never into a used folder
     assert "--resume" in capsys.readouterr().err
+
+
+def test_a_later_seed_start_runs_the_same_seeds_as_a_longer_run(tmp_path: Path) -> None:
+    """``--seed-start 1 --seeds 1`` is seed 1 of ``--seeds 2``, figure for figure; its report
+    names the seeds it ran; a negative start is refused before any work."""
+    argv = ["bench", "--methods", "zn-pid", *TINY, "--out", str(tmp_path)]
+    assert main([*argv, "--seeds", "2", "--name", "both"]) == 0
+    assert main([*argv, "--seed-start", "1", "--name", "later"]) == 0
+    both = json.loads((tmp_path / "both" / "results.json").read_text())["runs"]
+    later = json.loads((tmp_path / "later" / "results.json").read_text())
+    assert [r["seed"] for r in later["runs"]] == [1]
+    one = next(r for r in both if r["seed"] == 1)
+    assert later["runs"][0]["rms_per_trial_m"] == one["rms_per_trial_m"]
+    assert later["meta"]["settings"]["seed_start"] == 1
+    assert "seeds 1..1;" in (tmp_path / "later" / "results.md").read_text()
+    assert "seeds 0..1;" in (tmp_path / "both" / "results.md").read_text()
+    with pytest.raises(SystemExit) as exc:
+        main([*argv, "--seed-start", "-1", "--name", "bad"])
+    assert exc.value.code == 2 and not (tmp_path / "bad").exists()
 
 
 def test_every_run_gets_its_own_folder(tmp_path: Path) -> None:

@@ -288,12 +288,13 @@ def report(results: Mapping[str, Any]) -> str:
         else "running"
     )
     tasks = meta["tasks"]
+    first = int(st.get("seed_start", 0))  # runs stored before the setting: seeds from 0
     lines = [
         "# Benchmark run",
         "",
         f"* status: {state}; {len(results['runs'])} (task, method, seed) units finished",
         f"* command: `{shlex.join(['pneumatic-servo', 'bench', *meta['argv']])}`",
-        f"* methods: {', '.join(st['methods'])}; seeds 0..{st['seeds'] - 1}; "
+        f"* methods: {', '.join(st['methods'])}; seeds {first}..{first + st['seeds'] - 1}; "
         f"{st['trials']} evaluation trials (RMS of the true position, eq.(22))",
         f"* tasks: {', '.join(tasks)}",
         f"* commit {meta.get('git_commit') or 'unknown'}; {meta['machine']}, {meta['cpus']} CPUs",

@@ -288,7 +288,9 @@ def headline(summary: Mapping[str, Any]) -> dict[str, Any] | None:
 
 #: what must match for ``--resume`` to continue a run (the rest - backend, workers, progress,
 #: the output folder - does not change results)
-RESUME_KEYS = ("methods", "seeds", "trials", "target_mm")
+RESUME_KEYS = ("methods", "seeds", "seed_start", "trials", "target_mm")
+#: the value of a resume key that runs stored before the key existed had
+RESUME_DEFAULTS = {"seed_start": 0}
 
 
 def as_tasks(tasks: Mapping[str, Task] | TrialConfig) -> dict[str, Task]:
@@ -463,7 +465,7 @@ def resume_mismatches(
     now = run_meta(settings, as_tasks(tasks), configs, None)
     out = []
     for key in RESUME_KEYS:
-        a, b = meta.get("settings", {}).get(key), now["settings"][key]
+        a, b = meta.get("settings", {}).get(key, RESUME_DEFAULTS.get(key)), now["settings"][key]
         if (list(a) if isinstance(a, (list, tuple)) else a) != (
             list(b) if isinstance(b, (list, tuple)) else b
         ):

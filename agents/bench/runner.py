@@ -64,7 +64,8 @@ class BenchSettings:
         methods: row names, in order, at least one and no duplicates: named rows
             (:func:`agents.methods.names`), ``METHOD@LOOP`` compositions or aliases
             (:func:`agents.methods.get` resolves each).
-        seeds: seeds 0…seeds-1 (tuning and evaluation seeds derive from each), ≥ 1.
+        seeds: how many seeds: ``seed_start`` … ``seed_start + seeds - 1`` (tuning and
+            evaluation seeds derive from each), ≥ 1.
         trials: evaluation trials per (method, seed), ≥ 2.
         target_mm: RMS target of the sample-efficiency columns [mm], > 0.
         out: the run folder.
@@ -72,9 +73,12 @@ class BenchSettings:
         backend, address, workers: where the (method, seed) units run
             (:func:`agents.bench.executor.make_executor`): ``"local"`` or ``"ray"``, an
             existing Ray cluster (None: none), parallel units (None: the backend's default).
+        seed_start: the first seed, ≥ 0 (default 0): a later start gives seeds no earlier
+            run has seen, e.g. a fresh check of a setting chosen on seeds 0 and 1.
 
     Raises:
-        ValueError: no methods, an unknown or duplicate one, ``seeds`` < 1, ``trials`` < 2,
+        ValueError: no methods, an unknown or duplicate one, ``seeds`` < 1, ``seed_start``
+            < 0, ``trials`` < 2,
             ``target_mm`` ≤ 0 or not finite, or an unknown backend.
     """
 
@@ -87,6 +91,7 @@ class BenchSettings:
     backend: str = "local"
     address: str | None = None
     workers: int | None = None
+    seed_start: int = 0
 
     def __post_init__(self) -> None:
         if not self.methods:
@@ -95,7 +100,7 @@ class BenchSettings:
             methods.get(m)
         if len(set(self.methods)) != len(self.methods):
             raise ValueError(f"BenchSettings.methods has duplicates: {self.methods}")
-        for name, low in (("seeds", 1), ("trials", 2)):
+        for name, low in (("seeds", 1), ("trials", 2), ("seed_start", 0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise ValueError(f"BenchSettings.{name} must be an integer ≥ {low}, got {v!r}")
@@ -330,7 +335,7 @@ def run_benchmark(
             rows[m],
         )
         for name, t in tasks.items()
-        for seed in range(settings.seeds)
+        for seed in range(settings.seed_start, settings.seed_start + settings.seeds)
         for m in settings.methods
         if rows[m].applies(t.config)
     ]

@@ -15,7 +15,7 @@ from agents.bench.executor import check_address
 from agents.bench.report import report
 from agents.bench.results import load_record, read_results, resume_mismatches
 from agents.bench.runner import BenchSettings, run_benchmark
-from agents.cli.common import check_writable, positive_float, positive_int
+from agents.cli.common import check_writable, non_negative_int, positive_float, positive_int
 from agents.core.settings import MethodConfig, SettingError, add_options, collect
 from pneumatic_gym import tasks as suite
 from pneumatic_gym.config import TrialConfig
@@ -174,7 +174,16 @@ def bench_parser(rows: Sequence[str] = ()) -> argparse.ArgumentParser:
         help="run every method named in --methods that takes a loop on this loop instead of "
         f"its default ({', '.join(methods.loop_names())})",
     )
-    run.add_argument("--seeds", type=positive_int, default=1, help="seeds 0..n-1 (default 1)")
+    run.add_argument(
+        "--seeds", type=positive_int, default=1, help="how many seeds, from --seed-start (1)"
+    )
+    run.add_argument(
+        "--seed-start",
+        type=non_negative_int,
+        default=0,
+        help="the first seed (default 0): --seed-start 5 --seeds 3 runs seeds 5, 6, 7, which "
+        "a run with --seeds 5 has not seen",
+    )
     run.add_argument(
         "--trials", type=positive_int, default=8, help="evaluation trials, ≥ 2 (default 8)"
     )
@@ -444,6 +453,7 @@ def parse_bench(argv: Sequence[str] | None) -> BenchRequest:
     settings = BenchSettings(
         methods=tuple(names),
         seeds=ns.seeds,
+        seed_start=ns.seed_start,
         trials=ns.trials,
         target_mm=ns.target_mm,
         out=str(run_dir),

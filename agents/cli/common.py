@@ -8,7 +8,14 @@ import os
 import shutil
 from pathlib import Path
 
-__all__ = ["MIN_FREE_BYTES", "Stem", "check_writable", "positive_float", "positive_int"]
+__all__ = [
+    "MIN_FREE_BYTES",
+    "Stem",
+    "check_writable",
+    "non_negative_int",
+    "positive_float",
+    "positive_int",
+]
 
 #: the free disk space a run needs before it starts [bytes]: its results, records, plots and
 #: saved policies (the quick run writes about 7 MiB; a suite run with PPO models tens of MiB)
@@ -33,6 +40,27 @@ def positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    """An argparse type: an integer ≥ 0.
+
+    Args:
+        text: the option's value as typed.
+
+    Returns:
+        The integer.
+
+    Raises:
+        argparse.ArgumentTypeError: not an integer, or < 0.
+    """
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {value}")
     return value
 
 
