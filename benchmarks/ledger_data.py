@@ -1875,7 +1875,24 @@ METHODS: list[dict[str, Any]] = [
                 "on the force loop the row is more accurate and above 0.05 (docs/rl.md)",
             ),
         ],
-        "runs": [],
+        "runs": [
+            {
+                "kind": "check",
+                "name": "the named row on five fresh seeds",
+                "what": "ppo-residual-ilc beside observer-pd and noilc@observer-pd, seeds 5-9 "
+                "(--seed-start 5), 30 trials",
+                "chose": "nothing: seed 9 ends at 0.129 mm (over 0.10), the mean 0.095 against "
+                "NOILC's 0.088 (docs/rl.md)",
+                "command": "pneumatic-servo bench --task default --methods "
+                "observer-pd,noilc@observer-pd,ppo-residual-ilc --seed-start 5 --seeds 5 "
+                "--trials 30 --workers 2 --out benchmarks/figures --name rl_residual_ilc_fresh "
+                "--no-progress",
+                "command_source": _bench_argv("rl_residual_ilc_fresh"),
+                "tasks": ["default"],
+                "tasks_source": _tasks_of("rl_residual_ilc_fresh"),
+                "figures": _dev_check("rl_residual_ilc_fresh", 10_920_000, "15 rows"),
+            },
+        ],
     },
     {
         "method": "sac",

@@ -639,7 +639,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 16
+    assert len(rows) == 17
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -1744,6 +1744,40 @@ def test_the_force_loops_adaptation_on_the_dev_suite_claims() -> None:
     }
     worst = max(fast, key=fast.get)
     assert len(fast) == 7 and f"worst `{worst}`, {fast[worst]:.3f}" in flat
+
+
+def test_the_named_frozen_ilc_residual_on_fresh_seeds_claims() -> None:
+    res = json.loads((FIGURES_RL / "rl_residual_ilc_fresh/results.json").read_text())
+    old = json.loads((FIGURES_RL / "rl_residual_ilc_observer/results.json").read_text())["runs"]
+    flat = " ".join(RL.between("rl_residual_ilc_fresh").split())
+    assert res["meta"]["settings"]["seed_start"] == 5
+    mine = _by_seed(res["runs"], "ppo-residual-ilc")
+    ilc = _by_seed(res["runs"], "noilc@observer-pd")
+    assert [r["seed"] for r in mine] == [5, 6, 7, 8, 9]
+    v = [r["rms_per_trial_m"][29] for r in mine]
+    b = [r["rms_per_trial_m"][29] for r in ilc]
+    hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
+    listed = ", ".join(f"{1e3 * x:.3f}" for x in v[:4]) + f" and {1e3 * v[4]:.3f} mm"
+    assert f"{listed} at trial 30 (mean {1e3 * np.mean(v):.3f})" in flat
+    assert f"with {min(hf):.3f}–{max(hf):.3f} above 50 Hz" in flat and max(hf) <= 0.05
+    over = [r["seed"] for r, x in zip(mine, v, strict=True) if x > 1e-4]
+    assert over == [9] and "Seed 9 is over 0.10 mm" in flat
+    before = _by_seed(old, "ppo-residual@observer-pd")
+    ten = v + [r["rms_per_trial_m"][29] for r in before]
+    ten_hf = hf + [r["diagnostics"]["u_rms_above_high"] for r in before]
+    within = sum(x <= 1e-4 and h <= 0.05 for x, h in zip(ten, ten_hf, strict=True))
+    assert f"Over all ten seeds, {within} are within both lines" in flat
+    assert f"ends at {1e3 * np.mean(b):.3f} mm in the same run" in flat and np.mean(v) > np.mean(b)
+    lower = sum(x < y for x, y in zip(v, b, strict=True))
+    assert f"the residual is lower on {lower} of the 5 seeds" in flat
+    ilc_ten = b + [r["rms_per_trial_m"][29] for r in _by_seed(old, "noilc@observer-pd")]
+    assert (
+        f"means are {1e3 * np.mean(ten):.3f} mm for the residual and {1e3 * np.mean(ilc_ten):.3f}"
+        in flat
+    )
+    x = 1e3 * np.array(mine[4]["rms_per_trial_m"])
+    assert f"range from {x.min():.3f} to {x.max():.3f} mm (mean {x.mean():.3f})" in flat
+    assert README.claim(f"but not on five fresh ones (seed 9: {1e3 * v[4]:.3f} mm)")
 
 
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:

@@ -442,7 +442,8 @@ class PPOResidualILCConfig(PPOResidualConfig):
     With the searched log-std the training moved the policy away from the converged ILC and the
     row ended above it on both newton loops (0.129 and 0.173 mm against 0.088 and 0.104, 5 seeds);
     at −3 it improved on it on seeds 0 and 1. On 5 seeds on the observer loop every seed ended
-    within 0.10 mm and 0.05 RMS of command above 50 Hz (mean 0.091 mm, seeds 2–4 fresh).
+    within 0.10 mm and 0.05 RMS of command above 50 Hz (mean 0.091 mm, seeds 2–4 fresh); on
+    5 fresh seeds (5–9) one ended at 0.129 mm, and the mean (0.095) was above NOILC's (0.088).
 
     The fields are :class:`PPOResidualConfig`'s; these defaults differ:
 
