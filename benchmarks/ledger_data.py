@@ -1664,6 +1664,22 @@ METHODS: list[dict[str, Any]] = [
             },
             {
                 "kind": "check",
+                "name": "a valve-safe residual on a frozen ILC, force loop, fresh seeds 5-9",
+                "what": "the same rows and settings on seeds 5-9 (--seed-start 5)",
+                "chose": "nothing: below the ILC on every seed (mean 0.075 against 0.089 mm); "
+                "seed 9 at 0.051 above 50 Hz (docs/rl.md)",
+                "command": "pneumatic-servo bench --task default --methods "
+                "force-pd,noilc@force-pd,ppo-residual --ppo-residual.rl-base-ilc noilc "
+                "--ppo-residual.rl-residual-scale 0.1 --ppo-log-std-init -3 --ppo-steps 1000000 "
+                "--seed-start 5 --seeds 5 --trials 30 --workers 2 --out benchmarks/figures "
+                "--name rl_residual_ilc_force_fresh --no-progress",
+                "command_source": _bench_argv("rl_residual_ilc_force_fresh"),
+                "tasks": ["default"],
+                "tasks_source": _tasks_of("rl_residual_ilc_force_fresh"),
+                "figures": _dev_check("rl_residual_ilc_force_fresh", 10_858_800, "15 rows"),
+            },
+            {
+                "kind": "check",
                 "name": "a valve-safe residual: action low-pass and effort term",
                 "what": "the residual row's settings with --rl-action-tau 0.01 or 0.02, or "
                 "--rl-du-cost 0.02, 0.1 or 0.5: 2 seeds × 1 M steps each, beside force-pd",

@@ -639,7 +639,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 17
+    assert len(rows) == 18
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -1628,7 +1628,9 @@ def test_the_valve_safe_residual_on_the_force_loops_frozen_ilc_claims() -> None:
 
     means = {r["label"]: np.mean(r["rms30_m"]) for r in rl_rows()}
     label = "residual PPO on the force loop + frozen NOILC, log-std −3, range 0.1"
-    assert means[label] == min(means.values())  # "the lowest mean of the table"
+    two = sorted(means, key=means.get)[:2]  # "the two lowest means of the table"
+    assert set(two) == {label, f"{label}, fresh seeds 5–9"}
+    assert "and its check on fresh seeds (below) are the two lowest means of the table" in flat
     oracle = suite_oracles()[("default", "force")]
     assert np.mean(v) < oracle and f"noise-aware oracle ({1e3 * oracle:.3f} mm)" in flat
     hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
@@ -1778,6 +1780,37 @@ def test_the_named_frozen_ilc_residual_on_fresh_seeds_claims() -> None:
     x = 1e3 * np.array(mine[4]["rms_per_trial_m"])
     assert f"range from {x.min():.3f} to {x.max():.3f} mm (mean {x.mean():.3f})" in flat
     assert README.claim(f"but not on five fresh ones (seed 9: {1e3 * v[4]:.3f} mm)")
+
+
+def test_the_force_loops_frozen_ilc_residual_on_fresh_seeds_claims() -> None:
+    res = json.loads((FIGURES_RL / "rl_residual_ilc_force_fresh/results.json").read_text())
+    old = json.loads((FIGURES_RL / "rl_residual_ilc_force/results.json").read_text())
+    flat = " ".join(RL.between("rl_residual_ilc_force_fresh").split())
+    assert res["meta"]["settings"]["seed_start"] == 5
+    now, before = res["meta"]["configs"]["ppo-residual"], old["meta"]["configs"]["ppo-residual"]
+    assert now.pop("force_adapt") is False  # a setting added between the runs, off
+    assert now == before  # nothing in the row changed
+    mine = _by_seed(res["runs"], "ppo-residual")
+    ilc = _by_seed(res["runs"], "noilc@force-pd")
+    assert [r["seed"] for r in mine] == [5, 6, 7, 8, 9]
+
+    def listed(xs: list[float], scale: float = 1e3) -> str:
+        return ", ".join(f"{scale * x:.3f}" for x in xs[:4]) + f" and {scale * xs[4]:.3f}"
+
+    v = [r["rms_per_trial_m"][29] for r in mine]
+    b = [r["rms_per_trial_m"][29] for r in ilc]
+    assert f"{listed(v)} mm at trial 30 (mean {1e3 * np.mean(v):.3f})" in flat
+    assert f"`noilc@force-pd`'s {listed(b)} (mean {1e3 * np.mean(b):.3f})" in flat
+    both = [(r, i) for run in (res["runs"], old["runs"])
+            for r, i in zip(_by_seed(run, "ppo-residual"), _by_seed(run, "noilc@force-pd"),
+                            strict=True)]  # fmt: skip
+    assert len(both) == 10
+    assert all(r["rms_per_trial_m"][29] < i["rms_per_trial_m"][29] for r, i in both)
+    hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
+    assert f"{listed(hf, 1)} above 50 Hz" in flat and sum(h > 0.05 for h in hf) == 1
+    ten = [r["diagnostics"]["u_rms_above_high"] for r, _ in both]
+    over = [h for h in ten if h > 0.05]
+    assert f"Over the ten seeds, {len(over)} are over 0.05" in flat and max(over) - 0.05 < 0.002
 
 
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
