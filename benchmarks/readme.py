@@ -1202,24 +1202,31 @@ def _noilc_dev(split: str = "dev") -> str:
 NOILC_MODELS = (("noilc_dev", "checked"), ("noilc_dev_loop_model", "loop"))
 
 
-def noilc_model_figures() -> dict[str, dict[str, Any]]:
-    """Per dev task, per NOILC row and per model choice (:data:`NOILC_MODELS`): the trial-30
-    RMS (mean of 3 seeds) [m], its ratio to the loop's noise-aware oracle (None without one),
-    the seeds that diverged (the suite's rule), the worst seed's command RMS above 50 Hz, the
-    mean over trials 26-30 [m] and the tuning env steps (summed over seeds)."""
+#: the oracle loop of each NOILC row (:func:`suite_oracles`' keys)
+NOILC_ORACLE_LOOP = {"noilc@force-pd": "force", "noilc@observer-pd": "observer-pd"}
+
+
+def dev_choice_figures(runs: tuple[tuple[str, str], ...]) -> dict[str, dict[Any, Any]]:
+    """Per dev task, per (NOILC row, label) of the committed ``runs`` ((run, label) pairs, each
+    one side of a design choice): the trial-30 RMS (mean of 3 seeds) [m], its ratio to the
+    row's loop's noise-aware oracle (None without one), the seeds that diverged (the suite's
+    rule), the worst seed's command RMS above 50 Hz, the mean over trials 26-30 [m] and the
+    tuning env steps (summed over seeds); and the task's ``repeatable`` flag. Rows other than
+    :data:`NOILC_ORACLE_LOOP`'s are left out."""
     from agents.bench.aggregate import diverged
 
     oracles = suite_oracles()
-    loop_of = {"noilc@force-pd": "force", "noilc@observer-pd": "observer-pd"}
-    out: dict[str, dict[str, Any]] = {}
-    for name, model in NOILC_MODELS:
+    out: dict[str, dict[Any, Any]] = {}
+    for name, label in runs:
         res = _load_path(FIGURES / name / "results.json")
         meta = res["meta"]["tasks"]
         for row in res["runs"]:
             t, m = row["task"], row["method"]
+            if m not in NOILC_ORACLE_LOOP:
+                continue
             c = np.asarray(row["rms_per_trial_m"])
             r = out.setdefault(t, {"repeatable": bool(meta[t]["repeatable"])})
-            d = r.setdefault((m, model), {"t30": [], "last5": [], "diverged": [], "hf": 0.0,
+            d = r.setdefault((m, label), {"t30": [], "last5": [], "diverged": [], "hf": 0.0,
                                           "tuning_steps": 0})  # fmt: skip
             d["t30"].append(float(c[29]))
             d["last5"].append(float(c[25:30].mean()))
@@ -1232,31 +1239,45 @@ def noilc_model_figures() -> dict[str, dict[str, Any]]:
             if key == "repeatable":
                 continue
             d["t30"], d["last5"] = float(np.mean(d["t30"])), float(np.mean(d["last5"]))
-            o = oracles.get((t, loop_of[key[0]]))
+            o = oracles.get((t, NOILC_ORACLE_LOOP[key[0]]))
             d["oracle_ratio"] = None if o is None else d["t30"] / o
     order = list(suite.TASKS)
     return dict(sorted(out.items(), key=lambda kv: order.index(kv[0])))
 
 
-def noilc_model_summary() -> dict[tuple[str, str], dict[str, Any]]:
-    """Per (NOILC row, model choice), over the repeatable dev tasks of
-    :func:`noilc_model_figures`: how many are within 1.5× of the loop's noise-aware oracle
-    (``within`` of ``tasks``), the geometric mean of their trial-30 RMS [m], and over every dev
-    task the seeds that diverged and the tuning env steps (summed)."""
-    f = noilc_model_figures()
+def dev_choice_summary(
+    f: dict[str, dict[Any, Any]], keys: list[tuple[str, str]]
+) -> dict[tuple[str, str], dict[str, Any]]:
+    """Per (row, label) of ``keys``, over the repeatable tasks of ``f``
+    (:func:`dev_choice_figures`): how many are within 1.5× of the loop's noise-aware oracle
+    (``within`` of ``tasks``) and the geometric mean of their trial-30 RMS [m]; over every
+    task, how many have a worst-seed command above 0.05 above 50 Hz (``above``), the seeds that
+    diverged and the tuning env steps (summed)."""
     rep = [t for t, r in f.items() if r["repeatable"]]
     out = {}
-    for m in NOILC_LEARNERS:
-        for _, c in NOILC_MODELS:
-            ratios = [f[t][(m, c)]["oracle_ratio"] for t in rep]
-            out[(m, c)] = {
-                "within": sum(x is not None and x <= 1.5 for x in ratios),
-                "tasks": len(rep),
-                "geomean": float(np.exp(np.mean([np.log(f[t][(m, c)]["t30"]) for t in rep]))),
-                "diverged": sum(len(r[(m, c)]["diverged"]) for r in f.values()),
-                "tuning_steps": sum(r[(m, c)]["tuning_steps"] for r in f.values()),
-            }
+    for k in keys:
+        ratios = [f[t][k]["oracle_ratio"] for t in rep]
+        out[k] = {
+            "within": sum(x is not None and x <= 1.5 for x in ratios),
+            "tasks": len(rep),
+            "geomean": float(np.exp(np.mean([np.log(f[t][k]["t30"]) for t in rep]))),
+            "above": sum(r[k]["hf"] > 0.05 for r in f.values()),
+            "diverged": sum(len(r[k]["diverged"]) for r in f.values()),
+            "tuning_steps": sum(r[k]["tuning_steps"] for r in f.values()),
+        }
     return out
+
+
+def noilc_model_figures() -> dict[str, dict[str, Any]]:
+    """:func:`dev_choice_figures` of the model choice (:data:`NOILC_MODELS`), keyed by (NOILC
+    row, model)."""
+    return dev_choice_figures(NOILC_MODELS)
+
+
+def noilc_model_summary() -> dict[tuple[str, str], dict[str, Any]]:
+    """:func:`dev_choice_summary` of :func:`noilc_model_figures`, per (NOILC row, model)."""
+    keys = [(m, c) for m in NOILC_LEARNERS for _, c in NOILC_MODELS]
+    return dev_choice_summary(noilc_model_figures(), keys)
 
 
 def _noilc_model() -> str:
@@ -1443,54 +1464,21 @@ FORCE_ADAPT_DEV = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt"
 
 
 def force_adapt_dev_figures() -> dict[str, dict[str, Any]]:
-    """Per dev task, ``without`` and ``with`` the adaptation (:data:`FORCE_ADAPT_DEV`):
-    ``noilc@force-pd``'s trial-30 RMS (mean of 3 seeds) [m], its ratio to the force loop's
-    noise-aware oracle (None without one), its worst seed's command RMS above 50 Hz, its
-    diverged seeds; and the task's ``repeatable`` flag."""
-    from agents.bench.aggregate import diverged
-
-    oracles = suite_oracles()
-    out: dict[str, dict[str, Any]] = {}
-    for name, label in FORCE_ADAPT_DEV:
-        res = _load_path(FIGURES / name / "results.json")
-        meta = res["meta"]["tasks"]
-        for row in res["runs"]:
-            if row["method"] != "noilc@force-pd":
-                continue
-            t, c = row["task"], np.asarray(row["rms_per_trial_m"])
-            r = out.setdefault(t, {"repeatable": bool(meta[t]["repeatable"])})
-            d = r.setdefault(label, {"t30": [], "hf": 0.0, "diverged": []})
-            d["t30"].append(float(c[29]))
-            d["hf"] = max(d["hf"], float(row["diagnostics"]["u_rms_above_high"]))
-            if diverged(c):
-                d["diverged"].append(int(row["seed"]))
-    for t, r in out.items():
-        for label in ("without", "with"):
-            d = r[label]
-            d["t30"] = float(np.mean(d["t30"]))
-            o = oracles.get((t, "force"))
-            d["oracle_ratio"] = None if o is None else d["t30"] / o
-    order = list(suite.TASKS)
-    return dict(sorted(out.items(), key=lambda kv: order.index(kv[0])))
+    """Per dev task: ``noilc@force-pd``'s :func:`dev_choice_figures` ``without`` and ``with``
+    the adaptation (:data:`FORCE_ADAPT_DEV`), and the task's ``repeatable`` flag."""
+    row = "noilc@force-pd"
+    return {
+        t: {"repeatable": r["repeatable"]}
+        | {label: r[(row, label)] for _, label in FORCE_ADAPT_DEV}
+        for t, r in dev_choice_figures(FORCE_ADAPT_DEV).items()
+    }
 
 
 def force_adapt_dev_summary() -> dict[str, dict[str, Any]]:
-    """Per side (``without``, ``with``): over the repeatable dev tasks, how many are within
-    1.5× of the force loop's oracle and the geometric-mean trial-30 RMS [m]; over every dev
-    task, how many have a worst-seed command above 0.05 above 50 Hz, and the diverged seeds."""
-    f = force_adapt_dev_figures()
-    rep = [t for t, r in f.items() if r["repeatable"]]
-    out = {}
-    for label in ("without", "with"):
-        ratios = [f[t][label]["oracle_ratio"] for t in rep]
-        out[label] = {
-            "within": sum(x is not None and x <= 1.5 for x in ratios),
-            "tasks": len(rep),
-            "geomean": float(np.exp(np.mean([np.log(f[t][label]["t30"]) for t in rep]))),
-            "above": sum(r[label]["hf"] > 0.05 for r in f.values()),
-            "diverged": sum(len(r[label]["diverged"]) for r in f.values()),
-        }
-    return out
+    """Per side (``without``, ``with``): :func:`dev_choice_summary` of ``noilc@force-pd``."""
+    f = dev_choice_figures(FORCE_ADAPT_DEV)
+    s = dev_choice_summary(f, [("noilc@force-pd", label) for _, label in FORCE_ADAPT_DEV])
+    return {label: v for (_, label), v in s.items()}
 
 
 def _force_adapt_dev() -> str:

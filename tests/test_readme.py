@@ -367,6 +367,11 @@ def _by_seed(runs: list[dict], method: str) -> list[dict]:
     return sorted((r for r in runs if r["method"] == method), key=lambda r: r["seed"])
 
 
+def _listed(xs: list[float], scale: float = 1e3) -> str:
+    """Five figures as the claims list them: ``a, b, c, d and e`` (scaled, 3 decimals)."""
+    return ", ".join(f"{scale * x:.3f}" for x in xs[:4]) + f" and {scale * xs[4]:.3f}"
+
+
 def test_readme_force_suite_claims_match_the_dev_runs() -> None:
     new = _curves("force_dev") | _curves("tf_dev")
     worst, worst_task, diverged = _worst_force_ratio(new, _curves("suite"))
@@ -1564,7 +1569,7 @@ def test_the_residual_on_a_frozen_ilc_five_seed_claims() -> None:
     b = [r["rms_per_trial_m"][29] for r in ilc]
     hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
     assert len(v) == 5 and max(v) <= 1e-4 and max(hf) <= 0.05  # "every seed within"
-    listed = ", ".join(f"{1e3 * x:.3f}" for x in v[:4]) + f" and {1e3 * v[4]:.3f} mm"
+    listed = f"{_listed(v)} mm"
     assert listed in flat and f"(mean {1e3 * np.mean(v):.3f})" in flat
     assert f"with {min(hf):.3f}–{max(hf):.3f} above 50 Hz" in flat
     assert f"Seed 2 is {1e6 * (1e-4 - v[2]):.1f} µm under the line" in flat
@@ -1619,11 +1624,8 @@ def test_the_valve_safe_residual_on_the_force_loops_frozen_ilc_claims() -> None:
     b = [r["rms_per_trial_m"][29] for r in ilc]
     assert len(v) == 5 and max(v) <= 1e-4 and all(x < y for x, y in zip(v, b, strict=True))
 
-    def listed(xs: list[float], scale: float = 1e3) -> str:
-        return ", ".join(f"{scale * x:.3f}" for x in xs[:4]) + f" and {scale * xs[4]:.3f}"
-
-    assert f"{listed(v)} mm at trial 30 (mean {1e3 * np.mean(v):.3f})" in flat
-    assert f"`noilc@force-pd`'s {listed(b)} (mean {1e3 * np.mean(b):.3f})" in flat
+    assert f"{_listed(v)} mm at trial 30 (mean {1e3 * np.mean(v):.3f})" in flat
+    assert f"`noilc@force-pd`'s {_listed(b)} (mean {1e3 * np.mean(b):.3f})" in flat
     from benchmarks.readme import rl_rows
 
     means = {r["label"]: np.mean(r["rms30_m"]) for r in rl_rows()}
@@ -1634,7 +1636,7 @@ def test_the_valve_safe_residual_on_the_force_loops_frozen_ilc_claims() -> None:
     oracle = suite_oracles()[("default", "force")]
     assert np.mean(v) < oracle and f"noise-aware oracle ({1e3 * oracle:.3f} mm)" in flat
     hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
-    assert f"{listed(hf, 1)} above 50 Hz" in flat
+    assert f"{_listed(hf, 1)} above 50 Hz" in flat
     over = [r["seed"] for r, h in zip(mine, hf, strict=True) if h > 0.05]
     assert over == [2, 4] and max(hf) - 0.05 < 0.002  # "by about a thousandth"
     ih = [r["diagnostics"]["u_rms_above_high"] for r in ilc]
@@ -1759,7 +1761,7 @@ def test_the_named_frozen_ilc_residual_on_fresh_seeds_claims() -> None:
     v = [r["rms_per_trial_m"][29] for r in mine]
     b = [r["rms_per_trial_m"][29] for r in ilc]
     hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
-    listed = ", ".join(f"{1e3 * x:.3f}" for x in v[:4]) + f" and {1e3 * v[4]:.3f} mm"
+    listed = f"{_listed(v)} mm"
     assert f"{listed} at trial 30 (mean {1e3 * np.mean(v):.3f})" in flat
     assert f"with {min(hf):.3f}–{max(hf):.3f} above 50 Hz" in flat and max(hf) <= 0.05
     over = [r["seed"] for r, x in zip(mine, v, strict=True) if x > 1e-4]
@@ -1794,20 +1796,17 @@ def test_the_force_loops_frozen_ilc_residual_on_fresh_seeds_claims() -> None:
     ilc = _by_seed(res["runs"], "noilc@force-pd")
     assert [r["seed"] for r in mine] == [5, 6, 7, 8, 9]
 
-    def listed(xs: list[float], scale: float = 1e3) -> str:
-        return ", ".join(f"{scale * x:.3f}" for x in xs[:4]) + f" and {scale * xs[4]:.3f}"
-
     v = [r["rms_per_trial_m"][29] for r in mine]
     b = [r["rms_per_trial_m"][29] for r in ilc]
-    assert f"{listed(v)} mm at trial 30 (mean {1e3 * np.mean(v):.3f})" in flat
-    assert f"`noilc@force-pd`'s {listed(b)} (mean {1e3 * np.mean(b):.3f})" in flat
+    assert f"{_listed(v)} mm at trial 30 (mean {1e3 * np.mean(v):.3f})" in flat
+    assert f"`noilc@force-pd`'s {_listed(b)} (mean {1e3 * np.mean(b):.3f})" in flat
     both = [(r, i) for run in (res["runs"], old["runs"])
             for r, i in zip(_by_seed(run, "ppo-residual"), _by_seed(run, "noilc@force-pd"),
                             strict=True)]  # fmt: skip
     assert len(both) == 10
     assert all(r["rms_per_trial_m"][29] < i["rms_per_trial_m"][29] for r, i in both)
     hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
-    assert f"{listed(hf, 1)} above 50 Hz" in flat and sum(h > 0.05 for h in hf) == 1
+    assert f"{_listed(hf, 1)} above 50 Hz" in flat and sum(h > 0.05 for h in hf) == 1
     ten = [r["diagnostics"]["u_rms_above_high"] for r, _ in both]
     over = [h for h in ten if h > 0.05]
     assert f"Over the ten seeds, {len(over)} are over 0.05" in flat and max(over) - 0.05 < 0.002
