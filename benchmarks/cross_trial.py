@@ -12,7 +12,9 @@ trials from u^l = 0 on a fresh env (the report's: its true RMS is what the table
 sees what the sensors measure). ``--split dev`` runs it on the tasks it trained on, the design
 check; ``--split test`` on the held-out tasks. Beside each task: Q-ILC, WILC and TF-WILC on the
 same loop from the committed runs ``force_dev`` / ``force_test`` (their mean over 3 seeds; NOILC
-learns in valve-command units and does not run on the force loop). Each seed writes its own
+learns in valve-command units and does not run on the force loop). The force loop's own
+settings (``--force-*``, e.g. ``--force-adapt on``) apply to every task's loop, in training and
+in the runs; the peers are the committed runs with the loop's defaults. Each seed writes its own
 JSON into ``--out``, one already there is kept (a stopped run resumes; a folder holds one set of
 settings: a kept seed with other settings is refused); ``summary.json`` holds the table.
 """
@@ -46,7 +48,13 @@ def _config_cls() -> type:
     return CrossTrialConfig
 
 
-def _run(job: tuple[int, dict[str, Any], str, int, Path]) -> str:
+def _loop_config_cls() -> type:
+    from agents.controllers.configs import ForceLoopConfig
+
+    return ForceLoopConfig
+
+
+def _run(job: tuple[int, dict[str, Any], dict[str, Any], str, int, Path]) -> str:
     """One seed (in a worker process): train on the dev tasks, run on the split's; writes its
     JSON and returns its path."""
     import gymnasium as gym
@@ -60,13 +68,14 @@ def _run(job: tuple[int, dict[str, Any], str, int, Path]) -> str:
     from agents.rl.cross_trial import CrossTrialAgent, LoopParts, train_cross_trial
     from pneumatic_gym import tasks
 
-    seed, settings, split, trials, path = job
+    seed, settings, loop_settings, split, trials, path = job
     cfg = _config_cls()(**settings)
     spec = registry.get_loop("force-pd")
+    loop_cfg = spec.config_cls(**loop_settings)
 
     def loop_on(name: str, s: int) -> tuple[Rig, Any]:
         rig = Rig(tasks.get(name).config, name=name)
-        return rig, spec.build(Context(rig, s), spec.config_cls())
+        return rig, spec.build(Context(rig, s), loop_cfg)
 
     train = [n for n in tasks.names() if tasks.get(n).split == "dev"]
     built = [loop_on(n, seed) for n in train]
@@ -98,6 +107,7 @@ def _run(job: tuple[int, dict[str, Any], str, int, Path]) -> str:
             "seed": seed,
             "split": split,
             "settings": cfg.to_dict(),
+            "loop_settings": loop_cfg.to_dict(),
             "train_tasks": train,
             "train_steps": res.env_steps,
             "train_loop_steps": loop_steps,
@@ -211,23 +221,29 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--trials", type=int, default=30, help="trials on each task (30)")
     ap.add_argument("--workers", type=int, default=2, help="processes (2)")
     ap.add_argument("--out", type=Path, required=True, help="the run's folder")
-    groups = {"cross-trial": _config_cls()}
+    groups = {"cross-trial": _config_cls(), "force-pd": _loop_config_cls()}
     add_options(ap, groups, scoped=False)
     args = ap.parse_args(argv)
     if args.seeds < 1 or args.workers < 1 or args.trials < 10:
         ap.error("--seeds and --workers must be positive and --trials at least 10")
     try:
-        cfg = collect(args, groups, ["cross-trial"])["cross-trial"]
+        cfgs = collect(args, groups, ["cross-trial", "force-pd"])
     except SettingError as exc:
         ap.error(str(exc))
-    settings = cfg.to_dict()
+    settings, loop_settings = cfgs["cross-trial"].to_dict(), cfgs["force-pd"].to_dict()
+    default_loop = json.loads(json.dumps(_loop_config_cls()().to_dict()))
     for kept in args.out.glob("seed*.json"):
         was = json.loads(kept.read_text())
-        if was["settings"] != json.loads(json.dumps(settings)) or was["split"] != args.split:
+        # a seed written before the loop's settings were recorded ran the loop's defaults
+        was_loop = was.get("loop_settings", default_loop)
+        same = was["settings"] == json.loads(json.dumps(settings)) and was_loop == json.loads(
+            json.dumps(loop_settings)
+        )
+        if not same or was["split"] != args.split:
             ap.error(f"--out {args.out} holds {kept.name} with other settings or split")
     args.out.mkdir(parents=True, exist_ok=True)
     jobs = [
-        (s, settings, args.split, args.trials, args.out / f"seed{s}.json")
+        (s, settings, loop_settings, args.split, args.trials, args.out / f"seed{s}.json")
         for s in range(args.seeds)
         if not (args.out / f"seed{s}.json").exists()
     ]

@@ -112,3 +112,24 @@ def test_a_trained_law_runs_as_an_ilc_agent_and_its_gain_bounds_the_step(tmp_pat
             str(tmp_path / "law.zip"), CrossTrialConfig(ct_neighbours=1), PID(20.0, 0.0, 0.5),
             n_steps=TASK.n_steps, dt=TASK.dt,
         )  # fmt: skip
+
+
+def test_the_benchmark_refuses_to_resume_a_seed_of_another_loop_setting(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+
+    from benchmarks import cross_trial
+
+    # a seed kept from a run with the loop's defaults, written before they were recorded
+    kept = {"seed": 0, "split": "dev", "settings": CrossTrialConfig().to_dict()}
+    (tmp_path / "seed0.json").write_text(json.dumps(kept))
+    with pytest.raises(SystemExit) as exc:
+        cross_trial.main(["--split", "dev", "--seeds", "1", "--force-adapt", "on", "--out",
+                          str(tmp_path)])  # fmt: skip
+    assert exc.value.code == 2
+    assert "seed0.json with other settings" in capsys.readouterr().err
+    # the same loop settings, another split: refused too
+    with pytest.raises(SystemExit):
+        cross_trial.main(["--split", "test", "--seeds", "1", "--out", str(tmp_path)])
+    assert "seed0.json with other settings or split" in capsys.readouterr().err

@@ -181,6 +181,26 @@ def test_noilc_decreasing_gain_scales_the_step_as_k0_over_k() -> None:
         NOILCAgent(lambda e: 0 * e, h=h, weight=0.1, decay=-1)  # type: ignore[arg-type]
 
 
+def test_noilc_decay_on_update_relaxes_the_whole_filtered_update() -> None:
+    """β_k scales Q[u + Δu] − u: at β = 1 the two forms are the same law; below it the
+    profile moves a fraction β toward the constant-gain update, Q-filter included."""
+    n = 200
+    h = np.exp(-np.arange(30) / 5.0) * 1e-3
+    e = np.concatenate([[0.0], np.sin(np.arange(n) / 7.0)])[None] * 1e-3
+    u = 1e-2 * np.cos(np.arange(n) / 3.0)[None]  # a profile the 20 Hz filter shrinks
+    kw = {"h": h, "weight": 0.1, "cutoff": 20.0, "dt": 1e-3, "decay": 4}
+    step = NOILCAgent(lambda e: 0 * e, decay_on="step", **kw)  # type: ignore[arg-type]
+    upd = NOILCAgent(lambda e: 0 * e, decay_on="update", **kw)  # type: ignore[arg-type]
+    full = upd.update(u, u, e)  # trial 1: β = 1
+    np.testing.assert_allclose(full, step.update(u, u, e), rtol=1e-12)
+    upd.trials_done = step.trials_done = 15  # β = 0.25
+    np.testing.assert_allclose(upd.update(u, u, e), u + 0.25 * (full - u), rtol=1e-12)
+    # the step form still shrinks the whole profile by the filter: it differs
+    assert np.abs(step.update(u, u, e) - upd.update(u, u, e)).max() > 1e-4
+    with pytest.raises(ValueError, match="decay_on"):
+        NOILCAgent(lambda e: 0 * e, decay_on="profile", **kw)  # type: ignore[arg-type]
+
+
 def test_diagnose_command_names_its_files_after_a_dotted_task(tmp_path: Path) -> None:
     """freq-0.25hz keeps its whole name in the output files (not cut at the dot)."""
     from agents.cli import main

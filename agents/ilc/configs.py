@@ -86,6 +86,9 @@ class NOILCConfig(MethodConfig):
         noilc_cutoff: Q-filter cut-off of the NOILC update [Hz], ≥ 0 (0: none).
         noilc_decay: k₀ of the decreasing gain min(1, k₀/k) on the update after trial k
             [trials], ≥ 0 (0: a constant gain).
+        noilc_decay_on: what the decreasing gain scales: ``"step"`` (the learning step, inside
+            the Q-filter) or ``"update"`` (the whole constant-gain update, Q-filter included,
+            so the profile settles where the constant-gain law does).
         noilc_model: the model G: ``"checked"`` (identified, replaced by the loop's own
             model when its static gain is outside [0.5, 2]× the model's), ``"identified"``
             (identified, used as it comes) or ``"loop"`` (the loop's own model, no
@@ -111,6 +114,12 @@ class NOILCConfig(MethodConfig):
         "k0 of the decreasing gain min(1, k0/k) of the update (0: constant)",
         unit="trials",
         low=0,
+    )
+    noilc_decay_on: str = setting(
+        "step",
+        "what the decreasing gain scales: the learning step inside the Q-filter, or the whole "
+        "update",
+        choices=("step", "update"),
     )
     noilc_model: str = setting(
         "checked",

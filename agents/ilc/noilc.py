@@ -30,6 +30,17 @@ converges): the first k₀ trials learn at full step, then each trial's measurem
 the profile with a shrinking weight, so the profile averages the noise of many trials instead
 of replaying the last one.
 
+That form scales the step but not the Q-filter, which still shrinks the whole profile every
+trial: the profile it settles on carries a band-edge error that grows as 1/β_k. With
+``decay_on`` ``"update"`` the schedule relaxes the whole constant-gain update instead,
+
+    u^l_{k+1} = u^l_k + β_k (Q[u^l_k + (GᵀG + w I)⁻¹ Gᵀ e_k] − u^l_k),
+
+so the profile settles where the constant-gain law does (β_k = 1 is the same law) while each
+trial's noise still enters with weight β_k. Filtering only the step (u^l_k + Q[β_k Δu]) is
+not offered: without the filter's shrinking, the bands where the model is wrong grow
+(scratch runs on the default task).
+
 **Convergence.** For the model itself, e_{k+1} = (I − G L) e_k with L = (GᵀG + wI)⁻¹Gᵀ; the
 eigenvalues of I − G L are w/(σ_i² + w) ∈ (0, 1], so ‖e‖ decreases monotonically in every
 trial (strictly where σ_i > 0), faster for small r. For the true plant G₀ the same holds if
@@ -139,12 +150,14 @@ class NOILCAgent(FeedbackILCAgent):
         dt: sample time [s].
         first_trial: an optional start-up law of trial 1 (default: ``feedback``).
         decay: k₀ of the decreasing gain β_k = min(1, k₀/k) [trials], ≥ 0 (0: β_k = 1).
+        decay_on: what β_k scales: ``"step"`` (the learning step, inside the Q-filter) or
+            ``"update"`` (the whole constant-gain update, Q-filter included).
         kwargs: :class:`~agents.ilc.law.FeedbackILCAgent`'s other keywords (``u_max``,
             ``actuator``).
 
     Raises:
         ValueError: an ``h`` that is not a finite nonzero 1-D array, a ``weight`` ≤ 0, a
-            ``cutoff`` outside [0, 1/(2 dt)), or a ``decay`` < 0.
+            ``cutoff`` outside [0, 1/(2 dt)), a ``decay`` < 0, or an unknown ``decay_on``.
     """
 
     name = "NOILC"
@@ -159,11 +172,15 @@ class NOILCAgent(FeedbackILCAgent):
         dt: float = 1.0e-3,
         first_trial: Feedback | None = None,
         decay: int = 0,
+        decay_on: str = "step",
         **kwargs: Any,
     ) -> None:
         super().__init__(feedback, first_trial=first_trial, **kwargs)
         if decay < 0:
             raise ValueError(f"decay must be ≥ 0 trials, got {decay!r}")
+        if decay_on not in ("step", "update"):
+            raise ValueError(f"decay_on must be 'step' or 'update', got {decay_on!r}")
+        self.decay_on = decay_on
         self.decay = int(decay)
         self.h = np.asarray(h, dtype=float)
         self.weight = np.atleast_1d(np.asarray(weight, dtype=float))
@@ -234,13 +251,16 @@ class NOILCAgent(FeedbackILCAgent):
         b, n = u_l.shape
         beta = self.step_scale(self.trials_done + 1)
         weights = np.broadcast_to(self.weight, (b,))
+        inner = 1.0 if self.decay_on == "update" else beta  # β inside or outside Q
         out = np.empty_like(u_l)
         for w_rel in np.unique(weights):
             rows = np.flatnonzero(weights == w_rel)
             factor, gt = self._factor(n, float(w_rel))
             du = linalg.cho_solve(factor, gt @ e[rows, 1:].T).T
-            out[rows] = u_l[rows] + beta * du
+            out[rows] = u_l[rows] + inner * du
         if self.cutoff > 0.0:
             num, den = butter(2, self.cutoff, fs=1.0 / self.dt)
             out = filtfilt(num, den, out, axis=1, method="gust")
+        if self.decay_on == "update":
+            out = u_l + beta * (out - u_l)
         return out

@@ -314,7 +314,7 @@ def noilc(ctx: Context, cfg: NOILCConfig, loop: Loop) -> Built:
     weights = np.array(cfg.noilc_weights, dtype=float)
     first = _first_trial(cfg, loop)
     common = {"cutoff": cfg.noilc_cutoff, "dt": task.dt, "decay": cfg.noilc_decay,
-              "u_max": loop.u_max}  # fmt: skip
+              "decay_on": cfg.noilc_decay_on, "u_max": loop.u_max}  # fmt: skip
     grid = NOILCAgent(
         loop.feedback(weights.size),
         h=h,
