@@ -1679,6 +1679,54 @@ METHODS: list[dict[str, Any]] = [
                 "figures": _dev_check("rl_residual_ilc_force_fresh", 10_858_800, "15 rows"),
             },
             {
+                "kind": "sweep",
+                "name": "a valve-safe residual on a frozen ILC, force loop, with a margin",
+                "what": "ppo-residual on a frozen noilc with --ppo-log-std-init -3 and "
+                "--ppo-residual.rl-residual-scale 0.1 (3 of 10 seeds 0.0008-0.0015 over 0.05 "
+                "above 50 Hz) and one of --ppo-residual.rl-action-tau 0.01 or 0.02: 2 seeds × "
+                "1 M steps each",
+                "chose": "--ppo-residual.rl-action-tau 0.01 for the check on seeds 2-9 below, by "
+                "the rule set before the runs: of the settings at most 0.047 above 50 Hz on "
+                "both seeds, the lowest mean trial-30 RMS (0.087 mm, at 0.047 and 0.045; "
+                "20 ms 0.100 mm)",
+                "command": "pneumatic-servo bench --task default --methods ppo-residual "
+                "--ppo-residual.rl-base-ilc noilc --ppo-residual.rl-residual-scale 0.1 "
+                "--ppo-residual.rl-action-tau TAU --ppo-log-std-init -3 --ppo-steps 1000000 "
+                "--trials 30 --seeds 2 --workers 2 --out benchmarks/figures --name RUN "
+                "--no-progress",
+                "tasks": ["default"],
+                "figures": [
+                    rec(
+                        f"--ppo-residual.rl-action-tau {tau}: 2 seeds",
+                        3_095_200,
+                        f"benchmarks/figures/rl_residual_ilc_force_scale01_tau{ms}/results.json",
+                        "runs[*].total_steps",
+                        agg="sum",
+                    )
+                    for tau, ms in (("0.01", 10), ("0.02", 20))
+                ],
+            },
+            {
+                "kind": "check",
+                "name": "a valve-safe residual on a frozen ILC, force loop, action low-pass, "
+                "seeds 2-9",
+                "what": "the chosen settings (range 0.1, a 10 ms action low-pass) on seeds 2-9 "
+                "(--seed-start 2), beside force-pd and noilc@force-pd",
+                "chose": "nothing: no default changed; every seed within 0.10 mm and 0.05 above "
+                "50 Hz (0.079-0.097 mm, 0.044-0.048), 10 of 10 with the design seeds; level "
+                "with the ILC (0.086 against 0.087 mm) (docs/rl.md)",
+                "command": "pneumatic-servo bench --task default --methods "
+                "force-pd,noilc@force-pd,ppo-residual --ppo-residual.rl-base-ilc noilc "
+                "--ppo-residual.rl-residual-scale 0.1 --ppo-residual.rl-action-tau 0.01 "
+                "--ppo-log-std-init -3 --ppo-steps 1000000 --seed-start 2 --seeds 8 --trials 30 "
+                "--workers 2 --out benchmarks/figures --name rl_residual_ilc_force_tau10_fresh "
+                "--no-progress",
+                "command_source": _bench_argv("rl_residual_ilc_force_tau10_fresh"),
+                "tasks": ["default"],
+                "tasks_source": _tasks_of("rl_residual_ilc_force_tau10_fresh"),
+                "figures": _dev_check("rl_residual_ilc_force_tau10_fresh", 17_374_080, "24 rows"),
+            },
+            {
                 "kind": "check",
                 "name": "a valve-safe residual: action low-pass and effort term",
                 "what": "the residual row's settings with --rl-action-tau 0.01 or 0.02, or "

@@ -163,6 +163,11 @@ RL_ROWS = (
         "rl_residual_ilc_force_fresh",
         "ppo-residual",
     ),
+    (
+        "the same with a 10 ms action low-pass, seeds 2–9",
+        "rl_residual_ilc_force_tau10_fresh",
+        "ppo-residual",
+    ),
 )
 #: the valve-safe residual's runs on the default task: (committed run, what it changes)
 VALVE_RUNS = (
@@ -199,6 +204,7 @@ RL_BASE = {
     ("rl_residual_ilc_force", "ppo-residual"): "noilc@force-pd",
     ("rl_residual_ilc_fresh", "ppo-residual-ilc"): "noilc@observer-pd",
     ("rl_residual_ilc_force_fresh", "ppo-residual"): "noilc@force-pd",
+    ("rl_residual_ilc_force_tau10_fresh", "ppo-residual"): "noilc@force-pd",
 }
 #: training budgets at which the RL rows' curves are read [env steps]
 RL_BUDGETS = (500_000, 1_000_000, 2_000_000, 4_000_000, 8_000_000, 16_000_000)

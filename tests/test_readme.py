@@ -368,8 +368,9 @@ def _by_seed(runs: list[dict], method: str) -> list[dict]:
 
 
 def _listed(xs: list[float], scale: float = 1e3) -> str:
-    """Five figures as the claims list them: ``a, b, c, d and e`` (scaled, 3 decimals)."""
-    return ", ".join(f"{scale * x:.3f}" for x in xs[:4]) + f" and {scale * xs[4]:.3f}"
+    """Figures as the claims list them: ``a, b, c, d and e`` (scaled, 3 decimals)."""
+    v = [f"{scale * x:.3f}" for x in xs]
+    return ", ".join(v[:-1]) + f" and {v[-1]}"
 
 
 def test_readme_force_suite_claims_match_the_dev_runs() -> None:
@@ -644,7 +645,7 @@ def test_readme_rl_claims_match_the_rl_runs() -> None:
         assert text in block, key
     assert f["STAG_BELOW"] == "True"  # "every seed below the 8-plant row's mean"
     rows = {r[0] for r in RL_ROWS}
-    assert len(rows) == 18
+    assert len(rows) == 19
     from benchmarks.readme import rl_rows
 
     by = {r["label"]: r for r in rl_rows()}
@@ -1116,6 +1117,14 @@ def test_readme_status_claims() -> None:
     assert README.claim(
         f"lower still ({1e3 * np.mean(force['rms30_m']):.3f} mm, below that ILC on every seed) "
         "but 0.001 over the 0.05 on two of five seeds"
+    )
+    tau = by["the same with a 10 ms action low-pass, seeds 2–9"]
+    runs = json.loads((FIGURES_RL / "rl_residual_ilc_force_tau10_fresh/results.json").read_text())
+    ilc = [r["rms_per_trial_m"][29] for r in _by_seed(runs["runs"], "noilc@force-pd")]
+    assert tau["seeds"] == 8 and abs(np.mean(tau["rms30_m"]) - np.mean(ilc)) < 2e-6  # "level"
+    assert README.claim(
+        "and with a 10 ms low-pass on its action too within both lines on all ten seeds "
+        f"({1e3 * np.mean(tau['rms30_m']):.3f} mm on eight fresh ones, level with that ILC)"
     )
     d = json.loads((ROOT / "benchmarks/figures/generalization/generalization.json").read_text())
     tests = list(d["outside"])
@@ -1810,6 +1819,66 @@ def test_the_force_loops_frozen_ilc_residual_on_fresh_seeds_claims() -> None:
     ten = [r["diagnostics"]["u_rms_above_high"] for r, _ in both]
     over = [h for h in ten if h > 0.05]
     assert f"Over the ten seeds, {len(over)} are over 0.05" in flat and max(over) - 0.05 < 0.002
+
+
+def test_the_force_loops_frozen_ilc_residual_with_an_action_low_pass_claims() -> None:
+    flat = " ".join(RL.between("rl_residual_ilc_force_tau").split())
+    base = json.loads((FIGURES_RL / "rl_residual_ilc_force/results.json").read_text())
+    base_cfg = base["meta"]["configs"]["ppo-residual"]
+    design = {}
+    for ms in (10, 20):
+        res = json.loads(
+            (FIGURES_RL / f"rl_residual_ilc_force_scale01_tau{ms}/results.json").read_text()
+        )
+        cfg = res["meta"]["configs"]["ppo-residual"]
+        assert cfg.pop("rl_action_tau") == ms / 1000 and cfg.pop("force_adapt") is False
+        assert cfg == {k: v for k, v in base_cfg.items() if k != "rl_action_tau"}  # only τ
+        rows = _by_seed(res["runs"], "ppo-residual")
+        assert [r["seed"] for r in rows] == [0, 1]
+        hf = [r["diagnostics"]["u_rms_above_high"] for r in rows]
+        design[ms] = (np.mean([r["rms_per_trial_m"][29] for r in rows]), hf)
+        assert (
+            f"{ms} ms at {1e3 * design[ms][0]:.3f} mm with {_listed(hf, 1)}" in flat
+            or f"{ms} ms ended at {1e3 * design[ms][0]:.3f} mm with {_listed(hf, 1)}" in flat
+        )
+    ok = [ms for ms, (_, hf) in design.items() if max(hf) <= 0.047]
+    assert ok == [10, 20] and min(ok, key=lambda ms: design[ms][0]) == 10  # the rule's choice
+
+    res = json.loads((FIGURES_RL / "rl_residual_ilc_force_tau10_fresh/results.json").read_text())
+    assert res["meta"]["settings"]["seed_start"] == 2
+    cfg = res["meta"]["configs"]["ppo-residual"]
+    design_cfg = json.loads(
+        (FIGURES_RL / "rl_residual_ilc_force_scale01_tau10/results.json").read_text()
+    )["meta"]["configs"]["ppo-residual"]
+    assert cfg == design_cfg  # nothing changed after the choice
+    mine = _by_seed(res["runs"], "ppo-residual")
+    ilc = _by_seed(res["runs"], "noilc@force-pd")
+    assert [r["seed"] for r in mine] == list(range(2, 10))
+    flat = " ".join(RL.between("rl_residual_ilc_force_tau10_fresh").split())
+    v = [r["rms_per_trial_m"][29] for r in mine]
+    b = [r["rms_per_trial_m"][29] for r in ilc]
+    hf = [r["diagnostics"]["u_rms_above_high"] for r in mine]
+    assert max(v) <= 1e-4 and max(hf) <= 0.05
+    assert f"{_listed(v)} mm at trial 30 (mean {1e3 * np.mean(v):.3f})" in flat
+    assert f"with {min(hf):.3f}–{max(hf):.3f} above 50 Hz" in flat
+    design_rows = json.loads(
+        (FIGURES_RL / "rl_residual_ilc_force_scale01_tau10/results.json").read_text()
+    )["runs"]
+    ten = mine + _by_seed(design_rows, "ppo-residual")
+    assert len(ten) == 10 and all(
+        r["rms_per_trial_m"][29] <= 1e-4 and r["diagnostics"]["u_rms_above_high"] <= 0.05
+        for r in ten
+    )  # "all ten seeds are within 0.10 mm and 0.05"
+    below = sum(x < y for x, y in zip(v, b, strict=True))
+    assert f"ends at {1e3 * np.mean(b):.3f} mm on the same seeds" in flat
+    assert f"the residual is lower on {below} of the 8" in flat
+    m30 = [np.mean(r["rms_per_trial_m"]) for r in mine]
+    i30 = [np.mean(r["rms_per_trial_m"]) for r in ilc]
+    assert f"{1e3 * np.mean(m30):.3f} against {1e3 * np.mean(i30):.3f} mm" in flat
+    assert np.mean(m30) < np.mean(i30)
+    alone = json.loads((FIGURES_RL / "rl_residual_ilc_force_fresh/results.json").read_text())
+    a = [r["rms_per_trial_m"][29] for r in _by_seed(alone["runs"], "ppo-residual")]
+    assert f"Range 0.1 alone was at {1e3 * np.mean(a):.3f} mm" in flat
 
 
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
