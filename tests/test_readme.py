@@ -1323,6 +1323,13 @@ def test_observer_family_claims_match_the_families_run() -> None:
     assert force > min(f["valve-lag-8ms"][m] for m in FAMILY_FUZZY)
     k = f["valve-lag-8ms"]["diverged"]["q-ilc@observer-pd"]
     assert f"diverges on {k} of {f['valve-lag-8ms']['seeds']} seeds" in flat
+    from benchmarks.readme import suite_oracles
+
+    oracle = suite_oracles()[("valve-lag-8ms", "observer-pd")]
+    zn_v8 = f["valve-lag-8ms"]["zn-pid"]
+    assert oracle > 0.1 * zn_v8  # "1/10 is below what a learned feedforward can reach"
+    assert f"oracle on `valve-lag-8ms` is {1e3 * oracle:.3f} mm, {oracle / zn_v8:.3f} of" in flat
+    assert f"its best learner is at {best / oracle:.2f}× it" in flat
 
 
 def test_observer_claims_match_the_observer_run() -> None:
