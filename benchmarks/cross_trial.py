@@ -205,6 +205,42 @@ def markdown(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def markdown_pair(before: dict[str, Any], after: dict[str, Any]) -> str:
+    """Two runs of the same split side by side (e.g. the loop's defaults, then a loop setting):
+    per task each one's true RMS at trials 10 and 30 (mean over its seeds) and every seed's
+    trial-10-over-trial-1 ratio, and Q-ILC's trial 10 from the split's committed peer run.
+
+    Args:
+        before: the first run's :func:`summarize` result.
+        after: the second's, on the same tasks.
+
+    Returns:
+        A Markdown table.
+    """
+    lines = [
+        "| task | before: trial 10 [mm] | before: trial 30 [mm] | before: trial 10 / trial 1 | "
+        "after: trial 1 [mm] | after: trial 10 [mm] | after: trial 30 [mm] | "
+        "after: trial 10 / trial 1 | Q-ILC trial 10 [mm] |",
+        "|---|---:|---:|---|---:|---:|---:|---|---:|",
+    ]
+    for task, new in after["tasks"].items():
+        old = before["tasks"][task]
+
+        def mm(row: dict[str, Any], k: int) -> str:
+            return f"{1e3 * row[f'trial{k}_m']['mean']:.3f}"
+
+        def ratios(row: dict[str, Any]) -> str:
+            return " / ".join(f"{v:.2f}" for v in row["ratio10"])
+
+        q = new["peers"].get("q-ilc-force")
+        peer = f"{1e3 * q['trial10_m']:.3f}" if q else "–"
+        lines.append(
+            f"| {task} | {mm(old, 10)} | {mm(old, 30)} | {ratios(old)} | {mm(new, 1)} | "
+            f"{mm(new, 10)} | {mm(new, 30)} | {ratios(new)} | {peer} |"
+        )
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run (resumable), print the table and write ``summary.json``.
 

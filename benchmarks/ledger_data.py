@@ -2101,6 +2101,12 @@ NOT_IN_LEDGER: list[tuple[str, str]] = [
         "a benchmark (trained on the dev tasks, evaluated on the test tasks); its own PID and "
         "fuzzy-PD tunings are rows of that benchmark, not defaults of a method",
     ),
+    (
+        "cross_trial_dev, cross_trial_test, cross_trial_dev_adapt",
+        "the cross-trial learner's benchmark (not a registered method): its dev-split design "
+        "checks and its test split; every run's training and loops are counted in its table "
+        "(docs/rl.md)",
+    ),
     ("robustness", "a view of the suite's plant variants with the defaults fixed"),
     ("oracle_*", "the oracle's results (their search steps are the oracle row's budget)"),
     ("convergence, speed, render, soak", "the kernel and the env, no method"),

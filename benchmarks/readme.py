@@ -54,6 +54,7 @@ SOURCES = {
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
     "cross_trial_test": FIGURES / "cross_trial_test" / "summary.json",
+    "cross_trial_dev_adapt": FIGURES / "cross_trial_dev_adapt" / "summary.json",
     "bench": FIGURES / "full" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
     "stribeck": FIGURES / "stribeck" / "results.json",
@@ -723,6 +724,12 @@ def _cross_trial(name: str) -> str:
     from benchmarks.cross_trial import markdown
 
     return markdown(_load(name))
+
+
+def _cross_trial_pair(before: str, after: str) -> str:
+    from benchmarks.cross_trial import markdown_pair
+
+    return markdown_pair(_load(before), _load(after))
 
 
 def _generalization() -> str:
@@ -1584,6 +1591,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "rl_valve": _rl_valve,
     "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),
     "cross_trial_test": lambda: _cross_trial("cross_trial_test"),
+    "cross_trial_dev_adapt": lambda: _cross_trial_pair("cross_trial_dev", "cross_trial_dev_adapt"),
     "bench": _bench,
     "suite": _suite,
     "stribeck": _stribeck,
