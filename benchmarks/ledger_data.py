@@ -928,6 +928,26 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("noilc_dev_loop_model"),
                 "figures": _dev_check("noilc_dev_loop_model", 26_399_520, "96 rows"),
             },
+            {
+                "kind": "check",
+                "name": "where the decreasing gain acts: the step or the whole update",
+                "what": "noilc@force-pd and noilc@observer-pd on every dev task, 3 seeds × 30 "
+                "trials, with --noilc-decay-on update, against noilc_dev_loop_model (two "
+                "scratch runs on the default task, seeds 0 and 10, came first)",
+                "chose": "nothing (noilc_decay_on stays step): by the rule set before the run "
+                "it does not qualify on the force loop (12 against 13 tasks within 1.5x of the "
+                "oracle, 9 against 8 above 0.05) and qualifies on the observer loop (9 and 9, "
+                "2 and 2, geometric mean 0.140 against 0.142 mm), not adopted there until the "
+                "observer loop's NOILC tables and RL rows are re-run (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods "
+                "noilc@force-pd,noilc@observer-pd --noilc@force-pd.noilc-decay-on update "
+                "--noilc@observer-pd.noilc-decay-on update --trials 30 --seeds 3 --workers 1 "
+                "--out benchmarks/figures --name noilc_dev_decay_update --no-progress",
+                "command_source": _bench_argv("noilc_dev_decay_update"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev_decay_update"),
+                "figures": _dev_check("noilc_dev_decay_update", 26_399_520, "96 rows"),
+            },
             _noilc_check("noilc_default30", "the defaults", 2_268_720, None),
             _noilc_check("noilc_decay0", "k0 = 0", 2_268_720, ("decay", "0")),
             _noilc_check("noilc_decay3", "k0 = 3", 2_268_720, ("decay", "3")),

@@ -81,6 +81,7 @@ SOURCES = {
     "noilc_dev": FIGURES / "noilc_dev_loop_model" / "results.json",
     "noilc_test": FIGURES / "noilc_test" / "results.json",
     "noilc_model": FIGURES / "noilc_dev_loop_model" / "results.json",
+    "noilc_decay_on": FIGURES / "noilc_dev_decay_update" / "results.json",
     "observer_families_dev": FIGURES / "families_dev" / "results.json",
     "observer_families_test": FIGURES / "families_test" / "results.json",
     "observer_estimator": FIGURES / "estimator" / "estimator.json",
@@ -1293,16 +1294,22 @@ def noilc_model_summary() -> dict[tuple[str, str], dict[str, Any]]:
     return dev_choice_summary(noilc_model_figures(), keys)
 
 
-def _noilc_model() -> str:
-    models = [m for _, m in NOILC_MODELS]
-    head = [f"{m.split('@')[1]}: {c}" for m in NOILC_LEARNERS for c in models]
+def _two_loop_choice(choices: tuple[tuple[str, str], ...]) -> str:
+    """The table of a dev-suite design choice of both NOILC rows: per task each (row, side)'s
+    trial-30 RMS and its ratio to the loop's oracle, and the seeds that diverged.
+
+    Args:
+        choices: (committed run, label of its side) pairs.
+    """
+    labels = [c for _, c in choices]
+    head = [f"{m.split('@')[1]}: {c}" for m in NOILC_LEARNERS for c in labels]
     lines = [
         "| task | " + " | ".join(f"{h} [mm]" for h in head) + " | "
         + " | ".join(f"{h} / oracle" for h in head) + " | diverged seeds |",
         "|---|" + "---:|" * (2 * len(head)) + "---|",
     ]  # fmt: skip
-    for t, r in noilc_model_figures().items():
-        keys = [(m, c) for m in NOILC_LEARNERS for c in models]
+    for t, r in dev_choice_figures(choices).items():
+        keys = [(m, c) for m in NOILC_LEARNERS for c in labels]
         rep = "" if r["repeatable"] else " (non-rep.)"
         div = [f"{m.split('@')[1]} {c}: {', '.join(map(str, r[(m, c)]['diverged']))}"
                for m, c in keys if r[(m, c)]["diverged"]]  # fmt: skip
@@ -1312,6 +1319,36 @@ def _noilc_model() -> str:
         cells.append("; ".join(div) or "none")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def _noilc_model() -> str:
+    return _two_loop_choice(NOILC_MODELS)
+
+
+#: the dev-suite runs of where NOILC's decreasing gain acts: (run, its ``noilc_decay_on``)
+NOILC_DECAY_ON = (("noilc_dev_loop_model", "step"), ("noilc_dev_decay_update", "update"))
+
+
+def decay_on_summary() -> dict[tuple[str, str], dict[str, Any]]:
+    """:func:`dev_choice_summary` of the ``noilc_decay_on`` choice, per (NOILC row, side)."""
+    keys = [(m, c) for m in NOILC_LEARNERS for _, c in NOILC_DECAY_ON]
+    return dev_choice_summary(dev_choice_figures(NOILC_DECAY_ON), keys)
+
+
+def _decay_on() -> str:
+    table = _two_loop_choice(NOILC_DECAY_ON)
+    s = decay_on_summary()
+    cells = [f"{s[k]['within']} of {s[k]['tasks']} within 1.5×; {1e3 * s[k]['geomean']:.3f}; "
+             f"{s[k]['above']} above 0.05" for k in s]  # fmt: skip
+    n = len(s)
+    return table + (
+        "\n| **repeatable tasks within 1.5× of the oracle; geometric mean [mm]; tasks above "
+        "0.05 above 50 Hz** | "
+        + " | ".join(cells)
+        + " |"
+        + " |" * n
+        + f" {sum(v['diverged'] for v in s.values())} seeds |"
+    )
 
 
 def _observer_dev(split: str = "dev") -> str:
@@ -1618,6 +1655,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "noilc_dev": _noilc_dev,
     "noilc_test": lambda: _noilc_dev("test"),
     "noilc_model": _noilc_model,
+    "noilc_decay_on": _decay_on,
     "observer_families_dev": lambda: _families("observer_families_dev"),
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,

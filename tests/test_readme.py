@@ -1888,6 +1888,71 @@ def test_the_force_loops_frozen_ilc_residual_with_an_action_low_pass_claims() ->
     assert f"Range 0.1 alone was at {1e3 * np.mean(a):.3f} mm" in flat
 
 
+def test_the_decay_on_choice_claims_match_its_dev_runs() -> None:
+    from benchmarks.readme import NOILC_DECAY_ON, decay_on_summary, dev_choice_figures
+
+    res = json.loads((FIGURES_RL / "noilc_dev_decay_update/results.json").read_text())
+    old = json.loads((FIGURES_RL / "noilc_dev_loop_model/results.json").read_text())
+    for m in ("noilc@force-pd", "noilc@observer-pd"):
+        new_cfg, old_cfg = dict(res["meta"]["configs"][m]), old["meta"]["configs"][m]
+        assert new_cfg.pop("noilc_decay_on") == "update"
+        new_cfg.pop("force_adapt", None)
+        assert new_cfg == {k: v for k, v in old_cfg.items() if k != "force_adapt"}  # only that
+    assert res["meta"]["tasks"].keys() == old["meta"]["tasks"].keys()
+    s = decay_on_summary()
+    f = dev_choice_figures(NOILC_DECAY_ON)
+    flat = " ".join(OBSERVER.between("noilc_decay_on").split())
+
+    def qualifies(m: str) -> bool:
+        a, b = s[(m, "step")], s[(m, "update")]
+        return (
+            b["diverged"] == 0
+            and b["above"] <= a["above"]
+            and b["within"] >= a["within"]
+            and b["geomean"] <= a["geomean"]
+        )
+
+    fp, ob = ("noilc@force-pd", "step"), ("noilc@observer-pd", "step")
+    fu, ou = ("noilc@force-pd", "update"), ("noilc@observer-pd", "update")
+    assert not qualifies("noilc@force-pd") and qualifies("noilc@observer-pd")
+    assert (
+        f"{s[fu]['within']} of 14 within 1.5× of the oracle against {s[fp]['within']}, and "
+        f"{s[fu]['above']} tasks above 0.05 against {s[fp]['above']}, at a geometric mean of "
+        f"{1e3 * s[fu]['geomean']:.3f} against {1e3 * s[fp]['geomean']:.3f} mm" in flat
+    )
+    assert (
+        f"{s[ou]['within']} of 14 within 1.5× on both sides, {s[ou]['above']} tasks above 0.05 "
+        f"on both"
+        in flat
+        and s[ou]["within"] == s[ob]["within"]
+        and s[ou]["above"] == s[ob]["above"]
+    )
+    assert f"{1e3 * s[ou]['geomean']:.3f} against {1e3 * s[ob]['geomean']:.3f} mm" in flat
+
+    def mm(t: str, k: tuple[str, str]) -> str:
+        return f"{1e3 * f[t][k]['t30']:.3f}"
+
+    sc = f["shape-s-curve"]
+    assert f"from {mm('shape-s-curve', fp)} to {mm('shape-s-curve', fu)} mm" in flat
+    assert f"({sc[fu]['oracle_ratio']:.2f}× the oracle)" in flat
+    f2 = f["freq-2hz"]
+    assert f"from {f2[fp]['oracle_ratio']:.2f}× to {f2[fu]['oracle_ratio']:.2f}× the" in flat
+    assert f2[fu]["oracle_ratio"] > 1.5
+    lower = [t for t, r in f.items() if r[ou]["t30"] < r[ob]["t30"]]
+    assert f"lower on {len(lower)} of the 16" in flat
+    for t in ("freq-2hz", "valve-lag-8ms"):
+        assert t in lower and f"`{t}` {mm(t, ob)} to {mm(t, ou)}" in flat
+    for t in ("friction-high", "shape-s-curve", "stroke-cap-end"):
+        assert t not in lower and f"`{t}` {mm(t, ob)} to {mm(t, ou)}" in flat
+    from agents.ilc.configs import NOILCConfig
+
+    assert NOILCConfig().noilc_decay_on == "step"  # "is `step` on every loop"
+    from agents import methods
+
+    for m in ("noilc", "noilc@force-pd", "noilc@observer-pd"):
+        assert methods.get(m).config().noilc_decay_on == "step"
+
+
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
     from agents.bench.aggregate import diverged
     from benchmarks.readme import NOILC_LEARNERS, noilc_dev_figures
