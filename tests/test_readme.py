@@ -2668,43 +2668,53 @@ def test_the_cross_trial_design_check_is_as_docs_rl_says() -> None:
 def test_the_cross_trial_learner_on_the_adapted_loop_dev_check_is_as_docs_rl_says() -> None:
     from benchmarks.readme import FAMILY_FORCE, FAMILY_FUZZY, FAMILY_OBSERVER, family_figures
 
-    d = json.loads((ROOT / "benchmarks/figures/cross_trial_dev_adapt/summary.json").read_text())
-    v1 = json.loads((ROOT / "benchmarks/figures/cross_trial_dev/summary.json").read_text())
-    assert d["argv"][d["argv"].index("--force-adapt") + 1] == "on"
-    seed = json.loads((ROOT / "benchmarks/figures/cross_trial_dev_adapt/seed0.json").read_text())
-    assert seed["loop_settings"]["force_adapt"] is True
-    assert (
-        seed["settings"]
-        == json.loads((ROOT / "benchmarks/figures/cross_trial_dev/seed0.json").read_text())[
-            "settings"
-        ]
-    )  # the same law and settings
+    fig = ROOT / "benchmarks/figures"
+    d = json.loads((fig / "cross_trial_dev_adapt/summary.json").read_text())
+    assert d["argv"][d["argv"].index("--force-adapt") + 1] == "on" and d["seeds"] == 3
+    seeds = [
+        json.loads((fig / f"cross_trial_dev_adapt/seed{i}.json").read_text()) for i in range(3)
+    ]
+    v1 = json.loads((fig / "cross_trial_dev/seed0.json").read_text())
+    for sd in seeds:
+        assert sd["loop_settings"]["force_adapt"] is True
+        assert sd["settings"] == v1["settings"]  # the same law and settings
     flat = " ".join(RL.between("cross_trial_dev_adapt").split())
-    a, b = d["tasks"], v1["tasks"]
-    assert d["seeds"] == 1 and set(a) == set(b)
-    half = sum(r["ratio10"][0] <= 0.5 for r in a.values())
-    half_v1 = sum(r["ratio10"][0] <= 0.5 for r in b.values())
-    rise = {t: a[t]["trial10_m"]["mean"] / b[t]["trial10_m"]["mean"] for t in a}
-    assert half > half_v1 and max(rise.values()) <= 1.2  # the rule set before the run
+    # the rule, read on seed 0 as the first run's one-seed check
+    s0, b = seeds[0]["tasks"], v1["tasks"]
+    assert set(s0) == set(b) and len(s0) == 16
+    half = sum(r["rms_true_m"][9] / r["rms_true_m"][0] <= 0.5 for r in s0.values())
+    half_v1 = sum(r["rms_true_m"][9] / r["rms_true_m"][0] <= 0.5 for r in b.values())
+    rise = {t: s0[t]["rms_true_m"][9] / b[t]["rms_true_m"][9] for t in s0}
+    assert half > half_v1 and max(rise.values()) <= 1.2
     assert (
-        f"**It qualified**: {half} of the 16 dev tasks at half or less ({half_v1} before)" in flat
-    )
-    v8a, v8b = a["valve-lag-8ms"], b["valve-lag-8ms"]
-    assert (
-        f"trial 10 falls from {1e3 * v8b['trial10_m']['mean']:.3f} to "
-        f"{1e3 * v8a['trial10_m']['mean']:.3f} mm (ratio {v8a['ratio10'][0]:.2f}, against "
-        f"{v8b['ratio10'][0]:.2f})" in flat
+        f"**It qualified on seed 0**: {half} of the 16 dev tasks at half or less ({half_v1}" in flat
     )
     other = {t: v for t, v in rise.items() if t != "valve-lag-8ms"}
     w = max(other, key=other.get)
-    assert f"trial 10 is at {min(other.values()):.2f}–{max(other.values()):.2f}× the first" in flat
-    assert f"`{w}` ({1e3 * b[w]['trial10_m']['mean']:.3f} to" in flat
-    t30 = v8a["trial30_m"]["mean"]
+    assert (
+        f"trial 10 at {min(other.values()):.2f}–{max(other.values()):.2f}× the first run's on "
+        f"the other 15 tasks, the most on `{w}`" in flat
+    )
+    rows = d["tasks"]
+    v8 = rows["valve-lag-8ms"]
+    assert (
+        max(v8["ratio10"]) <= 0.5
+        and b["valve-lag-8ms"]["rms_true_m"][9] > 0.9 * (b["valve-lag-8ms"]["rms_true_m"][0])
+    )
+    assert f"trial 10 is at {min(v8['ratio10']):.2f}–{max(v8['ratio10']):.2f} of trial" in flat
+    assert f"{1e3 * v8['trial10_m']['mean']:.3f} mm on the mean" in flat
+    t30 = v8["trial30_m"]["mean"]
     fam = family_figures("observer_families_dev")["valve-lag-8ms"]
     zn = fam["zn-pid"]
-    assert f"Trial 30 is at {1e3 * t30:.3f} mm, {t30 / zn:.4f} of ZN-PID's {1e3 * zn:.3f}" in flat
-    assert t30 < 0.1 * zn
+    assert f"Trial 30 is at {1e3 * t30:.3f} mm, {t30 / zn:.3f} of ZN-PID's {1e3 * zn:.3f}" in flat
+    assert t30 > 0.1 * zn  # "short of 1/10"
     assert all(t30 < fam[m] for m in FAMILY_FUZZY + FAMILY_FORCE + FAMILY_OBSERVER)
+    nd = rows["nonrep-drift"]["ratio10"]
+    assert nd[0] < 1 < min(nd[1:])
+    assert f"({nd[1]:.2f} and {nd[2]:.2f}), where seed 0 is at {nd[0]:.2f}" in flat
+    assert RL.claim(
+        f"the folder keeps seed 0; {d['env_steps']['total'] / 1e6:.2f} M env steps in all"
+    )
 
 
 def test_the_cross_trial_test_split_is_as_docs_rl_says() -> None:
