@@ -55,6 +55,7 @@ SOURCES = {
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
     "cross_trial_test": FIGURES / "cross_trial_test" / "summary.json",
     "cross_trial_dev_adapt": FIGURES / "cross_trial_dev_adapt" / "summary.json",
+    "cross_trial_test_adapt": FIGURES / "cross_trial_test_adapt" / "summary.json",
     "bench": FIGURES / "full" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
     "stribeck": FIGURES / "stribeck" / "results.json",
@@ -1629,6 +1630,9 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),
     "cross_trial_test": lambda: _cross_trial("cross_trial_test"),
     "cross_trial_dev_adapt": lambda: _cross_trial_pair("cross_trial_dev", "cross_trial_dev_adapt"),
+    "cross_trial_test_adapt": lambda: _cross_trial_pair(
+        "cross_trial_test", "cross_trial_test_adapt"
+    ),
     "bench": _bench,
     "suite": _suite,
     "stribeck": _stribeck,

@@ -2717,6 +2717,55 @@ def test_the_cross_trial_learner_on_the_adapted_loop_dev_check_is_as_docs_rl_say
     )
 
 
+def test_the_cross_trial_learner_on_the_adapted_loop_test_split_is_as_docs_rl_says() -> None:
+    from benchmarks.readme import family_figures
+
+    fig = ROOT / "benchmarks/figures"
+    d = json.loads((fig / "cross_trial_test_adapt/summary.json").read_text())
+    dev = json.loads((fig / "cross_trial_dev_adapt/seed0.json").read_text())
+    assert d["seeds"] == 3 and d["argv"][d["argv"].index("--force-adapt") + 1] == "on"
+    seeds = [
+        json.loads((fig / f"cross_trial_test_adapt/seed{i}.json").read_text()) for i in range(3)
+    ]
+    for sd in seeds:  # the dev check's law and loop settings, unchanged
+        assert sd["settings"] == dev["settings"] and sd["loop_settings"] == dev["loop_settings"]
+    assert RL.claim(f"(at 3add6ee, {d['env_steps']['total'] / 1e6:.2f} M env steps)")
+    flat = " ".join(RL.between("cross_trial_test_adapt").split())
+    rows = d["tasks"]
+    before = json.loads((fig / "cross_trial_test/summary.json").read_text())["tasks"]
+    ok = [t for t, r in rows.items() if max(r["ratio10"]) <= 0.5]
+    ok_before = [t for t, r in before.items() if max(r["ratio10"]) <= 0.5]
+    assert set(rows) - set(ok) == {"nonrep-pulses"}
+    assert f"every seed on {len(ok)} of the 12 test tasks** ({len(ok_before)} before)" in flat
+    v5 = rows["valve-lag-5ms"]
+    zn = family_figures("observer_families_test")["valve-lag-5ms"]["zn-pid"]
+    b5 = before["valve-lag-5ms"]["ratio10"]
+    assert (
+        f"from {min(b5):.2f}–{max(b5):.2f} to {min(v5['ratio10']):.2f}–{max(v5['ratio10']):.2f}, "
+        f"trial 10 {1e3 * v5['trial10_m']['mean']:.3f} mm on the mean "
+        f"({v5['trial10_m']['mean'] / zn:.3f} of ZN-PID)" in flat
+    )
+    assert f"drifts up to {1e3 * v5['trial30_m']['mean']:.3f} mm" in flat
+    np_ = [sd["tasks"]["nonrep-pulses"]["rms_true_m"] for sd in seeds]
+    bad = max(range(3), key=lambda i: np_[i][9] / np_[i][0])
+    t1 = sorted(1e3 * np_[i][0] for i in range(3) if i != bad)
+    assert (
+        f"{np_[bad][9] / np_[bad][0]:.2f} on seed {bad}, whose trial 1 was "
+        f"{1e3 * np_[bad][0]:.3f} mm against {t1[0]:.3f}–{t1[1]:.3f} mm" in flat
+    )
+    nr = rows["nonrep-pulses"]
+    assert nr["trial30_m"]["mean"] > nr["trial10_m"]["mean"]
+    assert f"({1e3 * nr['trial10_m']['mean']:.3f} to {1e3 * nr['trial30_m']['mean']:.3f} mm" in flat
+    peer = {t: r for t, r in rows.items() if "q-ilc-force" in r["peers"]}
+    below = sorted(
+        t
+        for t, r in peer.items()
+        if r["trial10_m"]["mean"] < r["peers"]["q-ilc-force"]["trial10_m"]
+    )
+    assert len(peer) == 9 and f"below it on {len(below)} (" in flat
+    assert all(f"`{t}`" in flat for t in below)
+
+
 def test_the_cross_trial_test_split_is_as_docs_rl_says() -> None:
     d = json.loads((ROOT / "benchmarks/figures/cross_trial_test/summary.json").read_text())
     flat = " ".join(RL.between("cross_trial_test").split())
