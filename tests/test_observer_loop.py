@@ -277,3 +277,22 @@ def test_the_force_loop_adapts_to_the_valve_lag_only_when_asked() -> None:
     assert adapted.info["loop"] == plain.info["loop"]  # the settings as given
     # the loop's own model (NOILC's on this loop) follows the bandwidths it runs at
     assert not np.allclose(adapted.response(200), plain.response(200))
+
+
+def test_the_force_loops_dead_zone_leaves_a_near_design_valve_as_designed() -> None:
+    """``force_adapt_below`` scales only a lag whose scale falls below it: the slow valve
+    (scale under 0.5) still adapts at 0.7, and a threshold under its scale keeps the design."""
+    from agents.controllers.configs import ForceLoopConfig
+    from agents.methods.loops import build_force_loop
+
+    task = suite.get("valve-lag-8ms").tune_on
+    always = build_force_loop(task, ForceLoopConfig(force_adapt=True), 0)
+    zone = build_force_loop(task, ForceLoopConfig(force_adapt=True, force_adapt_below=0.7), 0)
+    assert zone.info["bandwidths"] == always.info["bandwidths"]  # scale < 0.5 < 0.7
+    scale = always.info["bandwidths"]["wn"] / ForceLoopConfig().force_wn
+    kept = build_force_loop(
+        task, ForceLoopConfig(force_adapt=True, force_adapt_below=0.9 * scale), 0
+    )
+    assert kept.info["bandwidths"] == {"wn": 90.0, "wf": 350.0}  # inside the zone: the design
+    with pytest.raises(ValueError, match="force_adapt_below"):
+        ForceLoopConfig(force_adapt_below=0.0)

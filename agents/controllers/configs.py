@@ -177,6 +177,10 @@ class ForceLoopConfig(ForceInnerConfig):
         force_adapt: scale ω_n and ω_f to the valve lag identified from the rig, as the
             observer loop does (:func:`agents.controllers.observer_loop.adapted_bandwidths`);
             off by default (the committed force-loop figures are without it).
+        force_adapt_below: with ``force_adapt``, scale only when the lag's scale is below this,
+            in (0, 1] (1: whenever the lag is longer than the reference). A dead zone: below
+            1 it leaves a valve near the design's as designed, where the identified lag
+            spreads from seed to seed.
 
     The inner loop's settings are :class:`ForceInnerConfig`'s.
     """
@@ -191,6 +195,13 @@ class ForceLoopConfig(ForceInnerConfig):
         6.0e-3, "outer loop's derivative filter", unit="s", low=0.0, high=0.1
     )
     force_adapt: bool = setting(False, "scale both bandwidths to the identified valve lag")
+    force_adapt_below: float = setting(
+        1.0,
+        "with force_adapt, scale only when the lag's scale is below this (1: always)",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+    )
 
     def loop_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of :func:`agents.controllers.force_loop.force_loop`."""
