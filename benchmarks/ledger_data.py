@@ -683,6 +683,25 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("noilc_dev_force_adapt"),
                 "figures": _dev_check("noilc_dev_force_adapt", 22_459_680, "96 rows"),
             },
+            {
+                "kind": "check",
+                "name": "the valve-lag adaptation with a dead zone, on every dev task",
+                "what": "force-pd and noilc@force-pd with --force-adapt on --force-adapt-below "
+                "0.7 (the threshold named before any run with it), every dev task, 3 seeds × "
+                "30 trials, against noilc_dev_loop_model",
+                "chose": "nothing yet: by the rule set before the run it qualifies as the force "
+                "loop's default (13 and 13 within 1.5x of the oracle, 7 against 8 tasks above "
+                "0.05, geometric mean 0.119 against 0.129 mm; only valve-lag-8ms changes), not "
+                "adopted until the valve-lag tasks' force-loop tables are re-run "
+                "(docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods force-pd,noilc@force-pd "
+                "--force-adapt on --force-adapt-below 0.7 --trials 30 --seeds 3 --workers 2 "
+                "--out benchmarks/figures --name noilc_dev_force_adapt_dz --no-progress",
+                "command_source": _bench_argv("noilc_dev_force_adapt_dz"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev_force_adapt_dz"),
+                "figures": _dev_check("noilc_dev_force_adapt_dz", 22_459_680, "96 rows"),
+            },
         ],
     },
     {

@@ -50,6 +50,7 @@ SOURCES = {
     "rl_update_ceiling": FIGURES / "speed" / "rl_update_ceiling.json",
     "force_adapt": FIGURES / "force_adapt_valve8" / "results.json",
     "force_adapt_dev": FIGURES / "noilc_dev_force_adapt" / "results.json",
+    "force_adapt_dz": FIGURES / "noilc_dev_force_adapt_dz" / "results.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -1514,25 +1515,34 @@ def _force_adapt() -> str:
 FORCE_ADAPT_DEV = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt", "with"))
 
 
-def force_adapt_dev_figures() -> dict[str, dict[str, Any]]:
+#: the same with the adaptation's dead zone (``--force-adapt-below 0.7``)
+FORCE_ADAPT_DZ = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt_dz", "with"))
+
+
+def force_adapt_dev_figures(
+    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV,
+) -> dict[str, dict[str, Any]]:
     """Per dev task: ``noilc@force-pd``'s :func:`dev_choice_figures` ``without`` and ``with``
-    the adaptation (:data:`FORCE_ADAPT_DEV`), and the task's ``repeatable`` flag."""
+    the adaptation (``runs``: :data:`FORCE_ADAPT_DEV` or :data:`FORCE_ADAPT_DZ`), and the
+    task's ``repeatable`` flag."""
     row = "noilc@force-pd"
     return {
-        t: {"repeatable": r["repeatable"]}
-        | {label: r[(row, label)] for _, label in FORCE_ADAPT_DEV}
-        for t, r in dev_choice_figures(FORCE_ADAPT_DEV).items()
+        t: {"repeatable": r["repeatable"]} | {label: r[(row, label)] for _, label in runs}
+        for t, r in dev_choice_figures(runs).items()
     }
 
 
-def force_adapt_dev_summary() -> dict[str, dict[str, Any]]:
-    """Per side (``without``, ``with``): :func:`dev_choice_summary` of ``noilc@force-pd``."""
-    f = dev_choice_figures(FORCE_ADAPT_DEV)
-    s = dev_choice_summary(f, [("noilc@force-pd", label) for _, label in FORCE_ADAPT_DEV])
+def force_adapt_dev_summary(
+    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV,
+) -> dict[str, dict[str, Any]]:
+    """Per side (``without``, ``with``) of ``runs``: :func:`dev_choice_summary` of
+    ``noilc@force-pd``."""
+    f = dev_choice_figures(runs)
+    s = dev_choice_summary(f, [("noilc@force-pd", label) for _, label in runs])
     return {label: v for (_, label), v in s.items()}
 
 
-def _force_adapt_dev() -> str:
+def _force_adapt_dev(runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV) -> str:
     lines = [
         "| task | without [mm] | with [mm] | without / oracle | with / oracle | above 50 Hz "
         "without / with, worst seed | diverged seeds without / with |",
@@ -1542,14 +1552,14 @@ def _force_adapt_dev() -> str:
     def ratio(x: float | None) -> str:
         return "–" if x is None else f"{x:.2f}"
 
-    for t, r in force_adapt_dev_figures().items():
+    for t, r in force_adapt_dev_figures(runs).items():
         a, b = r["without"], r["with"]
         lines.append(
             f"| {t} | {1e3 * a['t30']:.3f} | {1e3 * b['t30']:.3f} | {ratio(a['oracle_ratio'])} | "
             f"{ratio(b['oracle_ratio'])} | {a['hf']:.3f} / {b['hf']:.3f} | "
             f"{len(a['diverged'])} / {len(b['diverged'])} |"
         )
-    s = force_adapt_dev_summary()
+    s = force_adapt_dev_summary(runs)
     a, b = s["without"], s["with"]
     lines.append(
         f"| **repeatable tasks within 1.5× of the oracle; geometric mean** | "
@@ -1625,6 +1635,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "rl_update_ceiling": _rl_update_ceiling,
     "force_adapt": _force_adapt,
     "force_adapt_dev": _force_adapt_dev,
+    "force_adapt_dz": lambda: _force_adapt_dev(FORCE_ADAPT_DZ),
     "ppo_layout": _ppo_layout,
     "rl_valve": _rl_valve,
     "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),

@@ -1953,6 +1953,46 @@ def test_the_decay_on_choice_claims_match_its_dev_runs() -> None:
         assert methods.get(m).config().noilc_decay_on == "step"
 
 
+def test_the_force_loops_dead_zone_claims_match_its_dev_run() -> None:
+    from benchmarks.readme import FORCE_ADAPT_DZ, force_adapt_dev_figures, force_adapt_dev_summary
+
+    res = json.loads(
+        (ROOT / "benchmarks/figures/noilc_dev_force_adapt_dz/results.json").read_text()
+    )
+    old = json.loads((ROOT / "benchmarks/figures/noilc_dev_loop_model/results.json").read_text())
+    for c in res["meta"]["configs"].values():
+        assert c["force_adapt"] is True and c["force_adapt_below"] == 0.7
+    s = force_adapt_dev_summary(FORCE_ADAPT_DZ)
+    a, b = s["without"], s["with"]
+    assert b["diverged"] == 0 and b["above"] < a["above"]  # the rule
+    assert b["within"] >= a["within"] and b["geomean"] <= a["geomean"]
+    flat = " ".join(OBSERVER.between("force_adapt_dz").split())
+    assert (
+        f"{b['within']} of {b['tasks']} repeatable tasks within 1.5× of the oracle on both sides, "
+        f"{b['above']} tasks above 0.05 against {a['above']}, a geometric mean of "
+        f"{1e3 * b['geomean']:.3f} against {1e3 * a['geomean']:.3f} mm"
+        in flat
+        and a["within"] == b["within"]
+    )
+    mine = {(r["task"], r["seed"]): r["rms_per_trial_m"] for r in res["runs"]
+            if r["method"] == "noilc@force-pd"}  # fmt: skip
+    base = {(r["task"], r["seed"]): r["rms_per_trial_m"] for r in old["runs"]
+            if r["method"] == "noilc@force-pd"}  # fmt: skip
+    assert mine.keys() == base.keys()
+    changed = {t for (t, _), v in mine.items() if v != base[(t, _)]}
+    assert changed == {"valve-lag-8ms"} and len({t for t, _ in mine}) == 16  # "bit for bit"
+    v8 = force_adapt_dev_figures(FORCE_ADAPT_DZ)["valve-lag-8ms"]
+    full = force_adapt_dev_figures()["valve-lag-8ms"]
+    assert v8["with"]["t30"] == full["with"]["t30"]  # "the adaptation's figure above"
+    assert (
+        f"({1e3 * v8['without']['t30']:.3f} to {1e3 * v8['with']['t30']:.3f} mm, "
+        f"{v8['without']['hf']:.3f} to {v8['with']['hf']:.3f} above 50 Hz)" in flat
+    )
+    from agents.controllers.configs import ForceLoopConfig
+
+    assert ForceLoopConfig().force_adapt is False  # "stays off"
+
+
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
     from agents.bench.aggregate import diverged
     from benchmarks.readme import NOILC_LEARNERS, noilc_dev_figures
