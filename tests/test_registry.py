@@ -208,6 +208,26 @@ def test_the_named_frozen_ilc_residual_is_the_committed_runs_configuration() -> 
         row.config(rl_base_ilc="none")
 
 
+def test_the_named_frozen_ilc_residual_on_the_force_loop_is_its_checked_configuration() -> None:
+    """``ppo-residual-ilc@force-pd`` is the configuration run on seeds 2-9 as ``ppo-residual``
+    with the base, log-std, range and action low-pass flags (docs/rl.md)."""
+    import json
+    from pathlib import Path
+
+    res = Path(__file__).resolve().parents[1] / "benchmarks/figures"
+    runs = json.loads((res / "rl_residual_ilc_force_tau10_fresh/results.json").read_text())["runs"]
+    measured = next(r for r in runs if r["method"] == "ppo-residual")["config"]
+
+    def data(cfg: dict) -> dict:
+        return {k: tuple(v) if isinstance(v, list) else v for k, v in cfg.items()}
+
+    mine = data(methods.get("ppo-residual-ilc@force-pd").config().to_dict())
+    assert mine.pop("force_adapt_below") == 1.0  # a setting added after the run, neutral
+    assert mine == data(measured)
+    on_observer = methods.get("ppo-residual-ilc@observer-pd").config()
+    assert on_observer.rl_residual_scale == 0.2 and on_observer.rl_action_tau == 0.0
+
+
 def test_a_row_refuses_another_rows_configuration() -> None:
     with pytest.raises(ValueError, match="takes a"):
         methods.get("wilc-paper").build(SHORT, methods.get("q-ilc").config())

@@ -57,6 +57,7 @@ from agents.rl.configs import (
 
 __all__ = [
     "FORCE_LOOP_DEFAULTS",
+    "FORCE_PD_DEFAULTS",
     "Built",
     "Row",
     "default_names",
@@ -82,6 +83,12 @@ FORCE_LOOP_DEFAULTS = {
     },
     "noilc": {"noilc_probe": 20.0, "noilc_hold": 40, "noilc_decay": 5, "noilc_model": "loop"},
     "oracle": {"oracle_delta": 0.5},
+}
+#: the force loop's own: the frozen-ILC residual with half the action's range and a 10 ms
+#: action low-pass, chosen on seeds 0-1 of the default (dev) task by a rule set before the
+#: runs (within 0.047 above 50 Hz, then the lowest RMS) and checked on seeds 2-9 (docs/rl.md)
+FORCE_PD_DEFAULTS = FORCE_LOOP_DEFAULTS | {
+    "ppo-residual-ilc": {"rl_residual_scale": 0.1, "rl_action_tau": 0.01},
 }
 
 register_loop(
@@ -166,7 +173,7 @@ register_loop(
     summary="force loop: position PD over a pressure-force loop, identified model",
     config_cls=ForceLoopConfig,
     build=loops.force_pd,
-    learner_defaults=FORCE_LOOP_DEFAULTS,
+    learner_defaults=FORCE_PD_DEFAULTS,
     unit="N",
     default=True,
     modelled=True,
