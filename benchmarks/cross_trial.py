@@ -48,10 +48,14 @@ def _config_cls() -> type:
     return CrossTrialConfig
 
 
-def _loop_config_cls() -> type:
-    from agents.controllers.configs import ForceLoopConfig
+#: the loop every task's learner runs on
+LOOP = "force-pd"
 
-    return ForceLoopConfig
+
+def _loop_config_cls() -> type:
+    from agents import methods
+
+    return methods.get_loop(LOOP).config_cls
 
 
 def _run(job: tuple[int, dict[str, Any], dict[str, Any], str, int, Path]) -> str:
@@ -70,7 +74,7 @@ def _run(job: tuple[int, dict[str, Any], dict[str, Any], str, int, Path]) -> str
 
     seed, settings, loop_settings, split, trials, path = job
     cfg = _config_cls()(**settings)
-    spec = registry.get_loop("force-pd")
+    spec = registry.get_loop(LOOP)
     loop_cfg = spec.config_cls(**loop_settings)
 
     def loop_on(name: str, s: int) -> tuple[Rig, Any]:
@@ -223,15 +227,15 @@ def markdown_pair(before: dict[str, Any], after: dict[str, Any]) -> str:
         "after: trial 10 / trial 1 | Q-ILC trial 10 [mm] |",
         "|---|---:|---:|---|---:|---:|---:|---|---:|",
     ]
+
+    def mm(row: dict[str, Any], k: int) -> str:
+        return f"{1e3 * row[f'trial{k}_m']['mean']:.3f}"
+
+    def ratios(row: dict[str, Any]) -> str:
+        return " / ".join(f"{v:.2f}" for v in row["ratio10"])
+
     for task, new in after["tasks"].items():
         old = before["tasks"][task]
-
-        def mm(row: dict[str, Any], k: int) -> str:
-            return f"{1e3 * row[f'trial{k}_m']['mean']:.3f}"
-
-        def ratios(row: dict[str, Any]) -> str:
-            return " / ".join(f"{v:.2f}" for v in row["ratio10"])
-
         q = new["peers"].get("q-ilc-force")
         peer = f"{1e3 * q['trial10_m']:.3f}" if q else "–"
         lines.append(
