@@ -17,7 +17,7 @@ from agents.controllers.configs import ObserverLoopConfig, ZNConfig
 from agents.controllers.estimator import KalmanFilter, kalman_design
 from agents.controllers.fuzzy_pd import PAPER_CHROMOSOME, fuzzy_loop
 from agents.controllers.identify import IdentifiedPlant, identify_flow_schedule, identify_valve
-from agents.controllers.observer_loop import LAG_REF, adapted_bandwidths
+from agents.controllers.observer_loop import LAG_REF, VALVE_LAG_REF, adapted_bandwidths
 from agents.core.agent import rollout, trial_seeds
 from agents.core.registry import Context
 from agents.core.settings import SettingError
@@ -256,6 +256,28 @@ def test_the_bandwidths_follow_the_valve_lag() -> None:
     wn, wf = adapted_bandwidths(slow, 1e-3, wn=60.0, wf=350.0, tau_f=1e-3)
     assert wn == pytest.approx(20.0) and wf == pytest.approx(350.0 / 3)
     assert adapted_bandwidths(MODEL, 1e-3, wn=60.0, wf=350.0, tau_f=1e-3) == (60.0, 350.0)
+
+
+def test_the_phase_rule_keeps_the_inner_loops_phase_margin() -> None:
+    """With the valve a first-order lag, the phase rule's crossover has the design's phase lag
+    (so its margin); it scales less than the pure-delay rule on a slow valve, leaves a valve
+    as fast as the design's alone, and refuses an unknown rule by name."""
+    dt, wf = 1e-3, 350.0
+    slow = dataclasses.replace(MODEL, valve_lag=7e-3)
+
+    def phase(w: float, lag: float) -> float:
+        return float(np.arctan(w * lag) + 1.5 * dt * w)
+
+    wn_p, wf_p = adapted_bandwidths(slow, dt, wn=90.0, wf=wf, tau_f=1e-3, rule="phase")
+    assert phase(wf_p, 7e-3) == pytest.approx(phase(wf, VALVE_LAG_REF), abs=1e-9)
+    assert wn_p / 90.0 == pytest.approx(wf_p / wf)  # one factor on both
+    wn_d, _ = adapted_bandwidths(slow, dt, wn=90.0, wf=wf, tau_f=1e-3, rule="delay")
+    assert wn_d < wn_p < 90.0
+    assert 0.5 < wf_p / wf < 0.6  # 7 ms: about 0.53 of the design (0.41 by the delay rule)
+    fast = dataclasses.replace(MODEL, valve_lag=VALVE_LAG_REF)
+    assert adapted_bandwidths(fast, dt, wn=90.0, wf=wf, tau_f=1e-3, rule="phase") == (90.0, wf)
+    with pytest.raises(ValueError, match="rule"):
+        adapted_bandwidths(slow, dt, wn=90.0, wf=wf, tau_f=1e-3, rule="margin")
 
 
 def test_the_force_loop_adapts_to_the_valve_lag_only_when_asked() -> None:

@@ -222,7 +222,8 @@ def test_the_named_frozen_ilc_residual_on_the_force_loop_is_its_checked_configur
         return {k: tuple(v) if isinstance(v, list) else v for k, v in cfg.items()}
 
     mine = data(methods.get("ppo-residual-ilc@force-pd").config().to_dict())
-    assert mine.pop("force_adapt_below") == 1.0  # a setting added after the run, neutral
+    assert mine.pop("force_adapt_below") == 1.0  # settings added after the run, neutral
+    assert mine.pop("force_adapt_rule") == "delay"
     assert mine == data(measured)
     on_observer = methods.get("ppo-residual-ilc@observer-pd").config()
     assert on_observer.rl_residual_scale == 0.2 and on_observer.rl_action_tau == 0.0

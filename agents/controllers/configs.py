@@ -181,6 +181,10 @@ class ForceLoopConfig(ForceInnerConfig):
             in (0, 1] (1: whenever the lag is longer than the reference). A dead zone: below
             1 it leaves a valve near the design's as designed, where the identified lag
             spreads from seed to seed.
+        force_adapt_rule: how ``force_adapt`` scales: ``"delay"`` (the valve lag as a pure
+            delay, as the observer loop does) or ``"phase"`` (the inner loop's phase margin
+            kept with the valve as a first-order lag); see
+            :func:`agents.controllers.observer_loop.adapted_bandwidths`.
 
     The inner loop's settings are :class:`ForceInnerConfig`'s.
     """
@@ -201,6 +205,12 @@ class ForceLoopConfig(ForceInnerConfig):
         low=0.0,
         low_open=True,
         high=1.0,
+    )
+    force_adapt_rule: str = setting(
+        "delay",
+        "how force_adapt scales: the valve lag as a pure delay, or the inner loop's phase "
+        "margin kept with the valve as a first-order lag",
+        choices=("delay", "phase"),
     )
 
     def loop_kwargs(self) -> dict[str, Any]:

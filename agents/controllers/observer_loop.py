@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 
 import numpy as np
+from scipy.optimize import brentq
 
 from agents.controllers.estimator import KalmanDesign, KalmanFilter, kalman_design
 from agents.controllers.force_loop import ForceActuator, actuator_factory
@@ -28,21 +29,53 @@ from agents.controllers.identify import IdentifiedPlant
 from agents.core.rig import Rig, as_rig
 from pneumatic_gym.config import TrialConfig
 
-__all__ = ["LAG_REF", "ObserverPD", "adapted_bandwidths", "observer_design", "observer_loop"]
+__all__ = [
+    "ADAPT_RULES",
+    "LAG_REF",
+    "VALVE_LAG_REF",
+    "ObserverPD",
+    "adapted_bandwidths",
+    "observer_design",
+    "observer_loop",
+]
 
 #: the delay the loop's bandwidths were chosen for [s]: on the default (dev) task, the
 #: identified valve lag (2.27 ms) plus one sample
 LAG_REF = 3.3e-3
+#: the identified valve lag the bandwidths were chosen for [s] (default task, tuning seed 0)
+VALVE_LAG_REF = 2.27e-3
+#: the rules :func:`adapted_bandwidths` knows
+ADAPT_RULES = ("delay", "phase")
+
+
+def _inner_phase(w: float, lag: float, dt: float) -> float:
+    """The inner loop's phase lag [rad] at ω [rad/s]: a first-order valve of time constant
+    ``lag`` [s] and 1.5 samples of delay (one of computation, half of the hold)."""
+    return float(np.arctan(w * lag) + 1.5 * dt * w)
 
 
 def adapted_bandwidths(
-    model: IdentifiedPlant, dt: float, *, wn: float, wf: float, tau_f: float
+    model: IdentifiedPlant,
+    dt: float,
+    *,
+    wn: float,
+    wf: float,
+    tau_f: float,
+    rule: str = "delay",
 ) -> tuple[float, float]:
-    """(ω_n, ω_f) [rad/s] for the plant's identified valve lag: both scaled by
-    min(1, :data:`LAG_REF` / T) with T = τ̂_valve + dt, the delay around the inner loop.
-    A proportional loop on an integrator (the valve is a flow source) keeps its phase margin
-    when ω_f T is kept, and the outer loop keeps its distance from the inner one; a valve as
-    fast as the design's, or faster, leaves both as set.
+    """(ω_n, ω_f) [rad/s] for the plant's identified valve lag τ̂: both scaled by one factor
+    s ≤ 1, so the outer loop keeps its distance from the inner one; a valve as fast as the
+    design's, or faster, leaves both as set. The inner loop is a proportional loop on an
+    integrator (the valve is a flow source), whose phase margin is what its crossover ω_f
+    leaves of π/2 after the valve and the sampling.
+
+    * ``"delay"``: s = min(1, :data:`LAG_REF` / T) with T = τ̂ + dt, the valve taken as a pure
+      delay: ω_f T is kept. A first-order lag has less phase than a delay of its time
+      constant, so on a slow valve this scales further down than the margin asks.
+    * ``"phase"``: s = ω / ω_f with ω the crossover at which the inner loop's phase lag,
+      arctan(ω τ̂) + 1.5 ω dt, is the design's at ω_f with τ̂ = :data:`VALVE_LAG_REF`: the
+      phase margin is kept with the valve as a first-order lag. The phase lag rises with ω,
+      so the root is unique; it is found by :func:`scipy.optimize.brentq`.
 
     Args:
         model: the identified plant (its ``valve_lag`` [s]; 0: not identified, no change).
@@ -51,13 +84,26 @@ def adapted_bandwidths(
         wf: the inner bandwidth as set [rad/s].
         tau_f: the inner loop's force filter [s] (not counted: the filter's own lag is part of
             the design, and with ``predict`` it has next to none).
+        rule: ``"delay"`` or ``"phase"`` (:data:`ADAPT_RULES`).
 
     Returns:
         (ω_n, ω_f) [rad/s].
+
+    Raises:
+        ValueError: an unknown ``rule``.
     """
+    if rule not in ADAPT_RULES:
+        raise ValueError(f"rule must be one of {ADAPT_RULES}, got {rule!r}")
     if not model.valve_lag > 0:
         return wn, wf
-    scale = min(1.0, LAG_REF / (model.valve_lag + dt))
+    if rule == "delay":
+        scale = min(1.0, LAG_REF / (model.valve_lag + dt))
+        return wn * scale, wf * scale
+    target = _inner_phase(wf, VALVE_LAG_REF, dt)
+    if _inner_phase(wf, model.valve_lag, dt) <= target:
+        return wn, wf
+    w = brentq(lambda w: _inner_phase(w, model.valve_lag, dt) - target, 0.0, wf)
+    scale = w / wf
     return wn * scale, wf * scale
 
 

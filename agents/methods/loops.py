@@ -270,7 +270,9 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
     kw = cfg.loop_kwargs()
     info: dict[str, Any] = {"model": model.to_dict(), "loop": dict(kw), "model_based": True}
     if cfg.force_adapt:
-        wn, wf = adapted_bandwidths(model, task.dt, wn=kw["wn"], wf=kw["wf"], tau_f=kw["tau_f"])
+        wn, wf = adapted_bandwidths(
+            model, task.dt, wn=kw["wn"], wf=kw["wf"], tau_f=kw["tau_f"], rule=cfg.force_adapt_rule
+        )
         if wn / kw["wn"] < cfg.force_adapt_below:  # outside the dead zone
             kw["wn"], kw["wf"] = wn, wf
         info["bandwidths"] = {"wn": kw["wn"], "wf": kw["wf"]}
