@@ -42,6 +42,11 @@ PEER_RUNS = {"dev": "force_dev", "test": "force_test"}
 READ = (1, 10, 30)
 
 
+#: the force loop's settings of a seed written before they were recorded: its defaults then,
+#: without the valve-lag adaptation
+UNRECORDED_LOOP = {"force_adapt": False, "force_adapt_below": 1.0, "force_adapt_rule": "delay"}
+
+
 def _config_cls() -> type:
     from agents.rl.configs import CrossTrialConfig
 
@@ -271,10 +276,10 @@ def main(argv: list[str] | None = None) -> int:
     except SettingError as exc:
         ap.error(str(exc))
     settings, loop_settings = cfgs["cross-trial"].to_dict(), cfgs["force-pd"].to_dict()
-    default_loop = json.loads(json.dumps(_loop_config_cls()().to_dict()))
+    default_loop = json.loads(json.dumps(_loop_config_cls()(**UNRECORDED_LOOP).to_dict()))
     for kept in args.out.glob("seed*.json"):
         was = json.loads(kept.read_text())
-        # a seed written before the loop's settings were recorded ran the loop's defaults
+        # a seed written before the loop's settings were recorded ran the loop's defaults then
         was_loop = was.get("loop_settings", default_loop)
         same = was["settings"] == json.loads(json.dumps(settings)) and was_loop == json.loads(
             json.dumps(loop_settings)

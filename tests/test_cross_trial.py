@@ -121,15 +121,17 @@ def test_the_benchmark_refuses_to_resume_a_seed_of_another_loop_setting(
 
     from benchmarks import cross_trial
 
-    # a seed kept from a run with the loop's defaults, written before they were recorded
+    # a seed kept from a run with the loop's defaults then (no valve-lag adaptation), written
+    # before they were recorded: today's defaults adapt, and so does --force-adapt on
     kept = {"seed": 0, "split": "dev", "settings": CrossTrialConfig().to_dict()}
     (tmp_path / "seed0.json").write_text(json.dumps(kept))
-    with pytest.raises(SystemExit) as exc:
-        cross_trial.main(["--split", "dev", "--seeds", "1", "--force-adapt", "on", "--out",
-                          str(tmp_path)])  # fmt: skip
-    assert exc.value.code == 2
-    assert "seed0.json with other settings" in capsys.readouterr().err
+    for flags in ([], ["--force-adapt", "on"]):
+        with pytest.raises(SystemExit) as exc:
+            cross_trial.main(["--split", "dev", "--seeds", "1", *flags, "--out", str(tmp_path)])
+        assert exc.value.code == 2
+        assert "seed0.json with other settings" in capsys.readouterr().err
     # the same loop settings, another split: refused too
     with pytest.raises(SystemExit):
-        cross_trial.main(["--split", "test", "--seeds", "1", "--out", str(tmp_path)])
+        cross_trial.main(["--split", "test", "--seeds", "1", "--force-adapt", "off", "--out",
+                          str(tmp_path)])  # fmt: skip
     assert "seed0.json with other settings or split" in capsys.readouterr().err

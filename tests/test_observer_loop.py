@@ -280,41 +280,44 @@ def test_the_phase_rule_keeps_the_inner_loops_phase_margin() -> None:
         adapted_bandwidths(slow, dt, wn=90.0, wf=wf, tau_f=1e-3, rule="margin")
 
 
-def test_the_force_loop_adapts_to_the_valve_lag_only_when_asked() -> None:
-    """``force_adapt`` scales the force loop's bandwidths to the identified lag, as the observer
-    loop does; without it the loop keeps its design (its committed figures)."""
+def test_the_force_loop_adapts_to_a_slow_valve_by_default() -> None:
+    """The force loop's defaults scale its bandwidths to the identified lag of a slow valve
+    (by the phase rule); ``force_adapt`` off keeps the design. On the default task the dead
+    zone keeps it too."""
     from agents.controllers.configs import ForceLoopConfig
     from agents.methods.loops import build_force_loop
 
     task = suite.get("valve-lag-8ms").tune_on
-    plain = build_force_loop(task, ForceLoopConfig(), 0)
-    cfg = ForceLoopConfig(force_adapt=True)
+    cfg = ForceLoopConfig()
+    plain = build_force_loop(task, ForceLoopConfig(force_adapt=False), 0)
     adapted = build_force_loop(task, cfg, 0)
     assert "bandwidths" not in plain.info
     model = adapted.tuned["model"]
     assert model.valve_lag > LAG_REF  # the slow valve is seen
-    want = adapted_bandwidths(model, task.dt, wn=cfg.force_wn, wf=cfg.force_wf, tau_f=0.0)
+    want = adapted_bandwidths(
+        model, task.dt, wn=cfg.force_wn, wf=cfg.force_wf, tau_f=0.0, rule="phase"
+    )
     assert adapted.info["bandwidths"] == {"wn": want[0], "wf": want[1]}
-    assert want[0] < 0.5 * cfg.force_wn
+    assert 0.45 * cfg.force_wn < want[0] < 0.6 * cfg.force_wn
     assert adapted.info["loop"] == plain.info["loop"]  # the settings as given
     # the loop's own model (NOILC's on this loop) follows the bandwidths it runs at
     assert not np.allclose(adapted.response(200), plain.response(200))
+    on_default = build_force_loop(suite.get("default").tune_on, cfg, 0)
+    assert on_default.info["bandwidths"] == {"wn": cfg.force_wn, "wf": cfg.force_wf}
 
 
 def test_the_force_loops_dead_zone_leaves_a_near_design_valve_as_designed() -> None:
     """``force_adapt_below`` scales only a lag whose scale falls below it: the slow valve
-    (scale under 0.5) still adapts at 0.7, and a threshold under its scale keeps the design."""
+    (scale under 0.6) still adapts at 0.7, and a threshold under its scale keeps the design."""
     from agents.controllers.configs import ForceLoopConfig
     from agents.methods.loops import build_force_loop
 
     task = suite.get("valve-lag-8ms").tune_on
-    always = build_force_loop(task, ForceLoopConfig(force_adapt=True), 0)
-    zone = build_force_loop(task, ForceLoopConfig(force_adapt=True, force_adapt_below=0.7), 0)
-    assert zone.info["bandwidths"] == always.info["bandwidths"]  # scale < 0.5 < 0.7
+    always = build_force_loop(task, ForceLoopConfig(force_adapt_below=1.0), 0)
+    zone = build_force_loop(task, ForceLoopConfig(force_adapt_below=0.7), 0)
+    assert zone.info["bandwidths"] == always.info["bandwidths"]  # scale < 0.6 < 0.7
     scale = always.info["bandwidths"]["wn"] / ForceLoopConfig().force_wn
-    kept = build_force_loop(
-        task, ForceLoopConfig(force_adapt=True, force_adapt_below=0.9 * scale), 0
-    )
+    kept = build_force_loop(task, ForceLoopConfig(force_adapt_below=0.9 * scale), 0)
     assert kept.info["bandwidths"] == {"wn": 90.0, "wf": 350.0}  # inside the zone: the design
     with pytest.raises(ValueError, match="force_adapt_below"):
         ForceLoopConfig(force_adapt_below=0.0)

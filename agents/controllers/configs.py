@@ -174,13 +174,16 @@ class ForceLoopConfig(ForceInnerConfig):
         force_wn: outer position-loop bandwidth ω_n [rad/s], > 0.
         force_zeta: outer position-loop damping ζ [-], in (0, 5].
         force_tau_v: time constant of the outer loop's derivative filter [s], in [0, 0.1].
-        force_adapt: scale ω_n and ω_f to the valve lag identified from the rig, as the
-            observer loop does (:func:`agents.controllers.observer_loop.adapted_bandwidths`);
-            off by default (the committed force-loop figures are without it).
+        force_adapt: scale ω_n and ω_f to the valve lag identified from the rig
+            (:func:`agents.controllers.observer_loop.adapted_bandwidths`). On by default,
+            with the ``"phase"`` rule and a dead zone at 0.7: chosen on the dev task
+            ``valve-lag-8ms`` by a rule set before the run (docs/observer.md). On every other
+            suite task the identified lag leaves a scale of 0.89 or more, inside the dead
+            zone, so the loop keeps its design there.
         force_adapt_below: with ``force_adapt``, scale only when the lag's scale is below this,
             in (0, 1] (1: whenever the lag is longer than the reference). A dead zone: below
             1 it leaves a valve near the design's as designed, where the identified lag
-            spreads from seed to seed.
+            spreads from seed to seed (0.89-1 over the suite's fast-valve tasks).
         force_adapt_rule: how ``force_adapt`` scales: ``"delay"`` (the valve lag as a pure
             delay, as the observer loop does) or ``"phase"`` (the inner loop's phase margin
             kept with the valve as a first-order lag); see
@@ -198,16 +201,16 @@ class ForceLoopConfig(ForceInnerConfig):
     force_tau_v: float = setting(
         6.0e-3, "outer loop's derivative filter", unit="s", low=0.0, high=0.1
     )
-    force_adapt: bool = setting(False, "scale both bandwidths to the identified valve lag")
+    force_adapt: bool = setting(True, "scale both bandwidths to the identified valve lag")
     force_adapt_below: float = setting(
-        1.0,
+        0.7,
         "with force_adapt, scale only when the lag's scale is below this (1: always)",
         low=0.0,
         low_open=True,
         high=1.0,
     )
     force_adapt_rule: str = setting(
-        "delay",
+        "phase",
         "how force_adapt scales: the valve lag as a pure delay, or the inner loop's phase "
         "margin kept with the valve as a first-order lag",
         choices=("delay", "phase"),
