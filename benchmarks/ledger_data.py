@@ -529,6 +529,12 @@ METHODS: list[dict[str, Any]] = [
                 "hand-chosen; τ_f = 3 ms was tried in the filter sweep and destabilizes "
                 "almost every task",
             ),
+            (
+                "force_adapt on, force_adapt_rule phase, force_adapt_below 0.7",
+                "the dead zone's threshold named before its dev-suite check; the phase rule "
+                "written after a by-hand probe on valve-lag-8ms and adopted by the rule set "
+                "before its run (force_adapt_phase_valve8, docs/observer.md)",
+            ),
         ],
         "runs": [
             {
@@ -689,11 +695,10 @@ METHODS: list[dict[str, Any]] = [
                 "what": "force-pd and noilc@force-pd with --force-adapt on --force-adapt-below "
                 "0.7 (the threshold named before any run with it), every dev task, 3 seeds × "
                 "30 trials, against noilc_dev_loop_model",
-                "chose": "nothing yet: by the rule set before the run it qualifies as the force "
-                "loop's default (13 and 13 within 1.5x of the oracle, 7 against 8 tasks above "
-                "0.05, geometric mean 0.119 against 0.129 mm; only valve-lag-8ms changes), not "
-                "adopted until the valve-lag tasks' force-loop tables are re-run "
-                "(docs/observer.md)",
+                "chose": "the dead zone: by the rule set before the run it qualifies as the "
+                "force loop's default (13 and 13 within 1.5x of the oracle, 7 against 8 tasks "
+                "above 0.05, geometric mean 0.119 against 0.129 mm; only valve-lag-8ms "
+                "changes); adopted later with the phase rule (docs/observer.md)",
                 "command": "pneumatic-servo bench --task dev --methods force-pd,noilc@force-pd "
                 "--force-adapt on --force-adapt-below 0.7 --trials 30 --seeds 3 --workers 2 "
                 "--out benchmarks/figures --name noilc_dev_force_adapt_dz --no-progress",
@@ -701,6 +706,41 @@ METHODS: list[dict[str, Any]] = [
                 "tasks": list(DEV_16),
                 "tasks_source": _tasks_of("noilc_dev_force_adapt_dz"),
                 "figures": _dev_check("noilc_dev_force_adapt_dz", 22_459_680, "96 rows"),
+            },
+            {
+                "kind": "sweep",
+                "name": "the bandwidths' scale on the slow valve, by hand",
+                "what": "noilc@force-pd and wilc-tf on valve-lag-8ms with ω_n, ω_f set to 0.55 "
+                "and 0.7 of the design (--force-wn/--force-wf), 3 seeds × 30 trials; and "
+                "noilc@force-pd with the delay rule and other NOILC weights or noilc_decay_on "
+                "update, which left the non-repeatable error as it was",
+                "chose": "the phase rule's form (it gives 0.51-0.57 there): 0.55 kept every "
+                "seed at 0.035-0.038 above 50 Hz, 0.7 went to 0.082-0.096",
+                "command": None,
+                "where": "docs/observer.md, The force loop on a slow valve; the two by-hand "
+                "settings in benchmarks/figures/valve8_scale_probe, the rest not kept",
+                "tasks": ["valve-lag-8ms"],
+                "figures": [],
+            },
+            {
+                "kind": "check",
+                "name": "the phase rule on the slow valve",
+                "what": "force-pd, q-ilc-force, noilc@force-pd and wilc-tf with --force-adapt "
+                "on --force-adapt-rule phase --force-adapt-below 0.7, valve-lag-8ms, 3 seeds × "
+                "30 trials, against force_adapt_valve8",
+                "chose": "the force loop's defaults: by the rule set before the run it "
+                "qualifies (no seed diverges, every row at most 0.039 above 50 Hz, best row "
+                "0.173 mm against the delay rule's 0.344); on every other suite task the dead "
+                "zone leaves the loop as it was (docs/observer.md)",
+                "command": "pneumatic-servo bench --task valve-lag-8ms --methods "
+                "force-pd,q-ilc-force,noilc@force-pd,wilc-tf --force-adapt on "
+                "--force-adapt-rule phase --force-adapt-below 0.7 --trials 30 --seeds 3 "
+                "--workers 2 --out benchmarks/figures --name force_adapt_phase_valve8 "
+                "--no-progress",
+                "command_source": _bench_argv("force_adapt_phase_valve8"),
+                "tasks": ["valve-lag-8ms"],
+                "tasks_source": _tasks_of("force_adapt_phase_valve8"),
+                "figures": _dev_check("force_adapt_phase_valve8", 4_080_960, "12 rows"),
             },
         ],
     },

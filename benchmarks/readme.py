@@ -51,6 +51,7 @@ SOURCES = {
     "force_adapt": FIGURES / "force_adapt_valve8" / "results.json",
     "force_adapt_dev": FIGURES / "noilc_dev_force_adapt" / "results.json",
     "force_adapt_dz": FIGURES / "noilc_dev_force_adapt_dz" / "results.json",
+    "force_phase": FIGURES / "force_adapt_phase_valve5" / "results.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -101,14 +102,29 @@ SOURCES = {
 #: ones overriding earlier ones; the runs whose tasks are its rows)
 OBSERVER_SPLITS = {
     "dev": (
-        ("suite", "force_dev", "tf_dev", "families_dev", "stribeck_dev", "observer_dev"),
+        (
+            "suite",
+            "force_dev",
+            "tf_dev",
+            "families_dev",
+            "force_adapt_phase_valve8",
+            "stribeck_dev",
+            "observer_dev",
+        ),
         ("observer_dev",),
     ),
     "test": (
-        ("suite", "force_test", "families_test", "observer_test"),
+        ("suite", "force_test", "families_test", "force_adapt_phase_valve5", "observer_test"),
         ("observer_test", "families_test"),
     ),
 }
+#: per split, the run of the force loop's rows at today's defaults on its valve-lag task: the
+#: force loop adapts to a slow valve since then, so on that task these rows stand in for the
+#: earlier runs' force-loop rows (on every other task the defaults leave the loop as it was)
+FORCE_ADAPTED = {"dev": "force_adapt_phase_valve8", "test": "force_adapt_phase_valve5"}
+#: the folders of the noise-aware oracles, later ones standing in for earlier ones: the force
+#: loop's on the valve-lag tasks again at today's defaults
+ORACLE_FOLDERS = ("oracle_suite", "oracle_suite_adapted")
 #: the learners of each loop in the suite tables, and the oracle loop they are measured against
 SUITE_LEARNERS = {
     "force": ("q-ilc-force", "wilc-force", "wilc-tf"),
@@ -941,19 +957,30 @@ FAMILY_FORCE = ("q-ilc-force", "wilc-tf")
 FAMILY_OBSERVER = ("q-ilc@observer-pd", "wilc-tf@observer-pd")
 
 
+def rows_with(name: str, split: str) -> list[dict[str, Any]]:
+    """The rows of the committed run ``name``, with each (task, method, seed) that
+    :data:`FORCE_ADAPTED`'s run of ``split`` has taken from that run instead."""
+    over = _load_path(FIGURES / FORCE_ADAPTED[split] / "results.json")["runs"]
+    new = {(r["task"], r["method"], r["seed"]): r for r in over}
+    rows = _load_path(FIGURES / name / "results.json")["runs"]
+    return [new.get((r["task"], r["method"], r["seed"]), r) for r in rows]
+
+
 def family_figures(name: str) -> dict[str, dict[str, Any]]:
     """{task: {row: RMS at trial 30 [m], mean over seeds}, plus the worst command above 50 Hz
-    of the observer learners ("hf") and the seeds each observer learner diverged on by the
+    of the force-loop and observer learners ("hf"), the seeds each of them diverged on by the
     suite's rule ("diverged": {row: count}), and the number of seeds ("seeds")} of a committed
-    families run."""
+    families run, its force-loop rows on the valve-lag task at today's defaults
+    (:func:`rows_with`)."""
     from agents.bench.aggregate import diverged
 
-    runs = _load(name)["runs"]
+    split = "dev" if name.endswith("_dev") else "test"
+    runs = rows_with(SOURCES[name].parent.name, split)
     out: dict[str, dict[str, Any]] = {}
     for row in runs:
         t = out.setdefault(row["task"], {"_curves": {}, "hf": 0.0, "diverged": {}, "seeds": 0})
         t["_curves"].setdefault(row["method"], []).append(row["rms_per_trial_m"])
-        if row["method"] in FAMILY_OBSERVER:
+        if row["method"] in (*FAMILY_FORCE, *FAMILY_OBSERVER):
             t["hf"] = max(t["hf"], row["diagnostics"]["u_rms_above_high"])
             if diverged(np.array(row["rms_per_trial_m"])):
                 t["diverged"][row["method"]] = t["diverged"].get(row["method"], 0) + 1
@@ -968,14 +995,14 @@ def _families(name: str) -> str:
     f = family_figures(name)
     lines = [
         "| task | ZN-PID | best fuzzy-loop learner | best force-loop learner | observer-pd | "
-        "q-ilc@observer-pd | wilc-tf@observer-pd | best observer / ZN-PID | best observer / best "
-        "fuzzy | observer learners above 50 Hz | observer learners diverged |",
+        "q-ilc@observer-pd | wilc-tf@observer-pd | best learner / ZN-PID | best learner / best "
+        "fuzzy | force and observer learners above 50 Hz | diverged |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for t, r in f.items():
         bf = min(FAMILY_FUZZY, key=lambda m: r[m])
         bo = min(FAMILY_FORCE, key=lambda m: r[m])
-        best = min(r[m] for m in FAMILY_OBSERVER)
+        best = min(r[m] for m in (*FAMILY_FORCE, *FAMILY_OBSERVER))
         div = ", ".join(f"{m} ({k} of {r['seeds']} seeds)" for m, k in r["diverged"].items())
         lines.append(
             f"| {t} | {1e3 * r['zn-pid']:.3f} | {1e3 * r[bf]:.3f} ({bf}) | {1e3 * r[bo]:.3f} "
@@ -1006,23 +1033,29 @@ def _observer_estimator(name: str = "observer_estimator") -> str:
     return "\n".join(lines)
 
 
-def suite_oracle_runs() -> dict[tuple[str, str], dict[int, Any]]:
+def suite_oracle_runs(
+    folders: tuple[str, ...] = ORACLE_FOLDERS,
+) -> dict[tuple[str, str], dict[int, Any]]:
     """{(task, oracle loop): {knot spacing [samples]: the oracle's JSON}} of the committed
-    ``oracle_suite`` files (the noise-aware, resampled oracle;
-    ``python -m benchmarks.oracle_suite``)."""
+    noise-aware, resampled oracles (``python -m benchmarks.oracle_suite``) in ``folders``
+    (under ``benchmarks/figures``; a later one's (task, loop) stands in for an earlier one's)."""
     out: dict[tuple[str, str], dict[int, Any]] = {}
-    for path in sorted((FIGURES / "oracle_suite").glob("spacing*/oracle_*_resampled.json")):
-        o = _load_path(path)
-        out.setdefault((o["task"], o["loop"]), {})[int(o["spacing"])] = o
+    for folder in folders:
+        found: dict[tuple[str, str], dict[int, Any]] = {}
+        for path in sorted((FIGURES / folder).glob("spacing*/oracle_*_resampled.json")):
+            o = _load_path(path)
+            found.setdefault((o["task"], o["loop"]), {})[int(o["spacing"])] = o
+        out.update(found)  # a later folder's (task, loop) stands in for an earlier one's
     return out
 
 
-def suite_oracles() -> dict[tuple[str, str], float]:
+def suite_oracles(folders: tuple[str, ...] = ORACLE_FOLDERS) -> dict[tuple[str, str], float]:
     """{(task, oracle loop): the oracle [m]}: the lower replayed mean RMS of its searches
-    (:func:`suite_oracle_runs`; each search's feedforward is one a user could apply)."""
+    (:func:`suite_oracle_runs` of ``folders``; each search's feedforward is one a user could
+    apply)."""
     return {
         k: min(float(o["replayed_mean_rms_m"]) for o in v.values())
-        for k, v in suite_oracle_runs().items()
+        for k, v in suite_oracle_runs(folders).items()
     }
 
 
@@ -1140,7 +1173,8 @@ NOILC_SPLIT_RUNS = {"dev": "noilc_dev_loop_model", "test": "noilc_test"}
 
 
 def noilc_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
-    """Per task of the committed NOILC suite run of ``split`` (:data:`NOILC_SPLIT_RUNS`): the
+    """Per task of the committed NOILC suite run of ``split`` (:data:`NOILC_SPLIT_RUNS`, its
+    force-loop rows on the valve-lag task at today's defaults, :data:`FORCE_ADAPTED`): the
     trial-30 RMS (mean of 3 seeds) [m] of
     ZN-PID, the best earlier force-loop and observer-loop learners (:data:`SUITE_LEARNERS`),
     the two NOILC rows, each loop's noise-aware oracle (None where not run), whether the task is
@@ -1149,12 +1183,12 @@ def noilc_dev_figures(split: str = "dev") -> dict[str, dict[str, Any]]:
     from agents.bench.aggregate import diverged
 
     runs, _ = OBSERVER_SPLITS[split]
-    t30 = _trial30((*runs, NOILC_SPLIT_RUNS[split]))
+    t30 = _trial30((*runs, NOILC_SPLIT_RUNS[split], FORCE_ADAPTED[split]))
     res = _load_path(FIGURES / NOILC_SPLIT_RUNS[split] / "results.json")
     meta = res["meta"]["tasks"]
     hf: dict[str, float] = {}
     div: dict[str, set[str]] = {}
-    for row in res["runs"]:
+    for row in rows_with(NOILC_SPLIT_RUNS[split], split):
         t = row["task"]
         hf[t] = max(hf.get(t, 0.0), row["diagnostics"]["u_rms_above_high"])
         if diverged(np.array(row["rms_per_trial_m"])):
@@ -1228,10 +1262,11 @@ def dev_choice_figures(runs: tuple[tuple[str, str], ...]) -> dict[str, dict[Any,
     row's loop's noise-aware oracle (None without one), the seeds that diverged (the suite's
     rule), the worst seed's command RMS above 50 Hz, the mean over trials 26-30 [m] and the
     tuning env steps (summed over seeds); and the task's ``repeatable`` flag. Rows other than
-    :data:`NOILC_ORACLE_LOOP`'s are left out."""
+    :data:`NOILC_ORACLE_LOOP`'s are left out. The oracles are the first folder's: these design
+    runs were made, and their choices read, at the force loop's design bandwidths."""
     from agents.bench.aggregate import diverged
 
-    oracles = suite_oracles()
+    oracles = suite_oracles(ORACLE_FOLDERS[:1])
     out: dict[str, dict[Any, Any]] = {}
     for name, label in runs:
         res = _load_path(FIGURES / name / "results.json")
@@ -1510,6 +1545,72 @@ def _force_adapt() -> str:
     return "\n".join(lines)
 
 
+#: per valve-lag task: (its split, the runs of its rows at the design bandwidths: the
+#: families run and NOILC's suite run, the run with the delay rule or None)
+FORCE_PHASE_TASKS = {
+    "valve-lag-8ms": ("dev", ("families_dev", "noilc_dev_loop_model"), "force_adapt_valve8"),
+    "valve-lag-5ms": ("test", ("families_test", "noilc_test"), None),
+}
+
+
+def force_phase_figures() -> dict[str, dict[str, Any]]:
+    """Per valve-lag task (:data:`FORCE_PHASE_TASKS`): ZN-PID's trial-30 RMS ("zn", mean of
+    the seeds [m]) and, per row of :data:`FORCE_ADAPT_ROWS`, its trial-30 RMS per seed [m]
+    and worst seed's command RMS above 50 Hz at the design bandwidths ("design"), with the
+    delay rule ("delay", None where not run) and with today's defaults, the phase rule
+    ("phase", :data:`FORCE_ADAPTED`)."""
+
+    def of(runs: tuple[str, ...], row: str, task: str) -> dict[str, Any] | None:
+        for run in runs:
+            res = _load_path(FIGURES / run / "results.json")
+            rs = sorted(
+                (r for r in res["runs"] if r["method"] == row and r["task"] == task),
+                key=lambda r: r["seed"],
+            )
+            if rs:
+                return {
+                    "rms30_m": [r["rms_per_trial_m"][29] for r in rs],
+                    "hf": max(r["diagnostics"]["u_rms_above_high"] for r in rs),
+                }
+        return None
+
+    out: dict[str, dict[str, Any]] = {}
+    for task, (split, design, delay) in FORCE_PHASE_TASKS.items():
+        zn = of(design[:1], "zn-pid", task)
+        if zn is None:
+            raise ValueError(f"{design[0]} has no zn-pid row on {task}")
+        out[task] = {"zn": float(np.mean(zn["rms30_m"]))}
+        for row, _ in FORCE_ADAPT_ROWS:
+            out[task][row] = {
+                "design": of(design, row, task),
+                "delay": None if delay is None else of((delay,), row, task),
+                "phase": of((FORCE_ADAPTED[split],), row, task),
+            }
+    return out
+
+
+def _force_phase() -> str:
+    lines = [
+        "| task | row | design bandwidths [mm] | delay rule [mm] | phase rule (default), per "
+        "seed [mm] | phase rule, mean [mm] | phase rule / ZN-PID | above 50 Hz, worst seed: "
+        "design / delay / phase |",
+        "|---|---|---:|---:|---|---:|---:|---:|",
+    ]
+    for task, f in force_phase_figures().items():
+        for row, _ in FORCE_ADAPT_ROWS:
+            v = f[row]
+            d, g, p = v["design"], v["delay"], v["phase"]
+            each = ", ".join(f"{1e3 * x:.3f}" for x in p["rms30_m"])
+            hf = " / ".join("–" if x is None else f"{x['hf']:.3f}" for x in (d, g, p))
+            lines.append(
+                f"| {task} | {row} | {1e3 * np.mean(d['rms30_m']):.3f} | "
+                + ("–" if g is None else f"{1e3 * np.mean(g['rms30_m']):.3f}")
+                + f" | {each} | {1e3 * np.mean(p['rms30_m']):.3f} | "
+                f"{np.mean(p['rms30_m']) / f['zn']:.3f} | {hf} |"
+            )
+    return "\n".join(lines)
+
+
 #: the dev-suite runs of ``noilc@force-pd`` without and with the force loop's valve-lag
 #: adaptation: (committed run, label)
 FORCE_ADAPT_DEV = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt", "with"))
@@ -1672,6 +1773,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "noilc_model": _noilc_model,
     "noilc_decay_on": _decay_on,
     "observer_families_dev": lambda: _families("observer_families_dev"),
+    "force_phase": _force_phase,
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,
     "observer_estimator_friction_model": lambda: _observer_estimator(

@@ -1297,39 +1297,68 @@ def test_observer_sweep_claims_match_the_sweep() -> None:
 
 
 def test_observer_family_claims_match_the_families_run() -> None:
-    from benchmarks.readme import FAMILY_FORCE, FAMILY_FUZZY, FAMILY_OBSERVER, family_figures
+    from benchmarks.readme import (
+        FAMILY_FORCE,
+        FAMILY_FUZZY,
+        FAMILY_OBSERVER,
+        family_figures,
+        rows_with,
+        suite_oracles,
+    )
 
-    f = family_figures("observer_families_dev")
+    dev, test = family_figures("observer_families_dev"), family_figures("observer_families_test")
     flat = " ".join(OBSERVER.between("observer_families").split())
 
-    def ratios(task: str) -> tuple[float, float, float, float]:
-        r = f[task]
-        best = min(r[m] for m in FAMILY_OBSERVER)
-        fuzzy = min(r[m] for m in FAMILY_FUZZY)
-        force = min(r[m] for m in FAMILY_FORCE)
-        return best, best / r["zn-pid"], best / fuzzy, force
+    def best(r: dict, rows: tuple[str, ...]) -> float:
+        return min(r[m] for m in rows)
 
-    best, zn, fz, force = ratios("stroke-cap-end")
-    assert f"at {zn:.3f} of ZN-PID and {fz:.2f} of the best fuzzy-loop learner" in flat
+    zn, fz = [], []
+    for f, tasks in ((dev, ("valve-lag-8ms", "stroke-cap-end")),
+                     (test, ("valve-lag-5ms", "stroke-rod-end"))):  # fmt: skip
+        for t in tasks:
+            b = best(f[t], (*FAMILY_FORCE, *FAMILY_OBSERVER))
+            zn.append(b / f[t]["zn-pid"])
+            fz.append(b / best(f[t], FAMILY_FUZZY))
+    assert max(zn) < 0.1 and max(fz) < 1
+    assert f"at {zn[0]:.3f} and {zn[1]:.3f} of ZN-PID on the dev tasks" in flat
+    assert f"{zn[2]:.3f} and {zn[3]:.3f} on the test tasks" in flat
+    assert f"and {min(fz):.2f}–{max(fz):.2f} of the best fuzzy-loop learner" in flat
+    cap, v8, v5, rod = (dev["stroke-cap-end"], dev["valve-lag-8ms"], test["valve-lag-5ms"],
+                        test["stroke-rod-end"])  # fmt: skip
+    mm = lambda x: f"{1e3 * x:.3f}"  # noqa: E731
+    assert best(cap, FAMILY_OBSERVER) < best(cap, FAMILY_FORCE)
     assert (
-        f"force loop's best is {1e3 * force:.3f} mm, the observer loop's {1e3 * best:.3f} mm"
-        in flat
+        f"{mm(best(cap, FAMILY_OBSERVER))} mm against the force loop's "
+        f"{mm(best(cap, FAMILY_FORCE))} mm" in flat
     )
-    best, zn, fz, force = ratios("valve-lag-8ms")
-    assert f"reaches {1e3 * best:.3f} mm, {fz:.2f} of the best fuzzy-loop learner" in flat
-    assert f"it is at {zn:.3f}" in flat and zn > 0.1
-    assert best == f["valve-lag-8ms"]["wilc-tf@observer-pd"]
-    assert f"learners are at {1e3 * force:.3f} mm, worse than the fuzzy loop's" in flat
-    assert force > min(f["valve-lag-8ms"][m] for m in FAMILY_FUZZY)
-    k = f["valve-lag-8ms"]["diverged"]["q-ilc@observer-pd"]
-    assert f"diverges on {k} of {f['valve-lag-8ms']['seeds']} seeds" in flat
-    from benchmarks.readme import suite_oracles
-
-    oracle = suite_oracles()[("valve-lag-8ms", "observer-pd")]
-    zn_v8 = f["valve-lag-8ms"]["zn-pid"]
-    assert oracle > 0.1 * zn_v8  # "1/10 is below what a learned feedforward can reach"
-    assert f"oracle on `valve-lag-8ms` is {1e3 * oracle:.3f} mm, {oracle / zn_v8:.3f} of" in flat
-    assert f"its best learner is at {best / oracle:.2f}× it" in flat
+    for r in (v8, v5):
+        assert min(FAMILY_FORCE, key=lambda m: r[m]) == "wilc-tf"
+        assert min(FAMILY_OBSERVER, key=lambda m: r[m]) == "wilc-tf@observer-pd"
+        assert r["wilc-tf"] < r["wilc-tf@observer-pd"]
+    assert f"`wilc-tf` at {mm(v8['wilc-tf'])} mm against `wilc-tf@observer-pd`'s" in flat
+    assert f"{mm(v8['wilc-tf@observer-pd'])} mm" in flat
+    design = _rows("families_dev")
+    t30 = lambda rs, m, t: np.mean([r["rms_per_trial_m"][29] for r in rs  # noqa: E731
+                                    if r["method"] == m and r["task"] == t])  # fmt: skip
+    was = min(t30(design, m, "valve-lag-8ms") for m in FAMILY_FORCE)
+    assert f"at the design bandwidths the force loop's best was {mm(was)} mm" in flat
+    assert f"diverges on {v8['diverged']['q-ilc@observer-pd']} of {v8['seeds']} seeds" in flat
+    assert v5["diverged"]["q-ilc@observer-pd"] == 2
+    o = suite_oracles()
+    obs, frc = o[("valve-lag-8ms", "observer-pd")], o[("valve-lag-8ms", "force")]
+    assert obs > 0.1 * v8["zn-pid"] > frc
+    assert f"oracle on `valve-lag-8ms` is {mm(obs)} mm, {obs / v8['zn-pid']:.3f} of" in flat
+    assert f"The adapted force loop's is {mm(frc)} mm" in flat
+    assert f"`wilc-tf` is at {mm(v5['wilc-tf'])} mm against" in flat
+    assert f"observer loop's {mm(v5['wilc-tf@observer-pd'])} mm" in flat
+    assert f"better too, {mm(rod['wilc-tf'])} against {mm(rod['wilc-tf@observer-pd'])} mm" in flat
+    rows = [r for r in rows_with("families_test", "test") if r["task"] == "stroke-rod-end"]
+    hf = {
+        loop: max(r["diagnostics"]["u_rms_above_high"] for r in rows if r["method"] in ms)
+        for loop, ms in (("force", FAMILY_FORCE), ("observer", FAMILY_OBSERVER))
+    }
+    assert f"have {hf['force']:.3f} above 50 Hz on their worst seed" in flat
+    assert f"(the observer loop's rows {hf['observer']:.3f})" in flat
 
 
 def test_observer_claims_match_the_observer_run() -> None:
@@ -1474,8 +1503,15 @@ def test_noilc_dev_claims_match_the_noilc_dev_run() -> None:
     b20 = [t for t in rep if best[t] <= 0.05]
     assert f"1/20 of ZN-PID on {len(b20)} of the {len(rep)} repeatable dev tasks**" in flat
     assert ", ".join(f"`{t}`" for t in b20) + "." in flat
-    over = [t for t in rep if best[t] > 0.1]
-    assert over == ["valve-lag-8ms"] and f"`valve-lag-8ms` ({best[over[0]]:.3f})" in flat
+    worst = max(rep, key=best.__getitem__)
+    assert best[worst] <= 0.1 and f"1/10 on all {len(rep)}: the worst is `{worst}` at" in flat
+    assert f"at {best[worst]:.3f}, and `valve-lag-8ms` is at {best['valve-lag-8ms']:.3f}" in flat
+    design = [r for r in _rows(NOILC_SPLIT_RUNS["dev"]) if r["task"] == "valve-lag-8ms"]
+    was = min(
+        np.mean([r["rms_per_trial_m"][29] for r in design if r["method"] == m])
+        for m in NOILC_LEARNERS
+    )
+    assert f"({was / f['valve-lag-8ms']['zn']:.3f} at the design bandwidths)" in flat
     within = {m: [t for t in rep if f[t][m] <= 1.5 * f[t]["oracles"][m]] for m in NOILC_LEARNERS}
     out = ", ".join(f"`{t}`" for t in rep if t not in within["noilc@force-pd"])
     assert f"`noilc@force-pd` on {len(within['noilc@force-pd'])} of the 14 (not {out})" in flat
@@ -1493,13 +1529,15 @@ def test_noilc_dev_claims_match_the_noilc_dev_run() -> None:
     worst = max(hf, key=hf.__getitem__)
     assert f"above the 0.05 line on {len(hf)} tasks**, worst `{worst}` at {hf[worst]:.3f}" in flat
     alone: dict[str, float] = {}
-    for name in ("force_dev", "families_dev"):
-        for r in json.loads((FIGURES_RL / name / "results.json").read_text())["runs"]:
-            if r["method"] == "force-pd":
-                u = r["diagnostics"]["u_rms_above_high"]
-                alone[r["task"]] = max(alone.get(r["task"], 0.0), u)
-    assert all(alone[t] > 0.05 for t in hf)  # "force-pd alone is above 0.05 on each of the 8"
-    assert f"{alone['valve-lag-8ms']:.3f} on `valve-lag-8ms`" in flat
+    for r in json.loads((FIGURES_RL / "force_dev" / "results.json").read_text())["runs"]:
+        if r["method"] == "force-pd":
+            u = r["diagnostics"]["u_rms_above_high"]
+            alone[r["task"]] = max(alone.get(r["task"], 0.0), u)
+    assert all(alone[t] > 0.05 for t in hf)  # "force-pd alone is above 0.05 on each of the 7"
+    assert f"`force-pd` alone is above 0.05 on each of the {len(hf)}" in flat
+    v8 = f["valve-lag-8ms"]["hf"]
+    was_hf = max(r["diagnostics"]["u_rms_above_high"] for r in design)
+    assert f"rows are at {v8:.3f} ({was_hf:.3f} at the design bandwidths)" in flat
     obs = {}
     for r in runs:
         if r["method"] == "noilc@observer-pd":
@@ -1990,7 +2028,8 @@ def test_the_force_loops_dead_zone_claims_match_its_dev_run() -> None:
     )
     from agents.controllers.configs import ForceLoopConfig
 
-    assert ForceLoopConfig().force_adapt is False  # "stays off"
+    now = ForceLoopConfig()
+    assert now.force_adapt is True and now.force_adapt_below == 0.7  # "in the default since"
 
 
 def test_noilc_test_claims_match_the_noilc_test_run() -> None:
@@ -2049,16 +2088,18 @@ def test_noilc_test_claims_match_the_noilc_test_run() -> None:
     vl = f["valve-lag-5ms"]
     fuzzy = min(fam[m] for m in FAMILY_FUZZY)
     assert fuzzy == fam["wilc-ga"] and f"({1e3 * fuzzy:.3f}, `wilc-ga`)" in flat
-    others = [fuzzy, *(fam[m] for m in FAMILY_FORCE), vl["observer"], vl[nf]]
-    assert vl[no] < min(others)  # "the best learner of any loop"
+    others = [fuzzy, *(fam[m] for m in FAMILY_FORCE), vl["observer"], vl[no]]
+    assert vl[nf] < min(others)  # "the best learner of any loop"
     assert (
-        f"at {1e3 * vl[no]:.3f} mm, {vl[no] / vl['zn']:.3f} of ZN-PID and {vl[no] / fuzzy:.2f}"
+        f"at {1e3 * vl[nf]:.3f} mm, {vl[nf] / vl['zn']:.3f} of ZN-PID and {vl[nf] / fuzzy:.2f}"
         in flat
     )
     sr = f["stroke-rod-end"]
     assert f"the better NOILC row is at {min(sr[m] for m in NOILC_LEARNERS) / sr['zn']:.3f}" in flat
+    assert f"`{no}` is at {1e3 * vl[no]:.3f} mm there" in flat
     runs = json.loads((FIGURES_RL / "noilc_test" / "results.json").read_text())["runs"]
-    assert not any(diverged(np.array(r["rms_per_trial_m"])) for r in runs)
+    adapted = _rows("force_adapt_phase_valve5")
+    assert not any(diverged(np.array(r["rms_per_trial_m"])) for r in runs + adapted)
     hf = {t: r["hf"] for t, r in f.items() if r["hf"] > 0.05}
     w = max(hf, key=hf.__getitem__)
     assert f"above the 0.05 line on {len(hf)} test tasks, worst `{w}` at {hf[w]:.3f}" in flat
@@ -2254,31 +2295,6 @@ def test_observer_estimator_friction_model_claims_match_the_check() -> None:
     assert any(up) and not all(up)  # "both ways"
 
 
-def test_observer_family_test_claims_match_the_test_run() -> None:
-    from benchmarks.readme import FAMILY_FUZZY, FAMILY_OBSERVER, family_figures
-
-    f = family_figures("observer_families_test")
-    flat = " ".join(OBSERVER.between("observer_families").split())
-    zn, fz = {}, {}
-    for t in ("valve-lag-5ms", "stroke-rod-end"):
-        r = f[t]
-        best_m = min(FAMILY_OBSERVER, key=lambda m: r[m])
-        assert best_m == "wilc-tf@observer-pd"  # "on both"
-        zn[t] = r[best_m] / r["zn-pid"]
-        fz[t] = r[best_m] / min(r[m] for m in FAMILY_FUZZY)
-    assert f"at {zn['valve-lag-5ms']:.3f} of ZN-PID on `valve-lag-5ms`" in flat
-    assert f"and {zn['stroke-rod-end']:.3f} on `stroke-rod-end`" in flat
-    assert f"({fz['valve-lag-5ms']:.2f}, {fz['stroke-rod-end']:.2f} of it)" in flat
-    k = f["valve-lag-5ms"]["diverged"]["q-ilc@observer-pd"]
-    assert f"diverges on {k} of {f['valve-lag-5ms']['seeds']} seeds of `valve-lag-5ms`" in flat
-    r = f["stroke-rod-end"]
-    assert (
-        f"better still: {1e3 * r['wilc-tf']:.3f} against {1e3 * r['wilc-tf@observer-pd']:.3f} mm"
-        in flat
-    )
-    assert r["wilc-tf"] < r["wilc-tf@observer-pd"]
-
-
 def test_observer_dev_claims_match_the_dev_run() -> None:
     from benchmarks.readme import observer_dev_figures
 
@@ -2302,6 +2318,13 @@ def test_observer_dev_claims_match_the_dev_run() -> None:
     assert f"at {min(force.values()):.2f}–{max(force.values()):.2f}× the best" in flat
     for t in new:
         assert f"{min(f[t][m] for m in obs) / f[t]['force']:.2f}× on `{t}`" in flat
+    design = [r for r in _rows("families_dev") if r["task"] == "valve-lag-8ms"]
+    was = min(
+        np.mean([r["rms_per_trial_m"][29] for r in design if r["method"] == m])
+        for m in ("q-ilc-force", "wilc-tf")
+    )
+    v8 = f["valve-lag-8ms"]
+    assert f"at its design bandwidths ({min(v8[m] for m in obs) / was:.2f}×)" in flat
     div = sorted(t for t, r in f.items() if "q-ilc@observer-pd" in r["diverged"])
     assert ", ".join(f"`{t}`" for t in div[:-1]) + f" and `{div[-1]}`" in flat
     assert not any("wilc-tf@observer-pd" in r["diverged"] for r in f.values())
@@ -2333,8 +2356,15 @@ def test_observer_test_claims_match_the_test_run() -> None:
         t: min(f[t][m] for m in obs) / f[t]["force"] for t in ratio if f[t]["force"] is not None
     }
     ahead = sorted((t for t, x in force.items() if x < 1.0), key=force.get)
-    assert ahead == ["valve-lag-5ms", "shape-trapezoid"]
+    assert ahead == ["shape-trapezoid"]
     assert all(f"`{t}` ({force[t]:.2f}×)" in flat for t in ahead)
+    design = [r for r in _rows("families_test") if r["task"] == "valve-lag-5ms"]
+    was = min(
+        np.mean([r["rms_per_trial_m"][29] for r in design if r["method"] == m])
+        for m in ("q-ilc-force", "wilc-tf")
+    )
+    v5 = min(f["valve-lag-5ms"][m] for m in obs) / was
+    assert f"({v5:.2f}× against the force loop at its design bandwidths)" in flat
     behind = [x for t, x in force.items() if x >= 1.0]
     assert f"On the other {len(behind)} it is at {min(behind):.2f}–{max(behind):.2f}×" in flat
     div = sorted(t for t, r in f.items() if r["diverged"])
@@ -2404,7 +2434,12 @@ def test_observer_suite_oracle_claims_match_the_runs(split: str) -> None:
         for r in by.values()
         for x in r.values()
     )
-    assert n_below == 1 and "That happens once" in flat
+    assert n_below == 1 and "That happens once among these learners" in flat
+    from benchmarks.readme import noilc_dev_figures
+
+    v8 = noilc_dev_figures("dev")["valve-lag-8ms"]
+    x = v8["noilc@force-pd"] / v8["oracles"]["noilc@force-pd"]
+    assert x < 1 and f"below too on `valve-lag-8ms`: {x:.2f}×" in flat
     o = suite_oracles()
     both = sorted({t for t, _ in o if (t, "force") in o and (t, "observer-pd") in o})
     lower = [t for t in both if o[(t, "observer-pd")] < o[(t, "force")]]
@@ -2416,6 +2451,17 @@ def test_observer_suite_oracle_claims_match_the_runs(split: str) -> None:
             f"`{t}` ({1e3 * o[(t, 'observer-pd')]:.3f} against {1e3 * o[(t, 'force')]:.3f}{unit})"
             in flat
         )
+    from benchmarks.readme import ORACLE_FOLDERS
+
+    first = suite_oracles(ORACLE_FOLDERS[:1])
+    for t in ("valve-lag-8ms", "valve-lag-5ms"):
+        assert o[(t, "force")] < o[(t, "observer-pd")] < first[(t, "force")]
+    cells = [(1e3 * o[(t, "force")], 1e3 * o[(t, "observer-pd")]) for t in
+             ("valve-lag-8ms", "valve-lag-5ms")]  # fmt: skip
+    assert f"({cells[0][0]:.3f} against {cells[0][1]:.3f} mm on `valve-lag-8ms`" in flat
+    assert f"{cells[1][0]:.3f} against {cells[1][1]:.3f} on `valve-lag-5ms`)" in flat
+    was = [1e3 * first[(t, "force")] for t in ("valve-lag-8ms", "valve-lag-5ms")]
+    assert f"it was {was[0]:.3f} and {was[1]:.3f} mm" in flat
     d = ("default", "observer-pd"), ("default", "force")
     assert o[d[0]] > o[d[1]]
     assert f"it is not ({1e3 * o[d[0]]:.3f} against {1e3 * o[d[1]]:.3f} mm)" in flat
@@ -2748,7 +2794,16 @@ def test_the_cross_trial_learner_on_the_adapted_loop_dev_check_is_as_docs_rl_say
     zn = fam["zn-pid"]
     assert f"Trial 30 is at {1e3 * t30:.3f} mm, {t30 / zn:.3f} of ZN-PID's {1e3 * zn:.3f}" in flat
     assert t30 > 0.1 * zn  # "short of 1/10"
-    assert all(t30 < fam[m] for m in FAMILY_FUZZY + FAMILY_FORCE + FAMILY_OBSERVER)
+    at_the_time = {
+        m: np.mean([r["rms_per_trial_m"][29] for r in _rows("families_dev")
+                    if r["method"] == m and r["task"] == "valve-lag-8ms"])
+        for m in FAMILY_FUZZY + FAMILY_FORCE + FAMILY_OBSERVER
+    }  # fmt: skip
+    assert all(t30 < v for v in at_the_time.values())  # "below every learner ... at the time"
+    now = _rows("force_adapt_phase_valve8")
+    for m in ("wilc-tf", "noilc@force-pd"):
+        v = np.mean([r["rms_per_trial_m"][29] for r in now if r["method"] == m])
+        assert v < t30 and f"`{m}` at {1e3 * v:.3f} mm" in flat
     nd = rows["nonrep-drift"]["ratio10"]
     assert nd[0] < 1 < min(nd[1:])
     assert f"({nd[1]:.2f} and {nd[2]:.2f}), where seed 0 is at {nd[0]:.2f}" in flat
@@ -2925,3 +2980,63 @@ def test_the_default_task_noilc_runs_are_at_the_defaults_model() -> None:
             assert r["info"]["model_source"] == "loop model", (run, r["method"], r["seed"])
             assert r["info"]["identification_steps"] == 0 and r["info"]["dc_gain"] is None
             assert r["config"]["noilc_model"] == "loop"
+
+
+def test_the_force_loops_phase_rule_claims_match_its_runs() -> None:
+    from agents.bench.aggregate import diverged
+    from agents.controllers.configs import ForceLoopConfig
+    from benchmarks.readme import FORCE_ADAPT_ROWS, force_phase_figures, suite_oracles
+
+    f = force_phase_figures()
+    flat = " ".join(OBSERVER.between("force_phase").split())
+    now = ForceLoopConfig()
+    assert (now.force_adapt, now.force_adapt_rule, now.force_adapt_below) == (True, "phase", 0.7)
+    runs = _rows("force_adapt_phase_valve8")
+    cfg = json.loads((FIGURES_RL / "force_adapt_phase_valve8/results.json").read_text())
+    assert all(c["force_adapt_rule"] == "phase" and c["force_adapt_below"] == 0.7
+               for c in cfg["meta"]["configs"].values())  # fmt: skip
+    assert not any(diverged(np.array(r["rms_per_trial_m"])) for r in runs)
+    v8, v5 = f["valve-lag-8ms"], f["valve-lag-5ms"]
+    hf = max(v8[row]["phase"]["hf"] for row, _ in FORCE_ADAPT_ROWS)
+    assert hf <= 0.05 and f"every row is at {hf:.3f} above 50 Hz" in flat
+    mean = {row: np.mean(v8[row]["phase"]["rms30_m"]) for row, _ in FORCE_ADAPT_ROWS[1:]}
+    best = min(mean, key=mean.__getitem__)
+    delay = {row: np.mean(v8[row]["delay"]["rms30_m"]) for row, _ in FORCE_ADAPT_ROWS[1:]}
+    d_best = min(delay, key=delay.__getitem__)
+    assert mean[best] < delay[d_best]  # the rule set before the run
+    assert f"`{best}`, ends at {1e3 * mean[best]:.3f} mm against the delay rule's" in flat
+    assert f"best, {1e3 * delay[d_best]:.3f} mm (`{d_best}`)" in flat
+
+    def span(task: dict, key: str) -> tuple[float, float]:
+        x = [np.mean(task[row][key]["rms30_m"]) / task["zn"] for row, _ in FORCE_ADAPT_ROWS[1:]]
+        return min(x), max(x)
+
+    for task in (v8, v5):
+        lo, hi = span(task, "phase")
+        dlo, dhi = span(task, "design")
+        assert hi < 0.1 and f"{lo:.3f}–{hi:.3f}" in flat and f"({dlo:.3f}–{dhi:.3f}" in flat
+    alone = {t: {k: np.mean(f[t]["force-pd"][k]["rms30_m"]) for k in ("design", "phase")}
+             for t in f}  # fmt: skip
+    a8 = alone["valve-lag-8ms"]
+    d8 = np.mean(v8["force-pd"]["delay"]["rms30_m"])
+    assert f"from {1e3 * a8['design']:.3f} to {1e3 * a8['phase']:.3f} mm on `valve-lag-8ms`" in flat
+    assert f"(the delay rule's loop: {1e3 * d8:.3f})" in flat
+    a5 = alone["valve-lag-5ms"]
+    assert f"from {1e3 * a5['design']:.3f} to {1e3 * a5['phase']:.3f} mm on `valve-lag-5ms`" in flat
+    nr = [r["diagnostics"]["nonrepeatable_rms_m"] for r in runs if r["method"] != "force-pd"]
+    nr0 = [r["diagnostics"]["nonrepeatable_rms_m"] for r in runs if r["method"] == "force-pd"]
+    assert f"{1e3 * min(nr):.2f}–{1e3 * max(nr):.2f} mm on `valve-lag-8ms`" in flat
+    assert f"(the loop alone: {1e3 * min(nr0):.2f}–{1e3 * max(nr0):.2f} mm)" in flat
+    oracle = suite_oracles()[("valve-lag-8ms", "force")]
+    n = np.mean(v8["noilc@force-pd"]["phase"]["rms30_m"])
+    assert n < oracle and f"({1e3 * n:.3f} against {1e3 * oracle:.3f} mm)" in flat
+
+
+def test_the_slow_valves_by_hand_probe_is_as_docs_say() -> None:
+    flat = " ".join(OBSERVER.between("valve8_scale_probe").split())
+    runs = {n: _rows(f"valve8_scale_probe/{n}") for n in ("s055", "s070")}
+    t30 = [r["rms_per_trial_m"][29] for r in runs["s055"] if r["method"] == "noilc@force-pd"]
+    assert f"ends at {1e3 * min(t30):.3f}–{1e3 * max(t30):.3f} mm" in flat
+    for n in runs:
+        hf = [r["diagnostics"]["u_rms_above_high"] for r in runs[n]]
+        assert f"{min(hf):.3f}–{max(hf):.3f}" in flat
