@@ -2171,6 +2171,11 @@ NOT_IN_LEDGER: list[tuple[str, str]] = [
         "its defaults were fixed",
     ),
     (
+        "force_adapt_phase_valve5",
+        "the force loop's rows on the valve-lag test task at its defaults once they adapt to "
+        "a slow valve, run once after that choice",
+    ),
+    (
         "noilc_force, observer",
         "benchmark results of the newton loops' rows at their defaults on the default task, "
         "100 trials",

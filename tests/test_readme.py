@@ -3040,3 +3040,17 @@ def test_the_slow_valves_by_hand_probe_is_as_docs_say() -> None:
     for n in runs:
         hf = [r["diagnostics"]["u_rms_above_high"] for r in runs[n]]
         assert f"{min(hf):.3f}–{max(hf):.3f}" in flat
+
+
+def test_the_readme_states_the_force_loops_slow_valve_figures() -> None:
+    from benchmarks.readme import FORCE_ADAPT_ROWS, force_phase_figures
+
+    f = force_phase_figures()
+
+    def span(task: str, key: str) -> str:
+        x = [np.mean(f[task][r][key]["rms30_m"]) / f[task]["zn"] for r, _ in FORCE_ADAPT_ROWS[1:]]
+        return f"{min(x):.3f}–{max(x):.3f}"
+
+    assert README.claim(f"learners end at {span('valve-lag-8ms', 'phase')} of ZN-PID at trial 30")
+    assert README.claim(f"({span('valve-lag-8ms', 'design')} at the design bandwidths)")
+    assert README.claim(f"on the held-out 5 ms valve at {span('valve-lag-5ms', 'phase')}")
