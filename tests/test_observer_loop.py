@@ -321,3 +321,30 @@ def test_the_force_loops_dead_zone_leaves_a_near_design_valve_as_designed() -> N
     assert kept.info["bandwidths"] == {"wn": 90.0, "wf": 350.0}  # inside the zone: the design
     with pytest.raises(ValueError, match="force_adapt_below"):
         ForceLoopConfig(force_adapt_below=0.0)
+
+
+def test_the_force_loops_command_target_scales_down_a_chattering_loop_and_counts_its_trial() -> (
+    None
+):
+    """With ``force_hf_target`` the loop pays one trial of itself on the rig (counted), and
+    scales both bandwidths by √(target / measured) only when its command is above the target;
+    off (the default) it runs no trial."""
+    from agents.controllers.configs import ForceLoopConfig
+    from agents.core.rig import Rig
+    from agents.methods.loops import build_force_loop
+
+    task = suite.get("payload-6kg")
+    plain_rig, rig = Rig(task.tune_on), Rig(task.tune_on)
+    plain = build_force_loop(plain_rig, ForceLoopConfig(), 0)
+    cfg = ForceLoopConfig(force_hf_target=0.045)
+    tuned = build_force_loop(rig, cfg, 0)
+    assert "loop_alone_hf" not in plain.info
+    hf = tuned.info["loop_alone_hf"]
+    assert hf > cfg.force_hf_target  # the heavy payload's loop chatters at the design
+    s = np.sqrt(cfg.force_hf_target / hf)
+    assert tuned.info["bandwidths"] == pytest.approx({"wn": 90.0 * s, "wf": 350.0 * s})
+    assert rig.env_steps == plain_rig.env_steps + task.tune_on.n_steps  # one trial, counted
+    loose = build_force_loop(Rig(task.tune_on), ForceLoopConfig(force_hf_target=0.9), 0)
+    assert loose.info["bandwidths"] == {"wn": 90.0, "wf": 350.0}
+    with pytest.raises(ValueError, match="force_hf_target"):
+        ForceLoopConfig(force_hf_target=-0.1)

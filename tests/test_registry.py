@@ -227,6 +227,7 @@ def test_the_named_frozen_ilc_residual_on_the_force_loop_is_its_checked_configur
     assert (mine.pop("force_adapt"), measured.pop("force_adapt")) == (True, False)
     assert mine.pop("force_adapt_below") == 0.7
     assert mine.pop("force_adapt_rule") == "phase"
+    assert mine.pop("force_hf_target") == 0.0
     assert mine == data(measured)
     on_observer = methods.get("ppo-residual-ilc@observer-pd").config()
     assert on_observer.rl_residual_scale == 0.2 and on_observer.rl_action_tau == 0.0

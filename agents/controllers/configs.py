@@ -188,6 +188,10 @@ class ForceLoopConfig(ForceInnerConfig):
             delay, as the observer loop does) or ``"phase"`` (the inner loop's phase margin
             kept with the valve as a first-order lag); see
             :func:`agents.controllers.observer_loop.adapted_bandwidths`.
+        force_hf_target: with a value > 0, one trial of the loop alone on the rig (counted,
+            after the valve-lag adaptation) measures its command's RMS above 50 Hz; above
+            this, both bandwidths are scaled by √(target / measured), the command's noise
+            being about proportional to ω_n ω_f. 0 (the default): no such trial.
 
     The inner loop's settings are :class:`ForceInnerConfig`'s.
     """
@@ -214,6 +218,13 @@ class ForceLoopConfig(ForceInnerConfig):
         "how force_adapt scales: the valve lag as a pure delay, or the inner loop's phase "
         "margin kept with the valve as a first-order lag",
         choices=("delay", "phase"),
+    )
+    force_hf_target: float = setting(
+        0.0,
+        "the loop alone's command RMS above 50 Hz on a measured trial above which both "
+        "bandwidths scale down (0: no trial)",
+        low=0.0,
+        high=1.0,
     )
 
     def loop_kwargs(self) -> dict[str, Any]:

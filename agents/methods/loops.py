@@ -68,6 +68,7 @@ __all__ = [
 _ZN_CACHE: dict[tuple[Any, ...], tuple[ZNResult, int]] = {}
 _MODEL_CACHE: dict[tuple[Any, ...], tuple[IdentifiedPlant, int]] = {}
 _SCHEDULE_CACHE: dict[tuple[Any, ...], tuple[FlowSchedule, int]] = {}
+_HF_CACHE: dict[tuple[Any, ...], tuple[float, int]] = {}
 
 
 def clear_caches() -> None:
@@ -276,10 +277,42 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
         if wn / kw["wn"] < cfg.force_adapt_below:  # outside the dead zone
             kw["wn"], kw["wf"] = wn, wf
         info["bandwidths"] = {"wn": kw["wn"], "wf": kw["wf"]}
+    if cfg.force_hf_target > 0:
+        wn0, wf0 = kw["wn"], kw["wf"]
+        hf = task.memoized(
+            _HF_CACHE,
+            ("hf", cfg.zn_key(), tuple(sorted(kw.items())), int(seed)),
+            lambda r: _loop_alone_hf(r, model, kw, seed),
+            "loop-alone trial (command above 50 Hz)",
+        )
+        if hf > cfg.force_hf_target:
+            scale = float(np.sqrt(cfg.force_hf_target / hf))
+            kw["wn"], kw["wf"] = wn0 * scale, wf0 * scale
+        info["bandwidths"] = {"wn": kw["wn"], "wf": kw["wf"]}
+        info["loop_alone_hf"] = hf
     outer, inner = force_loop(task, model, **kw)
     return _newton_loop(
         "force-pd", "force loop", task, outer, inner, info, model, (kw["wn"], kw["zeta"], kw["wf"])
     )
+
+
+def _loop_alone_hf(rig: Rig, model: IdentifiedPlant, kw: dict[str, Any], seed: int) -> float:
+    """The command's RMS above 50 Hz [-] of one trial of the force loop alone (``kw``, no
+    learned profile) on ``rig`` (counted), with the tuning seed: the command is what the
+    controller sent, so this reads no truth."""
+    from agents.core.agent import run_trials
+    from agents.core.diagnosis import command_above_high
+
+    outer, inner = force_loop(rig, model, **kw)
+    agent = FixedFeedforward(
+        outer(1), np.zeros((1, rig.n_steps)), actuator=inner(1), u_max=rig.datasheet.force_max
+    )
+    env = rig.env()
+    try:
+        rec = run_trials(env, agent, 1, seed=seed, keep="last").records[-1]
+    finally:
+        env.close()
+    return command_above_high(np.asarray(rec.u), rig.dt)
 
 
 def force_pd(ctx: Context, cfg: ForceLoopConfig) -> Loop:
