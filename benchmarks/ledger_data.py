@@ -742,6 +742,23 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("force_adapt_phase_valve8"),
                 "figures": _dev_check("force_adapt_phase_valve8", 4_080_960, "12 rows"),
             },
+            {
+                "kind": "check",
+                "name": "a command target for the loop, on every dev task",
+                "what": "force-pd and noilc@force-pd with --force-hf-target 0.045 (named before "
+                "the run), every dev task, 3 seeds × 30 trials, against today's defaults",
+                "chose": "nothing (force_hf_target stays 0): by the rule set before the run it "
+                "does not qualify, 12 against 13 of 14 within 1.5x of the oracle and a "
+                "geometric mean of 0.119 against 0.113 mm, though 2 against 7 tasks are above "
+                "0.05 (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods force-pd,noilc@force-pd "
+                "--force-hf-target 0.045 --trials 30 --seeds 3 --workers 2 --out "
+                "benchmarks/figures --name noilc_dev_force_hf --no-progress",
+                "command_source": _bench_argv("noilc_dev_force_hf"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev_force_hf"),
+                "figures": _dev_check("noilc_dev_force_hf", 22_693_680, "96 rows"),
+            },
         ],
     },
     {

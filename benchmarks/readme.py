@@ -52,6 +52,7 @@ SOURCES = {
     "force_adapt_dev": FIGURES / "noilc_dev_force_adapt" / "results.json",
     "force_adapt_dz": FIGURES / "noilc_dev_force_adapt_dz" / "results.json",
     "force_phase": FIGURES / "force_adapt_phase_valve5" / "results.json",
+    "force_hf": FIGURES / "noilc_dev_force_hf" / "results.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -1256,22 +1257,29 @@ NOILC_MODELS = (("noilc_dev", "checked"), ("noilc_dev_loop_model", "loop"))
 NOILC_ORACLE_LOOP = {"noilc@force-pd": "force", "noilc@observer-pd": "observer-pd"}
 
 
-def dev_choice_figures(runs: tuple[tuple[str, str], ...]) -> dict[str, dict[Any, Any]]:
+def dev_choice_figures(
+    runs: tuple[tuple[str, str], ...],
+    *,
+    today: tuple[str, ...] = (),
+    oracle_folders: tuple[str, ...] = ORACLE_FOLDERS[:1],
+) -> dict[str, dict[Any, Any]]:
     """Per dev task, per (NOILC row, label) of the committed ``runs`` ((run, label) pairs, each
     one side of a design choice): the trial-30 RMS (mean of 3 seeds) [m], its ratio to the
     row's loop's noise-aware oracle (None without one), the seeds that diverged (the suite's
     rule), the worst seed's command RMS above 50 Hz, the mean over trials 26-30 [m] and the
     tuning env steps (summed over seeds); and the task's ``repeatable`` flag. Rows other than
-    :data:`NOILC_ORACLE_LOOP`'s are left out. The oracles are the first folder's: these design
-    runs were made, and their choices read, at the force loop's design bandwidths."""
+    :data:`NOILC_ORACLE_LOOP`'s are left out. The runs named in ``today`` have their force-loop
+    rows on the valve-lag task at today's defaults (:func:`rows_with`). The oracles are
+    ``oracle_folders``' (by default the first: the design runs before the force loop adapted
+    to a slow valve were made, and their choices read, at its design bandwidths)."""
     from agents.bench.aggregate import diverged
 
-    oracles = suite_oracles(ORACLE_FOLDERS[:1])
+    oracles = suite_oracles(oracle_folders)
     out: dict[str, dict[Any, Any]] = {}
     for name, label in runs:
         res = _load_path(FIGURES / name / "results.json")
         meta = res["meta"]["tasks"]
-        for row in res["runs"]:
+        for row in rows_with(name, "dev") if name in today else res["runs"]:
             t, m = row["task"], row["method"]
             if m not in NOILC_ORACLE_LOOP:
                 continue
@@ -1618,50 +1626,60 @@ FORCE_ADAPT_DEV = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt"
 
 #: the same with the adaptation's dead zone (``--force-adapt-below 0.7``)
 FORCE_ADAPT_DZ = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt_dz", "with"))
+#: the dev-suite runs of ``noilc@force-pd`` at today's defaults and with the force loop's
+#: command target (``force_hf_target``): (committed run, label)
+FORCE_HF = (("noilc_dev_loop_model", "defaults"), ("noilc_dev_force_hf", "target"))
+#: how :data:`FORCE_HF`'s table reads them: the defaults' valve-lag rows and oracles as today
+FORCE_HF_KW: dict[str, Any] = {
+    "today": ("noilc_dev_loop_model",),
+    "oracle_folders": ORACLE_FOLDERS,
+}
 
 
 def force_adapt_dev_figures(
-    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV,
+    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, **kw: Any
 ) -> dict[str, dict[str, Any]]:
-    """Per dev task: ``noilc@force-pd``'s :func:`dev_choice_figures` ``without`` and ``with``
-    the adaptation (``runs``: :data:`FORCE_ADAPT_DEV` or :data:`FORCE_ADAPT_DZ`), and the
-    task's ``repeatable`` flag."""
+    """Per dev task: ``noilc@force-pd``'s :func:`dev_choice_figures` (``kw`` passed on) for
+    both sides of ``runs`` (:data:`FORCE_ADAPT_DEV`, :data:`FORCE_ADAPT_DZ` or
+    :data:`FORCE_HF`), and the task's ``repeatable`` flag."""
     row = "noilc@force-pd"
     return {
         t: {"repeatable": r["repeatable"]} | {label: r[(row, label)] for _, label in runs}
-        for t, r in dev_choice_figures(runs).items()
+        for t, r in dev_choice_figures(runs, **kw).items()
     }
 
 
 def force_adapt_dev_summary(
-    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV,
+    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, **kw: Any
 ) -> dict[str, dict[str, Any]]:
-    """Per side (``without``, ``with``) of ``runs``: :func:`dev_choice_summary` of
-    ``noilc@force-pd``."""
-    f = dev_choice_figures(runs)
+    """Per side of ``runs``: :func:`dev_choice_summary` of ``noilc@force-pd`` (``kw`` passed on
+    to :func:`dev_choice_figures`)."""
+    f = dev_choice_figures(runs, **kw)
     s = dev_choice_summary(f, [("noilc@force-pd", label) for _, label in runs])
     return {label: v for (_, label), v in s.items()}
 
 
-def _force_adapt_dev(runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV) -> str:
+def _force_adapt_dev(runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, **kw: Any) -> str:
+    (_, a_label), (_, b_label) = runs
     lines = [
-        "| task | without [mm] | with [mm] | without / oracle | with / oracle | above 50 Hz "
-        "without / with, worst seed | diverged seeds without / with |",
+        f"| task | {a_label} [mm] | {b_label} [mm] | {a_label} / oracle | {b_label} / oracle | "
+        f"above 50 Hz {a_label} / {b_label}, worst seed | diverged seeds {a_label} / "
+        f"{b_label} |",
         "|---|---:|---:|---:|---:|---:|---|",
     ]
 
     def ratio(x: float | None) -> str:
         return "–" if x is None else f"{x:.2f}"
 
-    for t, r in force_adapt_dev_figures(runs).items():
-        a, b = r["without"], r["with"]
+    for t, r in force_adapt_dev_figures(runs, **kw).items():
+        a, b = r[a_label], r[b_label]
         lines.append(
             f"| {t} | {1e3 * a['t30']:.3f} | {1e3 * b['t30']:.3f} | {ratio(a['oracle_ratio'])} | "
             f"{ratio(b['oracle_ratio'])} | {a['hf']:.3f} / {b['hf']:.3f} | "
             f"{len(a['diverged'])} / {len(b['diverged'])} |"
         )
-    s = force_adapt_dev_summary(runs)
-    a, b = s["without"], s["with"]
+    s = force_adapt_dev_summary(runs, **kw)
+    a, b = s[a_label], s[b_label]
     lines.append(
         f"| **repeatable tasks within 1.5× of the oracle; geometric mean** | "
         f"{a['within']} of {a['tasks']}; {1e3 * a['geomean']:.3f} | "
@@ -1737,6 +1755,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_adapt": _force_adapt,
     "force_adapt_dev": _force_adapt_dev,
     "force_adapt_dz": lambda: _force_adapt_dev(FORCE_ADAPT_DZ),
+    "force_hf": lambda: _force_adapt_dev(FORCE_HF, **FORCE_HF_KW),
     "ppo_layout": _ppo_layout,
     "rl_valve": _rl_valve,
     "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),

@@ -3054,3 +3054,61 @@ def test_the_readme_states_the_force_loops_slow_valve_figures() -> None:
     assert README.claim(f"learners end at {span('valve-lag-8ms', 'phase')} of ZN-PID at trial 30")
     assert README.claim(f"({span('valve-lag-8ms', 'design')} at the design bandwidths)")
     assert README.claim(f"on the held-out 5 ms valve at {span('valve-lag-5ms', 'phase')}")
+
+
+def test_the_force_loops_command_target_claims_match_its_dev_run() -> None:
+    from agents.bench.aggregate import diverged
+    from agents.controllers.configs import ForceLoopConfig
+    from benchmarks.readme import (
+        FIGURES,
+        FORCE_HF,
+        FORCE_HF_KW,
+        _load_path,
+        force_adapt_dev_figures,
+        force_adapt_dev_summary,
+        rows_with,
+    )
+
+    flat = " ".join(OBSERVER.between("force_hf").split())
+    s = force_adapt_dev_summary(FORCE_HF, **FORCE_HF_KW)
+    d, t = s["defaults"], s["target"]
+    assert t["within"] < d["within"] and t["geomean"] > d["geomean"]  # "does not qualify"
+    assert f"{t['within']} of the {t['tasks']} repeatable dev tasks within 1.5× of the" in flat
+    assert f"oracle against {d['within']}" in flat
+    assert f"{1e3 * t['geomean']:.3f} against {1e3 * d['geomean']:.3f} mm" in flat
+    new = _load_path(FIGURES / "noilc_dev_force_hf" / "results.json")["runs"]
+    assert not any(diverged(np.array(r["rms_per_trial_m"])) for r in new)
+
+    def above(rows: list) -> dict[str, float]:
+        hf: dict[str, float] = {}
+        for r in rows:
+            if r["method"] in ("force-pd", "noilc@force-pd"):
+                u = r["diagnostics"]["u_rms_above_high"]
+                hf[r["task"]] = max(hf.get(r["task"], 0.0), u)
+        return {k: v for k, v in hf.items() if v > 0.05}
+
+    a_new, a_old = above(new), above(rows_with("noilc_dev_loop_model", "dev"))
+    assert f"2 dev tasks have a worst seed above 0.05 against {len(a_old)}" in flat
+    assert len(a_new) == 2
+    assert (
+        f"(`freq-2hz` {a_new['freq-2hz']:.3f} and `amp-3mm` {a_new['amp-3mm']:.3f} remain" in flat
+    )
+    f = force_adapt_dev_figures(FORCE_HF, **FORCE_HF_KW)
+    for task in ("shape-s-curve", "amp-3mm", "shape-multisine", "payload-6kg", "freq-0.25hz"):
+        a, b = f[task]["defaults"]["t30"], f[task]["target"]["t30"]
+        assert f"`{task}` {1e3 * a:.3f} to {1e3 * b:.3f} mm" in flat or (
+            f"`{task}` ({1e3 * a:.3f} to {1e3 * b:.3f} mm" in flat
+        )
+    scale = {}
+    for r in new:
+        if r["method"] == "force-pd":
+            scale.setdefault(r["task"], []).append(r["info"]["bandwidths"]["wn"] / 90.0)
+    for task, words in (("shape-s-curve", "at only {} of the design"),
+                        ("payload-6kg", "at {} of the design"),
+                        ("freq-2hz", None)):  # fmt: skip
+        lo, hi = min(scale[task]), max(scale[task])
+        if words:
+            assert words.format(f"{lo:.2f}–{hi:.2f}") in flat
+    both = scale["freq-2hz"] + scale["amp-3mm"]
+    assert f"scaled to {min(both):.2f}–{max(both):.2f} of the design" in flat
+    assert ForceLoopConfig().force_hf_target == 0.0  # "stays 0"
