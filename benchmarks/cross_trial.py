@@ -43,8 +43,31 @@ READ = (1, 10, 30)
 
 
 #: the force loop's settings of a seed written before they were recorded: its defaults then,
-#: without the valve-lag adaptation
-UNRECORDED_LOOP = {"force_adapt": False, "force_adapt_below": 1.0, "force_adapt_rule": "delay"}
+#: without the valve-lag adaptation; a setting a seed's record lacks had this value when it ran
+UNRECORDED_LOOP = {
+    "force_adapt": False,
+    "force_adapt_below": 1.0,
+    "force_adapt_rule": "delay",
+    "force_hf_target": 0.0,
+}
+#: the settings that act only with ``force_adapt`` on
+_ADAPT_ONLY = ("force_adapt_below", "force_adapt_rule")
+
+
+def same_loop(was: dict[str, Any] | None, now: dict[str, Any]) -> bool:
+    """Whether a kept seed's recorded loop settings (``was``; None: not recorded) run the same
+    force loop as ``now``: a setting the record lacks had its :data:`UNRECORDED_LOOP` value
+    (the defaults of the time), and the adaptation's own settings count only with it on."""
+
+    def loop(d: dict[str, Any]) -> dict[str, Any]:
+        then = json.loads(json.dumps(_loop_config_cls()(**UNRECORDED_LOOP).to_dict()))
+        full = then | d
+        if not full["force_adapt"]:
+            for k in _ADAPT_ONLY:
+                full.pop(k)
+        return full
+
+    return loop(was or {}) == loop(json.loads(json.dumps(now)))
 
 
 def _config_cls() -> type:
@@ -276,13 +299,10 @@ def main(argv: list[str] | None = None) -> int:
     except SettingError as exc:
         ap.error(str(exc))
     settings, loop_settings = cfgs["cross-trial"].to_dict(), cfgs["force-pd"].to_dict()
-    default_loop = json.loads(json.dumps(_loop_config_cls()(**UNRECORDED_LOOP).to_dict()))
     for kept in args.out.glob("seed*.json"):
         was = json.loads(kept.read_text())
-        # a seed written before the loop's settings were recorded ran the loop's defaults then
-        was_loop = was.get("loop_settings", default_loop)
-        same = was["settings"] == json.loads(json.dumps(settings)) and was_loop == json.loads(
-            json.dumps(loop_settings)
+        same = was["settings"] == json.loads(json.dumps(settings)) and same_loop(
+            was.get("loop_settings"), loop_settings
         )
         if not same or was["split"] != args.split:
             ap.error(f"--out {args.out} holds {kept.name} with other settings or split")

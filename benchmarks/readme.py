@@ -954,20 +954,41 @@ def _observer(name: str = "observer", rows: tuple[str, ...] = OBSERVER_ROWS) -> 
 
 #: the rows of the families' table, by loop
 FAMILY_FUZZY = ("q-ilc", "wilc-ga")
+#: the split of each families block's run
+FAMILY_SPLITS = {"observer_families_dev": "dev", "observer_families_test": "test"}
 FAMILY_FORCE = ("q-ilc-force", "wilc-tf")
 FAMILY_OBSERVER = ("q-ilc@observer-pd", "wilc-tf@observer-pd")
 
 
 def rows_with(name: str, split: str) -> list[dict[str, Any]]:
     """The rows of the committed run ``name``, with each (task, method, seed) that
-    :data:`FORCE_ADAPTED`'s run of ``split`` has taken from that run instead."""
+    :data:`FORCE_ADAPTED`'s run of ``split`` has taken from that run instead.
+
+    Raises:
+        ValueError: the two runs differ in trials, or on a task they share the stand-in
+            replaces no row, or not every seed of a method it replaces.
+    """
     over = _load_path(FIGURES / FORCE_ADAPTED[split] / "results.json")["runs"]
     new = {(r["task"], r["method"], r["seed"]): r for r in over}
     rows = _load_path(FIGURES / name / "results.json")["runs"]
-    return [new.get((r["task"], r["method"], r["seed"]), r) for r in rows]
+    tasks = {t for t, _, _ in new}
+    out, replaced = [], set()
+    for r in rows:
+        key = (r["task"], r["method"], r["seed"])
+        if key in new:
+            if len(new[key]["rms_per_trial_m"]) != len(r["rms_per_trial_m"]):
+                raise ValueError(f"{FORCE_ADAPTED[split]} and {name} differ in trials at {key}")
+            replaced.add(key)
+        out.append(new.get(key, r))
+    for t in tasks & {r["task"] for r in rows}:
+        methods = {m for tt, m, _ in replaced if tt == t}
+        mine = {(m, s) for tt, m, s in new if tt == t and m in methods}
+        if not methods or mine != {(m, s) for tt, m, s in replaced if tt == t}:
+            raise ValueError(f"{FORCE_ADAPTED[split]} does not stand in for {name} on {t}")
+    return out
 
 
-def family_figures(name: str) -> dict[str, dict[str, Any]]:
+def family_figures(name: str, split: str | None = None) -> dict[str, dict[str, Any]]:
     """{task: {row: RMS at trial 30 [m], mean over seeds}, plus the worst command above 50 Hz
     of the force-loop and observer learners ("hf"), the seeds each of them diverged on by the
     suite's rule ("diverged": {row: count}), and the number of seeds ("seeds")} of a committed
@@ -975,7 +996,7 @@ def family_figures(name: str) -> dict[str, dict[str, Any]]:
     (:func:`rows_with`)."""
     from agents.bench.aggregate import diverged
 
-    split = "dev" if name.endswith("_dev") else "test"
+    split = split or FAMILY_SPLITS[name]
     runs = rows_with(SOURCES[name].parent.name, split)
     out: dict[str, dict[str, Any]] = {}
     for row in runs:

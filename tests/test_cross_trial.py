@@ -135,3 +135,25 @@ def test_the_benchmark_refuses_to_resume_a_seed_of_another_loop_setting(
         cross_trial.main(["--split", "test", "--seeds", "1", "--force-adapt", "off", "--out",
                           str(tmp_path)])  # fmt: skip
     assert "seed0.json with other settings or split" in capsys.readouterr().err
+
+
+def test_a_kept_seeds_loop_settings_are_read_with_the_defaults_of_their_time() -> None:
+    """A record without loop settings ran without the adaptation; one without the settings
+    added later ran them at their values of the time; the adaptation's own settings count only
+    with it on."""
+    import json
+
+    from benchmarks.cross_trial import UNRECORDED_LOOP, _loop_config_cls, same_loop
+
+    cfg = _loop_config_cls()
+    off = cfg(force_adapt=False).to_dict()
+    assert same_loop(None, off)  # --force-adapt off: the loop of a seed written before
+    assert not same_loop(None, cfg().to_dict())  # today's defaults adapt
+    old_adapted = json.loads(json.dumps(cfg(**UNRECORDED_LOOP).to_dict()))
+    for k in ("force_adapt_below", "force_adapt_rule", "force_hf_target"):
+        old_adapted.pop(k)  # recorded before these settings existed
+    old_adapted["force_adapt"] = True
+    delay = cfg(force_adapt=True, force_adapt_rule="delay", force_adapt_below=1.0).to_dict()
+    assert same_loop(old_adapted, delay)
+    assert not same_loop(old_adapted, cfg().to_dict())  # the phase rule and a dead zone
+    assert not same_loop(None, cfg(force_adapt=False, force_hf_target=0.045).to_dict())

@@ -278,6 +278,15 @@ def test_the_phase_rule_keeps_the_inner_loops_phase_margin() -> None:
     assert adapted_bandwidths(fast, dt, wn=90.0, wf=wf, tau_f=1e-3, rule="phase") == (90.0, wf)
     with pytest.raises(ValueError, match="rule"):
         adapted_bandwidths(slow, dt, wn=90.0, wf=wf, tau_f=1e-3, rule="margin")
+    with pytest.raises(ValueError, match="valve_lag"):
+        adapted_bandwidths(
+            dataclasses.replace(MODEL, valve_lag=float("inf")), dt, wn=90.0, wf=wf, tau_f=0.0
+        )
+    # a very slow valve: the scale falls towards 0 and stays a solution
+    _, wf_s = adapted_bandwidths(
+        dataclasses.replace(MODEL, valve_lag=10.0), dt, wn=90.0, wf=wf, tau_f=0.0, rule="phase"
+    )
+    assert 0 < wf_s < 1.0 and phase(wf_s, 10.0) == pytest.approx(phase(wf, VALVE_LAG_REF))
 
 
 def test_the_force_loop_adapts_to_a_slow_valve_by_default() -> None:
@@ -302,7 +311,14 @@ def test_the_force_loop_adapts_to_a_slow_valve_by_default() -> None:
     assert adapted.info["loop"] == plain.info["loop"]  # the settings as given
     # the loop's own model (NOILC's on this loop) follows the bandwidths it runs at
     assert not np.allclose(adapted.response(200), plain.response(200))
-    on_default = build_force_loop(suite.get("default").tune_on, cfg, 0)
+    # seed 2's identified lag (2.75 ms) is longer than the reference: the dead zone keeps it
+    on_default = build_force_loop(suite.get("default").tune_on, cfg, 2)
+    lag = on_default.tuned["model"].valve_lag
+    assert lag > VALVE_LAG_REF
+    wn_rule, _ = adapted_bandwidths(
+        on_default.tuned["model"], 1e-3, wn=cfg.force_wn, wf=cfg.force_wf, tau_f=0.0, rule="phase"
+    )
+    assert cfg.force_adapt_below * cfg.force_wn < wn_rule < cfg.force_wn
     assert on_default.info["bandwidths"] == {"wn": cfg.force_wn, "wf": cfg.force_wf}
 
 
@@ -343,6 +359,7 @@ def test_the_force_loops_command_target_scales_down_a_chattering_loop_and_counts
     assert hf > cfg.force_hf_target  # the heavy payload's loop chatters at the design
     s = np.sqrt(cfg.force_hf_target / hf)
     assert tuned.info["bandwidths"] == pytest.approx({"wn": 90.0 * s, "wf": 350.0 * s})
+    assert tuned.info["bandwidths_measured"] == {"wn": 90.0, "wf": 350.0}
     assert rig.env_steps == plain_rig.env_steps + task.tune_on.n_steps  # one trial, counted
     loose = build_force_loop(Rig(task.tune_on), ForceLoopConfig(force_hf_target=0.9), 0)
     assert loose.info["bandwidths"] == {"wn": 90.0, "wf": 350.0}

@@ -3035,11 +3035,24 @@ def test_the_force_loops_phase_rule_claims_match_its_runs() -> None:
 def test_the_slow_valves_by_hand_probe_is_as_docs_say() -> None:
     flat = " ".join(OBSERVER.between("valve8_scale_probe").split())
     runs = {n: _rows(f"valve8_scale_probe/{n}") for n in ("s055", "s070")}
+    cfg = json.loads((FIGURES_RL / "valve8_scale_probe/s055/results.json").read_text())
+    assert cfg["meta"]["configs"]["wilc-tf"]["force_wn"] == pytest.approx(0.55 * 90)
     t30 = [r["rms_per_trial_m"][29] for r in runs["s055"] if r["method"] == "noilc@force-pd"]
-    assert f"ends at {1e3 * min(t30):.3f}–{1e3 * max(t30):.3f} mm" in flat
-    for n in runs:
-        hf = [r["diagnostics"]["u_rms_above_high"] for r in runs[n]]
-        assert f"{min(hf):.3f}–{max(hf):.3f}" in flat
+    hf = {n: [r["diagnostics"]["u_rms_above_high"] for r in runs[n]] for n in runs}
+    lo, hi = (f"{min(hf[n]):.3f}–{max(hf[n]):.3f}" for n in ("s055", "s070"))
+    assert (
+        f"At 0.55 of the design `noilc@force-pd` ends at {1e3 * min(t30):.3f}–"
+        f"{1e3 * max(t30):.3f} mm and both rows stay at {lo} above 50 Hz; at 0.7 of the design "
+        f"they are at {hi} above 50 Hz." in flat
+    )
+    # the delay rule's learners on the same task, beside the loop alone (the section's prose)
+    delay = _rows("force_adapt_valve8")
+    nr = [r["diagnostics"]["nonrepeatable_rms_m"] for r in delay if r["method"] != "force-pd"]
+    nr0 = [r["diagnostics"]["nonrepeatable_rms_m"] for r in delay if r["method"] == "force-pd"]
+    assert OBSERVER.claim(
+        f"mostly not repeatable ({1e3 * min(nr):.2f}–{1e3 * max(nr):.2f} mm of it at trials "
+        f"26–30, against {1e3 * min(nr0):.2f}–{1e3 * max(nr0):.2f} mm for the loop alone)"
+    )
 
 
 def test_the_readme_states_the_force_loops_slow_valve_figures() -> None:
@@ -3053,7 +3066,8 @@ def test_the_readme_states_the_force_loops_slow_valve_figures() -> None:
 
     assert README.claim(f"learners end at {span('valve-lag-8ms', 'phase')} of ZN-PID at trial 30")
     assert README.claim(f"({span('valve-lag-8ms', 'design')} at the design bandwidths)")
-    assert README.claim(f"on the held-out 5 ms valve at {span('valve-lag-5ms', 'phase')}")
+    v5 = span("valve-lag-5ms", "phase")
+    assert README.claim(f"on the held-out 5 ms valve (its second look at that task) at {v5}")
 
 
 def test_the_force_loops_command_target_claims_match_its_dev_run() -> None:
@@ -3087,12 +3101,14 @@ def test_the_force_loops_command_target_claims_match_its_dev_run() -> None:
                 hf[r["task"]] = max(hf.get(r["task"], 0.0), u)
         return {k: v for k, v in hf.items() if v > 0.05}
 
-    a_new, a_old = above(new), above(rows_with("noilc_dev_loop_model", "dev"))
-    assert f"2 dev tasks have a worst seed above 0.05 against {len(a_old)}" in flat
-    assert len(a_new) == 2
-    assert (
-        f"(`freq-2hz` {a_new['freq-2hz']:.3f} and `amp-3mm` {a_new['amp-3mm']:.3f} remain" in flat
-    )
+    a_old = {k: v for k, v in above(rows_with("noilc_dev_loop_model", "dev")).items()}
+    noilc = {k: v for k, v in above([r for r in new if r["method"] == "noilc@force-pd"]).items()}
+    alone = above([r for r in new if r["method"] == "force-pd"])
+    assert t["above"] == len(noilc) == 2 and d["above"] == len(a_old)  # NOILC rows only
+    assert f"on 2 dev tasks against {d['above']} (`freq-2hz` {noilc['freq-2hz']:.3f} and" in flat
+    assert f"`amp-3mm` {noilc['amp-3mm']:.3f} remain" in flat
+    assert alone.keys() == noilc.keys()
+    assert f"the loop alone is at {alone['freq-2hz']:.3f} and {alone['amp-3mm']:.3f} there" in flat
     f = force_adapt_dev_figures(FORCE_HF, **FORCE_HF_KW)
     for task in ("shape-s-curve", "amp-3mm", "shape-multisine", "payload-6kg", "freq-0.25hz"):
         a, b = f[task]["defaults"]["t30"], f[task]["target"]["t30"]

@@ -90,10 +90,12 @@ def adapted_bandwidths(
         (ω_n, ω_f) [rad/s].
 
     Raises:
-        ValueError: an unknown ``rule``.
+        ValueError: an unknown ``rule``, or a model whose ``valve_lag`` is not finite.
     """
     if rule not in ADAPT_RULES:
         raise ValueError(f"rule must be one of {ADAPT_RULES}, got {rule!r}")
+    if not np.isfinite(model.valve_lag):
+        raise ValueError(f"the model's valve_lag must be finite, got {model.valve_lag!r}")
     if not model.valve_lag > 0:
         return wn, wf
     if rule == "delay":
@@ -102,6 +104,7 @@ def adapted_bandwidths(
     target = _inner_phase(wf, VALVE_LAG_REF, dt)
     if _inner_phase(wf, model.valve_lag, dt) <= target:
         return wn, wf
+    # the crossover in (0, ω_f): the phase lag rises with ω and is below the target at 0
     w = brentq(lambda w: _inner_phase(w, model.valve_lag, dt) - target, 0.0, wf)
     scale = w / wf
     return wn * scale, wf * scale

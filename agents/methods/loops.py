@@ -72,10 +72,12 @@ _HF_CACHE: dict[tuple[Any, ...], tuple[float, int]] = {}
 
 
 def clear_caches() -> None:
-    """Forget the memoized ZN tunings and identified models (a test counting env steps)."""
+    """Forget the memoized ZN tunings, identified models, flow schedules and loop-alone trials
+    (a test counting env steps)."""
     _ZN_CACHE.clear()
     _MODEL_CACHE.clear()
     _SCHEDULE_CACHE.clear()
+    _HF_CACHE.clear()
 
 
 def zn_for(rig: Rig | TrialConfig, config: ZNConfig, seed: int) -> ZNResult:
@@ -288,6 +290,7 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
         if hf > cfg.force_hf_target:
             scale = float(np.sqrt(cfg.force_hf_target / hf))
             kw["wn"], kw["wf"] = wn0 * scale, wf0 * scale
+        info["bandwidths_measured"] = {"wn": wn0, "wf": wf0}  # the trial's (after the lag's)
         info["bandwidths"] = {"wn": kw["wn"], "wf": kw["wf"]}
         info["loop_alone_hf"] = hf
     outer, inner = force_loop(task, model, **kw)
