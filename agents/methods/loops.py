@@ -46,6 +46,8 @@ from agents.controllers.identify import (
 )
 from agents.controllers.observer_loop import adapted_bandwidths, observer_loop
 from agents.controllers.pid import PID, ZNResult, grid_search_pid, ziegler_nichols
+from agents.core.agent import run_trials
+from agents.core.diagnosis import command_above_high
 from agents.core.registry import Context, Loop
 from agents.core.rig import Rig, as_rig
 from agents.ilc.law import FixedFeedforward
@@ -303,9 +305,6 @@ def _loop_alone_hf(rig: Rig, model: IdentifiedPlant, kw: dict[str, Any], seed: i
     """The command's RMS above 50 Hz [-] of one trial of the force loop alone (``kw``, no
     learned profile) on ``rig`` (counted), with the tuning seed: the command is what the
     controller sent, so this reads no truth."""
-    from agents.core.agent import run_trials
-    from agents.core.diagnosis import command_above_high
-
     outer, inner = force_loop(rig, model, **kw)
     agent = FixedFeedforward(
         outer(1), np.zeros((1, rig.n_steps)), actuator=inner(1), u_max=rig.datasheet.force_max
