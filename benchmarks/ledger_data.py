@@ -2203,7 +2203,8 @@ NOT_IN_LEDGER: list[tuple[str, str]] = [
         "fuzzy-PD tunings are rows of that benchmark, not defaults of a method",
     ),
     (
-        "cross_trial_dev, cross_trial_test, cross_trial_dev_adapt, cross_trial_test_adapt",
+        "cross_trial_dev, cross_trial_test, cross_trial_dev_adapt, cross_trial_test_adapt, "
+        "cross_trial_dev_phase",
         "the cross-trial learner's benchmark (not a registered method): its dev-split design "
         "checks and its test split; every run's training and loops are counted in its table "
         "(docs/rl.md)",

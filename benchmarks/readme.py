@@ -58,6 +58,7 @@ SOURCES = {
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
     "cross_trial_test": FIGURES / "cross_trial_test" / "summary.json",
     "cross_trial_dev_adapt": FIGURES / "cross_trial_dev_adapt" / "summary.json",
+    "cross_trial_dev_phase": FIGURES / "cross_trial_dev_phase" / "summary.json",
     "cross_trial_test_adapt": FIGURES / "cross_trial_test_adapt" / "summary.json",
     "bench": FIGURES / "full" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
@@ -1782,6 +1783,9 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),
     "cross_trial_test": lambda: _cross_trial("cross_trial_test"),
     "cross_trial_dev_adapt": lambda: _cross_trial_pair("cross_trial_dev", "cross_trial_dev_adapt"),
+    "cross_trial_dev_phase": lambda: _cross_trial_pair(
+        "cross_trial_dev_adapt", "cross_trial_dev_phase"
+    ),
     "cross_trial_test_adapt": lambda: _cross_trial_pair(
         "cross_trial_test", "cross_trial_test_adapt"
     ),

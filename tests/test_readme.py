@@ -3128,3 +3128,33 @@ def test_the_force_loops_command_target_claims_match_its_dev_run() -> None:
     both = scale["freq-2hz"] + scale["amp-3mm"]
     assert f"scaled to {min(both):.2f}–{max(both):.2f} of the design" in flat
     assert ForceLoopConfig().force_hf_target == 0.0  # "stays 0"
+
+
+def test_the_cross_trial_learner_on_todays_force_loop_dev_check_is_as_docs_rl_says() -> None:
+    from benchmarks.readme import family_figures
+
+    flat = " ".join(RL.between("cross_trial_dev_phase").split())
+    after = json.loads((FIGURES_RL / "cross_trial_dev_phase/summary.json").read_text())
+    before = json.loads((FIGURES_RL / "cross_trial_dev_adapt/summary.json").read_text())
+    seed = json.loads((FIGURES_RL / "cross_trial_dev_phase/seed0.json").read_text())
+    assert seed["loop_settings"]["force_adapt_rule"] == "phase"  # today's defaults
+    assert (
+        seed["loop_settings"]["force_adapt"] and seed["loop_settings"]["force_adapt_below"] == 0.7
+    )
+    v8 = after["tasks"]["valve-lag-8ms"]
+    zn = family_figures("observer_families_dev")["valve-lag-8ms"]["zn-pid"]
+    t30 = v8["trial30_m"]["mean"]
+    assert t30 < 0.1 * zn
+    assert f"trial 30 at {1e3 * t30:.3f} mm, {t30 / zn:.3f} of ZN-PID's {1e3 * zn:.3f} mm" in flat
+    noilc = np.mean([r["rms_per_trial_m"][29] for r in _rows("force_adapt_phase_valve8")
+                     if r["method"] == "noilc@force-pd"])  # fmt: skip
+    assert f"on the same loop ({1e3 * noilc:.3f} mm)" in flat
+    b8 = before["tasks"]["valve-lag-8ms"]
+    assert f"below the delay rule's run ({1e3 * b8['trial30_m']['mean']:.3f} mm)" in flat
+    assert f"Trial 10 is at {v8['ratio10'][0]:.2f} of a trial 1 of" in flat
+    assert f"{1e3 * v8['trial1_m']['mean']:.3f} mm ({1e3 * b8['trial1_m']['mean']:.3f} mm" in flat
+    half = [t for t, r in after["tasks"].items() if r["ratio10"][0] <= 0.5]
+    was = [t for t, r in before["tasks"].items() if r["ratio10"][0] <= 0.5]
+    assert len(half) == len(was) == 11 and f"{len(half)} of the {len(after['tasks'])} dev" in flat
+    nd = after["tasks"]["nonrep-drift"]["ratio10"][0]
+    assert f"On `nonrep-drift` this seed is at {nd:.2f}" in flat
