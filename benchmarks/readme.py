@@ -1537,25 +1537,30 @@ FORCE_ADAPT_ROWS = (
 )
 
 
-def force_adapt_figures(task: str = "valve-lag-8ms") -> dict[str, dict[str, Any]]:
-    """Per row of :data:`FORCE_ADAPT_ROWS`: trial-30 RMS per seed [m] and the worst seed's
-    command RMS above 50 Hz, ``without`` and ``with`` the force loop's valve-lag adaptation."""
-
-    def of(run: str, row: str) -> dict[str, Any]:
-        res = _load_path(FIGURES / run / "results.json")
-        rs = sorted(
-            (r for r in res["runs"] if r["method"] == row and r["task"] == task),
-            key=lambda r: r["seed"],
-        )
-        return {
-            "rms30_m": [r["rms_per_trial_m"][29] for r in rs],
-            "hf": max(r["diagnostics"]["u_rms_above_high"] for r in rs),
-        }
-
+def _row_figures(run: str, row: str, task: str) -> dict[str, Any] | None:
+    """``row``'s trial-30 RMS per seed [m] ("rms30_m", in seed order) and its worst seed's
+    command RMS above 50 Hz ("hf") on ``task`` in the committed ``run``; None if it has none."""
+    res = _load_path(FIGURES / run / "results.json")
+    rs = sorted(
+        (r for r in res["runs"] if r["method"] == row and r["task"] == task),
+        key=lambda r: r["seed"],
+    )
+    if not rs:
+        return None
     return {
-        row: {"without": of(run, row), "with": of("force_adapt_valve8", row)}
-        for row, run in FORCE_ADAPT_ROWS
+        "rms30_m": [r["rms_per_trial_m"][29] for r in rs],
+        "hf": max(r["diagnostics"]["u_rms_above_high"] for r in rs),
     }
+
+
+def force_adapt_figures(task: str = "valve-lag-8ms") -> dict[str, dict[str, Any]]:
+    """Per row of :data:`FORCE_ADAPT_ROWS`: :func:`_row_figures` ``without`` and ``with`` the
+    force loop's valve-lag adaptation."""
+    return {
+        row: {"without": _row_figures(run, row, task), "with": _row_figures(
+            "force_adapt_valve8", row, task)}
+        for row, run in FORCE_ADAPT_ROWS
+    }  # fmt: skip
 
 
 def _force_adapt() -> str:
@@ -1591,18 +1596,8 @@ def force_phase_figures() -> dict[str, dict[str, Any]]:
     ("phase", :data:`FORCE_ADAPTED`)."""
 
     def of(runs: tuple[str, ...], row: str, task: str) -> dict[str, Any] | None:
-        for run in runs:
-            res = _load_path(FIGURES / run / "results.json")
-            rs = sorted(
-                (r for r in res["runs"] if r["method"] == row and r["task"] == task),
-                key=lambda r: r["seed"],
-            )
-            if rs:
-                return {
-                    "rms30_m": [r["rms_per_trial_m"][29] for r in rs],
-                    "hf": max(r["diagnostics"]["u_rms_above_high"] for r in rs),
-                }
-        return None
+        """The first of ``runs`` that has ``row`` on ``task``: :func:`_row_figures`."""
+        return next((f for run in runs if (f := _row_figures(run, row, task))), None)
 
     out: dict[str, dict[str, Any]] = {}
     for task, (split, design, delay) in FORCE_PHASE_TASKS.items():

@@ -283,10 +283,13 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
         info["bandwidths"] = {"wn": kw["wn"], "wf": kw["wf"]}
     if cfg.force_hf_target > 0:
         wn0, wf0 = kw["wn"], kw["wf"]
+        gains = (kw["wn"], kw["zeta"], kw["wf"])
+        probe = _newton_loop("force-pd", "force loop", task, *force_loop(task, model, **kw),
+                             info, model, gains)  # fmt: skip
         hf = task.memoized(
             _HF_CACHE,
             ("hf", cfg.zn_key(), tuple(sorted(kw.items())), int(seed)),
-            lambda r: _loop_alone_hf(r, model, kw, seed),
+            lambda r: _loop_alone_hf(r, probe.alone(), seed),
             "loop-alone trial (command above 50 Hz)",
         )
         if hf > cfg.force_hf_target:
@@ -301,17 +304,13 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
     )
 
 
-def _loop_alone_hf(rig: Rig, model: IdentifiedPlant, kw: dict[str, Any], seed: int) -> float:
-    """The command's RMS above 50 Hz [-] of one trial of the force loop alone (``kw``, no
-    learned profile) on ``rig`` (counted), with the tuning seed: the command is what the
-    controller sent, so this reads no truth."""
-    outer, inner = force_loop(rig, model, **kw)
-    agent = FixedFeedforward(
-        outer(1), np.zeros((1, rig.n_steps)), actuator=inner(1), u_max=rig.datasheet.force_max
-    )
+def _loop_alone_hf(rig: Rig, alone: FixedFeedforward, seed: int) -> float:
+    """The command's RMS above 50 Hz [-] of one trial of ``alone`` (a loop alone, no learned
+    profile: :attr:`~agents.core.registry.Loop.alone`) on ``rig`` (counted), with the tuning
+    seed: the command is what the controller sent, so this reads no truth."""
     env = rig.env()
     try:
-        rec = run_trials(env, agent, 1, seed=seed, keep="last").records[-1]
+        rec = run_trials(env, alone, 1, seed=seed, keep="last").records[-1]
     finally:
         env.close()
     return command_above_high(np.asarray(rec.u), rig.dt)
