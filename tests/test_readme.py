@@ -3158,3 +3158,21 @@ def test_the_cross_trial_learner_on_todays_force_loop_dev_check_is_as_docs_rl_sa
     assert len(half) == len(was) == 11 and f"{len(half)} of the {len(after['tasks'])} dev" in flat
     nd = after["tasks"]["nonrep-drift"]["ratio10"][0]
     assert f"On `nonrep-drift` this seed is at {nd:.2f}" in flat
+
+
+def test_no_row_of_the_force_loop_halves_a_single_trial_on_nonrep_pulses() -> None:
+    runs = json.loads((ROOT / "benchmarks/figures/force_test/results.json").read_text())["runs"]
+    curves: dict[str, list[list[float]]] = {}
+    for r in sorted(runs, key=lambda r: r["seed"]):
+        if r["task"] == "nonrep-pulses":
+            curves.setdefault(r["method"], []).append(r["rms_per_trial_m"])
+    ratio = {m: [c[9] / c[0] for c in cs] for m, cs in curves.items()}
+    flat = " ".join(RL.between("cross_trial_test_adapt").split())
+    for m in ("force-pd", "q-ilc-force"):
+        assert len(ratio[m]) == 3
+        assert f"{' / '.join(f'{x:.2f}' for x in ratio[m])} for `{m}`" in flat
+    learners = ("q-ilc-force", "wilc-force", "wilc-tf")
+    assert all(max(ratio[m]) > 0.5 for m in learners)
+    assert all(x > 0.5 for x in ratio["wilc-force"])
+    alone = [x for c in curves["force-pd"] for x in c[:30]]
+    assert f"anywhere from {1e3 * min(alone):.3f} to {1e3 * max(alone):.3f} mm in a trial" in flat
