@@ -98,6 +98,15 @@ REPEATABLE_DEV = tuple(t for t in DEV if not t.startswith("nonrep-"))
 #: the configurations named in the ledger that are not dev tasks of the suite, and why each
 #: was used; the page flags them
 NOT_DEV: dict[str, str] = {
+    "valve-lag-3.5ms": (
+        "a plant of benchmarks/tasks/valve_between.toml, not a suite task (the default task "
+        "with a 3.5 ms spool time constant), declared dev in that file before any method ran on "
+        "it; used only for the force loop's dead zone (it chose no default)"
+    ),
+    "valve-lag-4ms": (
+        "the same file's plant with a 4 ms spool time constant, declared dev there; used only "
+        "for the force loop's dead zone (it chose no default)"
+    ),
     "default, exact pressures": (
         "a what-if variant of the default task with the pressure noise off, not a suite task; "
         "used only to measure what limits the force loop (it chose no default)"
@@ -758,6 +767,27 @@ METHODS: list[dict[str, Any]] = [
                 "tasks": list(DEV_16),
                 "tasks_source": _tasks_of("noilc_dev_force_hf"),
                 "figures": _dev_check("noilc_dev_force_hf", 22_693_680, "96 rows"),
+            },
+            {
+                "kind": "check",
+                "name": "the dead zone on valves between the default and the slow ones",
+                "what": "force-pd, noilc@force-pd and wilc-tf on two off-suite dev plants (3.5 "
+                "and 4 ms spool time constants), 3 seeds × 30 trials, at the defaults (dead zone "
+                "0.7) and always adapting (--force-adapt-below 1, named valve_between_adapt)",
+                "chose": "nothing (force_adapt_below stays 0.7): by the rule set before the runs "
+                "a dead zone at 0.85 does not qualify, the better learner always adapting on "
+                "valve-lag-3.5ms at 0.104 against 0.099 mm; at the defaults every learner row "
+                "is above 0.05 above 50 Hz on both plants, always adapting at most 0.034 "
+                "(docs/observer.md)",
+                "command": "pneumatic-servo bench --task-file "
+                "benchmarks/tasks/valve_between.toml --task valve-lag-3.5ms,valve-lag-4ms "
+                "--methods force-pd,noilc@force-pd,wilc-tf --trials 30 --seeds 3 --workers 1 "
+                "--out benchmarks/figures --name valve_between --no-progress",
+                "command_source": _bench_argv("valve_between"),
+                "tasks": ["valve-lag-3.5ms", "valve-lag-4ms"],
+                "tasks_source": _tasks_of("valve_between"),
+                "figures": _dev_check("valve_between", 5_233_440, "18 rows")
+                + _dev_check("valve_between_adapt", 5_233_440, "18 rows, always adapting"),
             },
         ],
     },

@@ -53,6 +53,7 @@ SOURCES = {
     "force_adapt_dz": FIGURES / "noilc_dev_force_adapt_dz" / "results.json",
     "force_phase": FIGURES / "force_adapt_phase_valve5" / "results.json",
     "force_hf": FIGURES / "noilc_dev_force_hf" / "results.json",
+    "valve_between": FIGURES / "valve_between_adapt" / "results.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -1636,6 +1637,58 @@ def _force_phase() -> str:
     return "\n".join(lines)
 
 
+#: the valves between the default task's and ``valve-lag-5ms`` (off-suite dev plants of
+#: ``benchmarks/tasks/valve_between.toml``): the run at the defaults (the dead zone at 0.7)
+#: and the run that always adapts (``--force-adapt-below 1``)
+VALVE_BETWEEN = {"dead zone": "valve_between", "always": "valve_between_adapt"}
+VALVE_BETWEEN_ROWS = ("force-pd", "noilc@force-pd", "wilc-tf")
+
+
+def valve_between_figures() -> dict[str, dict[str, dict[str, Any]]]:
+    """Per task and row of the :data:`VALVE_BETWEEN` runs: per side, the trial-30 RMS per
+    seed [m] ("rms30_m"), the worst seed's command RMS above 50 Hz ("hf"), the bandwidths'
+    scale per seed ("scale", ω_n over the design's 90 rad/s) and the seeds whose curve
+    diverged ("diverged": median of trials 26–30 above twice that of trials 6–10)."""
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    for side, run in VALVE_BETWEEN.items():
+        res = _load_path(FIGURES / run / "results.json")
+        for r in sorted(res["runs"], key=lambda r: (r["task"], r["method"], r["seed"])):
+            c = r["rms_per_trial_m"]
+            v = (
+                out.setdefault(r["task"], {})
+                .setdefault(r["method"], {})
+                .setdefault(side, {"rms30_m": [], "hf": 0.0, "scale": [], "diverged": []})
+            )
+            v["rms30_m"].append(c[29])
+            v["hf"] = max(v["hf"], r["diagnostics"]["u_rms_above_high"])
+            bw = (r.get("info") or {}).get("bandwidths")
+            v["scale"].append(1.0 if bw is None else bw["wn"] / r["config"]["force_wn"])
+            if np.median(c[25:30]) > 2 * np.median(c[5:10]):
+                v["diverged"].append(r["seed"])
+    return out
+
+
+def _valve_between() -> str:
+    lines = [
+        "| task | row | bandwidth scale per seed, always adapting | dead zone 0.7 (default), "
+        "per seed [mm] | mean [mm] | always adapting, per seed [mm] | mean [mm] | above 50 Hz, "
+        "worst seed: dead zone / always | diverged seeds |",
+        "|---|---|---|---|---:|---|---:|---:|---|",
+    ]
+    for task, rows in valve_between_figures().items():
+        for row in VALVE_BETWEEN_ROWS:
+            d, a = rows[row]["dead zone"], rows[row]["always"]
+            each = [", ".join(f"{1e3 * x:.3f}" for x in v["rms30_m"]) for v in (d, a)]
+            scale = ", ".join(f"{x:.2f}" for x in a["scale"])
+            div = len(d["diverged"]) + len(a["diverged"])
+            lines.append(
+                f"| {task} | {row} | {scale} | {each[0]} | {1e3 * np.mean(d['rms30_m']):.3f} | "
+                f"{each[1]} | {1e3 * np.mean(a['rms30_m']):.3f} | "
+                f"{d['hf']:.3f} / {a['hf']:.3f} | {div or 'none'} |"
+            )
+    return "\n".join(lines)
+
+
 #: the dev-suite runs of ``noilc@force-pd`` without and with the force loop's valve-lag
 #: adaptation: (committed run, label)
 FORCE_ADAPT_DEV = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt", "with"))
@@ -1813,6 +1866,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "noilc_decay_on": _decay_on,
     "observer_families_dev": lambda: _families("observer_families_dev"),
     "force_phase": _force_phase,
+    "valve_between": _valve_between,
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,
     "observer_estimator_friction_model": lambda: _observer_estimator(

@@ -3176,3 +3176,62 @@ def test_no_row_of_the_force_loop_halves_a_single_trial_on_nonrep_pulses() -> No
     assert all(x > 0.5 for x in ratio["wilc-force"])
     alone = [x for c in curves["force-pd"] for x in c[:30]]
     assert f"anywhere from {1e3 * min(alone):.3f} to {1e3 * max(alone):.3f} mm in a trial" in flat
+
+
+def test_the_valves_between_are_as_docs_observer_says() -> None:
+    import numpy as np
+
+    from benchmarks.readme import VALVE_BETWEEN, valve_between_figures
+
+    fig = ROOT / "benchmarks/figures"
+    for side, run in VALVE_BETWEEN.items():  # the commands, commit and task file as stated
+        meta = json.loads((fig / run / "results.json").read_text())["meta"]
+        assert meta["git_commit"].startswith("ea68ad6")
+        argv = meta["argv"]
+        assert argv[argv.index("--task-file") + 1] == "benchmarks/tasks/valve_between.toml"
+        assert ("--force-adapt-below" in argv) == (side == "always")
+        assert all(t["split"] == "dev" for t in meta["tasks"].values())
+    f = valve_between_figures()
+    flat = " ".join(OBSERVER.between("valve_between").split())
+    mean = {
+        (t, m, side): float(np.mean(f[t][m][side]["rms30_m"]))
+        for t in f
+        for m in f[t]
+        for side in VALVE_BETWEEN
+    }
+    learners = ("noilc@force-pd", "wilc-tf")
+
+    def best(t: str, side: str) -> tuple[str, float]:
+        m = min(learners, key=lambda m: mean[t, m, side])
+        return m, mean[t, m, side]
+
+    # the rule: plants whose scale is below 0.85 on every seed, always adapting
+    ruled = [t for t in f if max(f[t]["force-pd"]["always"]["scale"]) < 0.85]
+    assert sorted(ruled) == ["valve-lag-3.5ms", "valve-lag-4ms"]
+    fails = [t for t in ruled if best(t, "always")[1] > best(t, "dead zone")[1]]
+    assert fails == ["valve-lag-3.5ms"]  # so not adopted
+    m, a = best("valve-lag-3.5ms", "always")
+    _, d = best("valve-lag-3.5ms", "dead zone")
+    sc = [x for r in f["valve-lag-3.5ms"].values() for x in r["always"]["scale"]]
+    assert f"always adapting ({min(sc):.2f}–{max(sc):.2f} of the design bandwidths)" in flat
+    assert f"ends at {1e3 * a:.3f} mm (`{m}`) against {1e3 * d:.3f} at the defaults" in flat
+    assert all(x == 1.0 for t in f for r in f[t].values() for x in r["dead zone"]["scale"])
+    hf = {side: [f[t][m][side]["hf"] for t in f for m in learners] for side in VALVE_BETWEEN}
+    assert min(hf["dead zone"]) > 0.05
+    assert f"({min(hf['dead zone']):.3f}–{max(hf['dead zone']):.3f}, worst seed)" in flat
+    rows = [f[t][m]["always"]["hf"] for t in f for m in f[t]]
+    assert f"every row is at {min(rows):.3f}–{max(rows):.3f}" in flat and max(rows) <= 0.05
+    for m in learners:
+        t = "valve-lag-4ms"
+        assert mean[t, m, "always"] < mean[t, m, "dead zone"]
+        assert f"`{m}` {1e3 * mean[t, m, 'always']:.3f} against" in flat
+        assert f"{1e3 * mean[t, m, 'dead zone']:.3f}" in flat
+    for t in f:
+        assert mean[t, "force-pd", "always"] > mean[t, "force-pd", "dead zone"]
+    t = "valve-lag-4ms"
+    assert (
+        f"(`force-pd` {1e3 * mean[t, 'force-pd', 'always']:.3f} against "
+        f"{1e3 * mean[t, 'force-pd', 'dead zone']:.3f} mm at 4 ms)" in flat
+    )
+    assert not any(v["diverged"] for t in f for r in f[t].values() for v in r.values())
+    assert "No seed diverges." in flat
