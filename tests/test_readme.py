@@ -3235,3 +3235,15 @@ def test_the_valves_between_are_as_docs_observer_says() -> None:
     )
     assert not any(v["diverged"] for t in f for r in f[t].values() for v in r.values())
     assert "No seed diverges." in flat
+
+
+def test_the_readme_states_the_valves_between() -> None:
+    from benchmarks.readme import valve_between_figures
+
+    f = valve_between_figures()
+    learners = ("noilc@force-pd", "wilc-tf")
+    dz = [f[t][m]["dead zone"]["hf"] for t in f for m in learners]
+    every = [f[t][m]["always"]["hf"] for t in f for m in f[t]]
+    assert README.claim(f"the learners' command is {min(dz):.3f}–{max(dz):.3f} above 50 Hz")
+    assert README.claim(f"`--force-adapt-below 1` it is at most {max(every):.3f}")
+    assert OBSERVER.text.count("### Valves between: where the dead zone leaves the design") == 1
