@@ -365,3 +365,26 @@ def test_the_force_loops_command_target_scales_down_a_chattering_loop_and_counts
     assert loose.info["bandwidths"] == {"wn": 90.0, "wf": 350.0}
     with pytest.raises(ValueError, match="force_hf_target"):
         ForceLoopConfig(force_hf_target=-0.1)
+
+
+def test_the_observer_loop_takes_the_phase_rule_as_an_option() -> None:
+    """``observer_adapt_rule`` picks :func:`adapted_bandwidths`'s rule for the observer loop:
+    the default is the pure-delay rule as before; ``"phase"`` scales a slow valve less, by the
+    phase rule's own figure; an unknown rule is refused by its field's name."""
+    from agents.controllers.configs import ObserverLoopConfig
+    from agents.methods.loops import build_observer_loop
+
+    task = suite.get("valve-lag-8ms").tune_on
+    cfg = ObserverLoopConfig()
+    assert cfg.observer_adapt_rule == "delay"
+    delay = build_observer_loop(task, cfg, 0)
+    phase = build_observer_loop(task, ObserverLoopConfig(observer_adapt_rule="phase"), 0)
+    model = phase.tuned["model"]
+    kw = dict(wn=cfg.observer_wn, wf=cfg.force_wf, tau_f=cfg.force_tau_f)
+    want_d = adapted_bandwidths(model, task.dt, **kw, rule="delay")
+    want_p = adapted_bandwidths(model, task.dt, **kw, rule="phase")
+    assert delay.info["bandwidths"] == {"wn": want_d[0], "wf": want_d[1]}
+    assert phase.info["bandwidths"] == {"wn": want_p[0], "wf": want_p[1]}
+    assert want_d[0] < want_p[0] < cfg.observer_wn
+    with pytest.raises(ValueError, match="observer_adapt_rule"):
+        ObserverLoopConfig(observer_adapt_rule="margin")

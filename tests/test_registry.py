@@ -200,7 +200,10 @@ def test_the_named_frozen_ilc_residual_is_the_committed_runs_configuration() -> 
         return {k: tuple(v) if isinstance(v, list) else v for k, v in cfg.items()}
 
     mine = data(row.config().to_dict())
-    assert mine == data(measured)
+    # settings added after the run, at the values that run the loop it measured
+    added = {"observer_adapt_rule": "delay"}
+    assert not set(added) & set(measured)
+    assert mine == data(measured) | added
     plain = data(methods.get("ppo-residual@observer-pd").config().to_dict())
     changed = {k for k in mine if mine[k] != plain[k]}
     assert changed == {"rl_base_ilc", "ppo_log_std_init", "ppo_steps"}

@@ -257,6 +257,11 @@ class ObserverLoopConfig(ForceInnerConfig):
             at its velocity estimate (d̂ then carries only what that model misses).
         observer_adapt: scale both bandwidths to the identified valve lag
             (:func:`~agents.controllers.observer_loop.adapted_bandwidths`).
+        observer_adapt_rule: how ``observer_adapt`` scales, ``"delay"`` (the default, the
+            valve lag as a pure delay) or ``"phase"`` (the inner loop's phase margin kept with
+            the valve as a first-order lag, the force loop's default rule); no dead zone.
+            ``"phase"`` is an option checked on the dev task ``valve-lag-8ms`` only
+            (docs/observer.md).
         observer_schedule: schedule the inner loop's flow gain on the chamber volumes over the
             stroke (:func:`~agents.controllers.identify.identify_flow_schedule`: one more
             valve experiment, counted).
@@ -290,6 +295,12 @@ class ObserverLoopConfig(ForceInnerConfig):
         False, "the filter's model includes the identified Coulomb friction"
     )
     observer_adapt: bool = setting(True, "scale both bandwidths to the identified valve lag")
+    observer_adapt_rule: str = setting(
+        "delay",
+        "how observer_adapt scales: the valve lag as a pure delay, or the inner loop's phase "
+        "margin kept with the valve as a first-order lag",
+        choices=("delay", "phase"),
+    )
     observer_schedule: bool = setting(
         True, "schedule the flow gain on the chamber volumes over the stroke"
     )
@@ -299,6 +310,7 @@ class ObserverLoopConfig(ForceInnerConfig):
         return self.inner_kwargs() | {
             "friction_model": self.observer_friction_model,
             "adapt": self.observer_adapt,
+            "adapt_rule": self.observer_adapt_rule,
             "wn": self.observer_wn,
             "zeta": self.observer_zeta,
             "q_d": self.observer_q_d,

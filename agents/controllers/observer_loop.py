@@ -233,6 +233,7 @@ def observer_loop(
     friction_model: bool = False,
     predict: bool = False,
     adapt: bool = False,
+    adapt_rule: str = "delay",
     schedule: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[Callable[[int], ObserverPD], Callable[[int], ForceActuator]]:
     """(outer, inner) factories of the observer loop for B plants.
@@ -251,6 +252,7 @@ def observer_loop(
         friction_model: the filter's model includes the identified Coulomb friction.
         predict: the inner loop's force filter predicts from the previous command.
         adapt: scale ω_n and ω_f to the identified valve lag (:func:`adapted_bandwidths`).
+        adapt_rule: :func:`adapted_bandwidths`'s ``rule`` (:data:`ADAPT_RULES`).
         schedule: the inner loop's flow gain over the stroke (None: the identified one).
 
     Returns:
@@ -259,7 +261,7 @@ def observer_loop(
     """
     design = observer_design(task, model, q_d)
     if adapt:
-        wn, wf = adapted_bandwidths(model, task.dt, wn=wn, wf=wf, tau_f=tau_f)
+        wn, wf = adapted_bandwidths(model, task.dt, wn=wn, wf=wf, tau_f=tau_f, rule=adapt_rule)
 
     def outer(b: int) -> ObserverPD:
         return ObserverPD(

@@ -356,7 +356,9 @@ def build_observer_loop(rig: Rig | TrialConfig, cfg: ObserverLoopConfig, seed: i
     outer, inner = observer_loop(task, model, **kw, schedule=schedule)
     wn, wf = kw["wn"], kw["wf"]
     if kw["adapt"]:
-        wn, wf = adapted_bandwidths(model, task.dt, wn=wn, wf=wf, tau_f=kw["tau_f"])
+        wn, wf = adapted_bandwidths(
+            model, task.dt, wn=wn, wf=wf, tau_f=kw["tau_f"], rule=kw["adapt_rule"]
+        )
     info = {
         "model": model.to_dict(),
         "loop": kw,
