@@ -1083,6 +1083,24 @@ METHODS: list[dict[str, Any]] = [
                     for c in (40, 80)
                 ],
             },
+            {
+                "kind": "check",
+                "name": "the observer loop's bandwidths by the phase rule, on the slow valve",
+                "what": "observer-pd, noilc@observer-pd and wilc-tf@observer-pd with "
+                "--observer-adapt-rule phase on valve-lag-8ms, 3 seeds × 30 trials, against the "
+                "committed delay-rule rows (observer_dev, noilc_dev_loop_model)",
+                "chose": "nothing (set up to report; observer_adapt_rule stays delay): the loop "
+                "alone 3.566 to 1.858 mm, noilc@observer-pd 0.677 to 0.420, wilc-tf@observer-pd "
+                "0.343 against 0.347, every row at most 0.035 above 50 Hz (docs/observer.md)",
+                "command": "pneumatic-servo bench --task valve-lag-8ms --methods "
+                "observer-pd,noilc@observer-pd,wilc-tf@observer-pd --observer-adapt-rule phase "
+                "--trials 30 --seeds 3 --workers 1 --out benchmarks/figures --name "
+                "observer_phase_valve8 --no-progress",
+                "command_source": _bench_argv("observer_phase_valve8"),
+                "tasks": ["valve-lag-8ms"],
+                "tasks_source": _tasks_of("observer_phase_valve8"),
+                "figures": _dev_check("observer_phase_valve8", 1_849_440, "9 rows"),
+            },
             *(
                 _noilc_check(run, label, steps, setting, NOILC_IDENTIFIED)
                 for run, label, steps, setting in (

@@ -54,6 +54,7 @@ SOURCES = {
     "force_phase": FIGURES / "force_adapt_phase_valve5" / "results.json",
     "force_hf": FIGURES / "noilc_dev_force_hf" / "results.json",
     "valve_between": FIGURES / "valve_between_adapt" / "results.json",
+    "observer_phase": FIGURES / "observer_phase_valve8" / "results.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -1689,6 +1690,60 @@ def _valve_between() -> str:
     return "\n".join(lines)
 
 
+#: the observer loop's rows on ``valve-lag-8ms`` by the pure-delay rule (its default: the
+#: committed run of each) and by the phase rule (``--observer-adapt-rule phase``)
+OBSERVER_PHASE_ROWS = (
+    ("observer-pd", "observer_dev"),
+    ("noilc@observer-pd", "noilc_dev_loop_model"),
+    ("wilc-tf@observer-pd", "observer_dev"),
+)
+
+
+def observer_phase_figures() -> dict[str, dict[str, Any]]:
+    """Per row of :data:`OBSERVER_PHASE_ROWS` on ``valve-lag-8ms``: :func:`_row_figures` by
+    the delay rule ("delay") and the phase rule ("phase"), the phase rule's mean bandwidth
+    scale over the seeds ("scale", ω_n over the design's) and its non-repeatable RMS of
+    trials 26–30 per seed [m] ("nr_m"); ``"zn"``: ZN-PID's trial-30 mean [m]."""
+    task = "valve-lag-8ms"
+    res = _load_path(FIGURES / "observer_phase_valve8" / "results.json")
+    zn = _row_figures("families_dev", "zn-pid", task)
+    if zn is None:
+        raise ValueError(f"families_dev has no zn-pid row on {task}")
+    out: dict[str, Any] = {"zn": float(np.mean(zn["rms30_m"]))}
+    for row, run in OBSERVER_PHASE_ROWS:
+        rs = sorted((r for r in res["runs"] if r["method"] == row), key=lambda r: r["seed"])
+        out[row] = {
+            "delay": _row_figures(run, row, task),
+            "phase": _row_figures("observer_phase_valve8", row, task),
+            "scale": float(
+                np.mean([r["info"]["bandwidths"]["wn"] / r["config"]["observer_wn"] for r in rs])
+            ),
+            "nr_m": [r["diagnostics"]["nonrepeatable_rms_m"] for r in rs],
+        }
+    return out
+
+
+def _observer_phase() -> str:
+    f = observer_phase_figures()
+    lines = [
+        "| row | delay rule (default), per seed [mm] | mean [mm] | phase rule, per seed [mm] | "
+        "mean [mm] | phase rule / ZN-PID | non-repeatable, trials 26–30, phase rule [mm] | "
+        "above 50 Hz, worst seed: delay / phase |",
+        "|---|---|---:|---|---:|---:|---|---:|",
+    ]
+    for row, _ in OBSERVER_PHASE_ROWS:
+        v = f[row]
+        d, p = v["delay"], v["phase"]
+        each = [", ".join(f"{1e3 * x:.3f}" for x in w["rms30_m"]) for w in (d, p)]
+        nr = ", ".join(f"{1e3 * x:.3f}" for x in v["nr_m"])
+        lines.append(
+            f"| {row} | {each[0]} | {1e3 * np.mean(d['rms30_m']):.3f} | {each[1]} | "
+            f"{1e3 * np.mean(p['rms30_m']):.3f} | {np.mean(p['rms30_m']) / f['zn']:.3f} | {nr} | "
+            f"{d['hf']:.3f} / {p['hf']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
 #: the dev-suite runs of ``noilc@force-pd`` without and with the force loop's valve-lag
 #: adaptation: (committed run, label)
 FORCE_ADAPT_DEV = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt", "with"))
@@ -1867,6 +1922,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "observer_families_dev": lambda: _families("observer_families_dev"),
     "force_phase": _force_phase,
     "valve_between": _valve_between,
+    "observer_phase": _observer_phase,
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,
     "observer_estimator_friction_model": lambda: _observer_estimator(

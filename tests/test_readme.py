@@ -3247,3 +3247,38 @@ def test_the_readme_states_the_valves_between() -> None:
     assert README.claim(f"the learners' command is {min(dz):.3f}–{max(dz):.3f} above 50 Hz")
     assert README.claim(f"`--force-adapt-below 1` it is at most {max(every):.3f}")
     assert OBSERVER.text.count("### Valves between: where the dead zone leaves the design") == 1
+
+
+def test_the_observer_loops_phase_rule_check_is_as_docs_observer_says() -> None:
+    from benchmarks.readme import noilc_dev_figures, observer_phase_figures
+
+    meta = json.loads((ROOT / "benchmarks/figures/observer_phase_valve8/results.json").read_text())[
+        "meta"
+    ]
+    argv = meta["argv"]
+    assert meta["git_commit"].startswith("3657f38")
+    assert argv[argv.index("--observer-adapt-rule") + 1] == "phase"
+    f = observer_phase_figures()
+    flat = " ".join(OBSERVER.between("observer_phase").split())
+    page = " ".join(OBSERVER.text.split())
+
+    def mean(row: str, side: str) -> float:
+        return 1e3 * float(np.mean(f[row][side]["rms30_m"]))
+
+    n = noilc_dev_figures()["valve-lag-8ms"]
+    ratio = n["noilc@observer-pd"] / n["oracles"]["noilc@observer-pd"]
+    assert f"`noilc@observer-pd` ends at {ratio:.2f}× its oracle there" in page
+    for row in ("observer-pd", "noilc@observer-pd"):
+        assert mean(row, "phase") < mean(row, "delay")
+        assert f"{mean(row, 'delay'):.3f} to {mean(row, 'phase'):.3f} mm" in flat
+    assert f"at {f['observer-pd']['scale']:.2f} of the design bandwidths" in flat
+    w = "wilc-tf@observer-pd"
+    assert f"({mean(w, 'delay'):.3f} against {mean(w, 'phase'):.3f} mm)" in flat
+    assert abs(mean(w, "phase") - mean(w, "delay")) < 0.01  # "stays where it was"
+    assert f"ends at {1e3 * n['noilc@force-pd']:.3f} mm by the same rule" in flat
+    nr = [1e3 * x for r in ("noilc@observer-pd", w) for x in f[r]["nr_m"]]
+    alone = [1e3 * x for x in f["observer-pd"]["nr_m"]]
+    assert f"({min(nr):.2f}–{max(nr):.2f} mm at trials 26–30)" in flat
+    assert f"against {min(alone):.3f}–{max(alone):.3f} mm for the loop alone" in flat
+    hf = max(f[r]["phase"]["hf"] for r in f if r != "zn")
+    assert hf <= 0.05 and f"(at most {hf:.3f}, worst seed)" in flat
