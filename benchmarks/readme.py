@@ -1649,7 +1649,9 @@ def valve_between_figures() -> dict[str, dict[str, dict[str, Any]]]:
     """Per task and row of the :data:`VALVE_BETWEEN` runs: per side, the trial-30 RMS per
     seed [m] ("rms30_m"), the worst seed's command RMS above 50 Hz ("hf"), the bandwidths'
     scale per seed ("scale", ω_n over the design's 90 rad/s) and the seeds whose curve
-    diverged ("diverged": median of trials 26–30 above twice that of trials 6–10)."""
+    diverged ("diverged", :func:`agents.bench.aggregate.diverged`)."""
+    from agents.bench.aggregate import diverged
+
     out: dict[str, dict[str, dict[str, Any]]] = {}
     for side, run in VALVE_BETWEEN.items():
         res = _load_path(FIGURES / run / "results.json")
@@ -1664,7 +1666,7 @@ def valve_between_figures() -> dict[str, dict[str, dict[str, Any]]]:
             v["hf"] = max(v["hf"], r["diagnostics"]["u_rms_above_high"])
             bw = (r.get("info") or {}).get("bandwidths")
             v["scale"].append(1.0 if bw is None else bw["wn"] / r["config"]["force_wn"])
-            if np.median(c[25:30]) > 2 * np.median(c[5:10]):
+            if diverged(c):
                 v["diverged"].append(r["seed"])
     return out
 
