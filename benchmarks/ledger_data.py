@@ -2252,7 +2252,7 @@ NOT_IN_LEDGER: list[tuple[str, str]] = [
     ),
     (
         "cross_trial_dev, cross_trial_test, cross_trial_dev_adapt, cross_trial_test_adapt, "
-        "cross_trial_dev_phase",
+        "cross_trial_dev_phase, cross_trial_dev_fine",
         "the cross-trial learner's benchmark (not a registered method): its dev-split design "
         "checks and its test split; every run's training and loops are counted in its table "
         "(docs/rl.md)",

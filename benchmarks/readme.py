@@ -61,6 +61,7 @@ SOURCES = {
     "cross_trial_test": FIGURES / "cross_trial_test" / "summary.json",
     "cross_trial_dev_adapt": FIGURES / "cross_trial_dev_adapt" / "summary.json",
     "cross_trial_dev_phase": FIGURES / "cross_trial_dev_phase" / "summary.json",
+    "cross_trial_dev_fine": FIGURES / "cross_trial_dev_fine" / "summary.json",
     "cross_trial_test_adapt": FIGURES / "cross_trial_test_adapt" / "summary.json",
     "bench": FIGURES / "full" / "results.json",
     "suite": FIGURES / "suite" / "results.json",
@@ -1890,6 +1891,9 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "cross_trial_dev_adapt": lambda: _cross_trial_pair("cross_trial_dev", "cross_trial_dev_adapt"),
     "cross_trial_dev_phase": lambda: _cross_trial_pair(
         "cross_trial_dev_adapt", "cross_trial_dev_phase"
+    ),
+    "cross_trial_dev_fine": lambda: _cross_trial_pair(
+        "cross_trial_dev_phase", "cross_trial_dev_fine"
     ),
     "cross_trial_test_adapt": lambda: _cross_trial_pair(
         "cross_trial_test", "cross_trial_test_adapt"

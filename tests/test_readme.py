@@ -3282,3 +3282,49 @@ def test_the_observer_loops_phase_rule_check_is_as_docs_observer_says() -> None:
     assert f"against {min(alone):.3f}–{max(alone):.3f} mm for the loop alone" in flat
     hf = max(f[r]["phase"]["hf"] for r in f if r != "zn")
     assert hf <= 0.05 and f"(at most {hf:.3f}, worst seed)" in flat
+
+
+def test_the_cross_trial_learners_finer_windows_check_is_as_docs_rl_says() -> None:
+    import statistics
+
+    from agents.rl.configs import CrossTrialConfig
+
+    flat = " ".join(RL.between("cross_trial_dev_fine").split())
+    page = " ".join(RL.text.split())
+    after = json.loads((FIGURES_RL / "cross_trial_dev_fine/summary.json").read_text())
+    before = json.loads((FIGURES_RL / "cross_trial_dev_phase/summary.json").read_text())
+    seed = json.loads((FIGURES_RL / "cross_trial_dev_fine/seed0.json").read_text())
+    was = json.loads((FIGURES_RL / "cross_trial_dev_phase/seed0.json").read_text())
+    assert seed["settings"]["ct_window"] == 0.025 and seed["settings"]["ct_neighbours"] == 4
+    assert seed["loop_settings"] == was["loop_settings"]  # the same loop
+    changed = {k for k in seed["settings"] if seed["settings"][k] != was["settings"][k]}
+    assert changed == {"ct_window", "ct_neighbours"}
+    assert CrossTrialConfig().ct_window == 0.05  # not adopted
+    assert f"at 558d1ea ({after['env_steps']['total'] / 1e6:.2f} M env steps)" in page
+    a, b = after["tasks"], before["tasks"]
+
+    def below(s: dict) -> list[str]:
+        return [t for t, r in s.items() if r["trial10_m"]["mean"] < r["peers"].get(
+            "q-ilc-force", {}).get("trial10_m", 0.0)]  # fmt: skip
+
+    peers = [t for t, r in a.items() if "q-ilc-force" in r["peers"]]
+    assert len(peers) == 13 and len(below(b)) == 5
+    assert f"below Q-ILC's on more than the {len(below(b))} of 13 dev tasks above" in page
+    half = [t for t, r in a.items() if max(r["ratio10"]) <= 0.5]
+    ratio = {t: a[t]["trial10_m"]["mean"] / b[t]["trial10_m"]["mean"] for t in a}
+    worse = sorted(t for t, x in ratio.items() if x > 1.2)
+    assert f"below Q-ILC's on 8 of the 13 tasks ({len(below(b))} before)" in flat
+    assert len(below(a)) == 8 and len(half) == 11
+    assert f"and {len(half)} of the 16 tasks are at half" in flat
+    assert worse == ["payload-6kg", "valve-lag-8ms"]  # so the rule fails
+    for t in worse:
+        assert f"`{t}` ({ratio[t]:.2f}×)" in flat
+    f2 = (a["freq-2hz"]["trial10_m"]["mean"], b["freq-2hz"]["trial10_m"]["mean"])
+    assert f"trial 10 is at {1e3 * f2[0]:.3f} mm against {1e3 * f2[1]:.3f}" in flat
+    g10 = statistics.geometric_mean(ratio.values())
+    g30 = statistics.geometric_mean(
+        a[t]["trial30_m"]["mean"] / b[t]["trial30_m"]["mean"] for t in a
+    )
+    assert (
+        f"(geometric mean {g10:.2f}× the run" in flat and f"trial 30 is worse ({g30:.2f}×)" in flat
+    )
