@@ -834,7 +834,26 @@ METHODS: list[dict[str, Any]] = [
                 "(FORCE_LOOP_DEFAULTS); no sweep recorded",
             ),
         ],
-        "runs": [],
+        "runs": [
+            {
+                "kind": "check",
+                "name": "a longer lead grid on the observer loop",
+                "what": "q-ilc@observer-pd with ilc_leads 10, 20, 40 (the same 36 points), every "
+                "dev task, 3 seeds × 30 trials, against observer_dev's rows (leads 5, 10, 20: "
+                "lead 20, the grid's edge, picked in 38 of 48 runs)",
+                "chose": "nothing (the grid stays): by the rule set before the run it does not "
+                "qualify, a geometric mean of 0.189 against 0.186 mm and seeds diverging on "
+                "noise-free and valve-lag-8ms as before, though 6 against 4 of 14 tasks are "
+                "within 1.5x of the oracle (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods q-ilc@observer-pd "
+                "--q-ilc@observer-pd.ilc-leads 10,20,40 --trials 30 --seeds 3 --workers 2 "
+                "--out benchmarks/figures --name observer_qilc_leads40 --no-progress",
+                "command_source": _bench_argv("observer_qilc_leads40"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("observer_qilc_leads40"),
+                "figures": _dev_check("observer_qilc_leads40", 43_249_680, "48 rows"),
+            },
+        ],
     },
     {
         "method": "noilc",

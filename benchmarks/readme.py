@@ -55,6 +55,7 @@ SOURCES = {
     "force_hf": FIGURES / "noilc_dev_force_hf" / "results.json",
     "valve_between": FIGURES / "valve_between_adapt" / "results.json",
     "observer_phase": FIGURES / "observer_phase_valve8" / "results.json",
+    "observer_qilc_leads": FIGURES / "observer_qilc_leads40" / "results.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -1287,18 +1288,21 @@ def dev_choice_figures(
     *,
     today: tuple[str, ...] = (),
     oracle_folders: tuple[str, ...] = ORACLE_FOLDERS[:1],
+    rows: dict[str, str] | None = None,
 ) -> dict[str, dict[Any, Any]]:
     """Per dev task, per (NOILC row, label) of the committed ``runs`` ((run, label) pairs, each
     one side of a design choice): the trial-30 RMS (mean of 3 seeds) [m], its ratio to the
     row's loop's noise-aware oracle (None without one), the seeds that diverged (the suite's
     rule), the worst seed's command RMS above 50 Hz, the mean over trials 26-30 [m] and the
     tuning env steps (summed over seeds); and the task's ``repeatable`` flag. Rows other than
-    :data:`NOILC_ORACLE_LOOP`'s are left out. The runs named in ``today`` have their force-loop
+    ``rows``' ({row: its loop's oracle key}; None: :data:`NOILC_ORACLE_LOOP`) are left out.
+    The runs named in ``today`` have their force-loop
     rows on the valve-lag task at today's defaults (:func:`rows_with`). The oracles are
     ``oracle_folders``' (by default the first: the design runs before the force loop adapted
     to a slow valve were made, and their choices read, at its design bandwidths)."""
     from agents.bench.aggregate import diverged
 
+    loops = NOILC_ORACLE_LOOP if rows is None else rows
     oracles = suite_oracles(oracle_folders)
     out: dict[str, dict[Any, Any]] = {}
     for name, label in runs:
@@ -1306,7 +1310,7 @@ def dev_choice_figures(
         meta = res["meta"]["tasks"]
         for row in rows_with(name, "dev") if name in today else res["runs"]:
             t, m = row["task"], row["method"]
-            if m not in NOILC_ORACLE_LOOP:
+            if m not in loops:
                 continue
             c = np.asarray(row["rms_per_trial_m"])
             r = out.setdefault(t, {"repeatable": bool(meta[t]["repeatable"])})
@@ -1323,7 +1327,7 @@ def dev_choice_figures(
             if key == "repeatable":
                 continue
             d["t30"], d["last5"] = float(np.mean(d["t30"])), float(np.mean(d["last5"]))
-            o = oracles.get((t, NOILC_ORACLE_LOOP[key[0]]))
+            o = oracles.get((t, loops[key[0]]))
             d["oracle_ratio"] = None if o is None else d["t30"] / o
     order = list(suite.TASKS)
     return dict(sorted(out.items(), key=lambda kv: order.index(kv[0])))
@@ -1747,6 +1751,59 @@ def _observer_phase() -> str:
     return "\n".join(lines)
 
 
+#: Q-ILC's lead grid on the observer loop: the dev-suite run at the defaults (leads 5, 10,
+#: 20) and the run with leads 10, 20, 40: (committed run, label)
+OBSERVER_QILC_LEADS = (("observer_dev", "leads 5-20"), ("observer_qilc_leads40", "leads 10-40"))
+OBSERVER_QILC_ROW = {"q-ilc@observer-pd": "observer-pd"}
+
+
+def observer_qilc_leads_figures() -> dict[str, dict[Any, Any]]:
+    """:func:`dev_choice_figures` of ``q-ilc@observer-pd`` on both sides of
+    :data:`OBSERVER_QILC_LEADS`, with the lead each seed's grid picked ("leads")."""
+    f = dev_choice_figures(OBSERVER_QILC_LEADS, rows=OBSERVER_QILC_ROW)
+    for name, label in OBSERVER_QILC_LEADS:
+        res = _load_path(FIGURES / name / "results.json")
+        for r in sorted(res["runs"], key=lambda r: r["seed"]):
+            if r["method"] in OBSERVER_QILC_ROW:
+                d = f[r["task"]][(r["method"], label)]
+                d.setdefault("leads", []).append(int(r["info"]["hyperparameters"]["lead"]))
+    return f
+
+
+def _observer_qilc_leads() -> str:
+    f = observer_qilc_leads_figures()
+    (row,) = OBSERVER_QILC_ROW
+    keys = [(row, label) for _, label in OBSERVER_QILC_LEADS]
+    lines = [
+        "| task | " + " | ".join(f"{c} [mm]" for _, c in keys) + " | "
+        + " | ".join(f"{c} / oracle" for _, c in keys) + " | "
+        + " | ".join(f"lead picked, {c}" for _, c in keys)
+        + " | above 50 Hz, worst seed | diverged seeds (each side) |",
+        "|---|" + "---:|" * (2 * len(keys)) + "---|" * len(keys) + "---:|---|",
+    ]  # fmt: skip
+    for t, r in f.items():
+        rep = "" if r["repeatable"] else " (non-rep.)"
+        cells = [f"{t}{rep}", *(f"{1e3 * r[k]['t30']:.3f}" for k in keys)]
+        cells += ["–" if r[k]["oracle_ratio"] is None else f"{r[k]['oracle_ratio']:.2f}"
+                  for k in keys]  # fmt: skip
+        cells += [", ".join(map(str, r[k]["leads"])) for k in keys]
+        cells.append(" / ".join(f"{r[k]['hf']:.3f}" for k in keys))
+        div = [len(r[k]["diverged"]) for k in keys]
+        cells.append(" / ".join(map(str, div)) if any(div) else "none")
+        lines.append("| " + " | ".join(cells) + " |")
+    summary = dev_choice_summary(f, keys)
+    cells = [
+        f"{summary[k]['within']} of {summary[k]['tasks']} within 1.5×; "
+        f"{1e3 * summary[k]['geomean']:.3f}; {summary[k]['above']} above 0.05"
+        for k in keys
+    ]
+    lines.append(
+        "| **repeatable tasks within 1.5× of the oracle; geometric mean [mm]; tasks above 0.05 "
+        "above 50 Hz** | " + " | ".join(cells) + " |" + " |" * (2 * len(keys) + 1)
+    )
+    return "\n".join(lines)
+
+
 #: the dev-suite runs of ``noilc@force-pd`` without and with the force loop's valve-lag
 #: adaptation: (committed run, label)
 FORCE_ADAPT_DEV = (("noilc_dev_loop_model", "without"), ("noilc_dev_force_adapt", "with"))
@@ -1929,6 +1986,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_phase": _force_phase,
     "valve_between": _valve_between,
     "observer_phase": _observer_phase,
+    "observer_qilc_leads": _observer_qilc_leads,
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,
     "observer_estimator_friction_model": lambda: _observer_estimator(

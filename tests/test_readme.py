@@ -3328,3 +3328,54 @@ def test_the_cross_trial_learners_finer_windows_check_is_as_docs_rl_says() -> No
     assert (
         f"(geometric mean {g10:.2f}× the run" in flat and f"trial 30 is worse ({g30:.2f}×)" in flat
     )
+
+
+def test_the_observer_loops_qilc_lead_check_is_as_docs_observer_says() -> None:
+    from agents.methods import FORCE_LOOP_DEFAULTS
+    from benchmarks.readme import (
+        OBSERVER_QILC_LEADS,
+        OBSERVER_QILC_ROW,
+        dev_choice_summary,
+        observer_qilc_leads_figures,
+    )
+
+    fig = ROOT / "benchmarks/figures"
+    new = json.loads((fig / "observer_qilc_leads40/results.json").read_text())
+    old = json.loads((fig / "observer_dev/results.json").read_text())
+    assert new["meta"]["git_commit"].startswith("900dc9c")
+    assert new["meta"]["configs"]["q-ilc@observer-pd"]["ilc_leads"] == [10, 20, 40]
+    assert FORCE_LOOP_DEFAULTS["q-ilc"]["ilc_leads"] == (5, 10, 20)  # the grid stays
+    flat = " ".join(OBSERVER.between("observer_qilc_leads").split())
+    page = " ".join(OBSERVER.text.split())
+    f = observer_qilc_leads_figures()
+    (row,) = OBSERVER_QILC_ROW
+    (_, a), (_, b) = OBSERVER_QILC_LEADS
+    s = dev_choice_summary(f, [(row, a), (row, b)])
+    assert s[(row, b)]["geomean"] > s[(row, a)]["geomean"]  # fails the rule
+    assert f"geometric mean is {1e3 * s[(row, b)]['geomean']:.3f} mm against " \
+        f"{1e3 * s[(row, a)]['geomean']:.3f}" in flat  # fmt: skip
+    div = sorted(t for t, r in f.items() if r[(row, b)]["diverged"])
+    assert div == ["noise-free", "valve-lag-8ms"] and all(f[t][(row, a)]["diverged"] for t in div)
+    assert f"({s[(row, b)]['within']} of 14 against {s[(row, a)]['within']})" in flat
+    runs = {(r["task"], r["seed"]): r for r in old["runs"] if r["method"] == row}
+    edge = sum(r["info"]["hyperparameters"]["lead"] == 20 for r in runs.values())
+    assert f"in {edge} of its 48 runs" in page
+    force = json.loads((fig / "force_dev/results.json").read_text())["runs"]
+    fl = [r["info"]["hyperparameters"]["lead"] for r in force if r["method"] == "q-ilc-force"]
+    assert f"(the force loop's `q-ilc-force`: {fl.count(20)} of {len(fl)} in `force_dev`)" in page
+    picks = [r["info"]["hyperparameters"]["lead"] for r in new["runs"]]
+    assert f"longer lead in {picks.count(40)} of the 48 runs" in flat
+
+    def point(r: dict) -> dict:
+        return {k: v for k, v in r["info"]["hyperparameters"].items() if k != "rms_meas_final"}
+
+    same = [r for r in new["runs"] if point(r) == point(runs[(r["task"], r["seed"])])]
+    assert all(
+        r["rms_per_trial_m"] == runs[(r["task"], r["seed"])]["rms_per_trial_m"] for r in same
+    )
+    assert f"The {len(same)} runs that pick the same point" in flat
+    d = {r["seed"]: r for r in new["runs"] if r["task"] == "default"}
+    for sd in (0, 2):
+        assert d[sd]["info"]["hyperparameters"]["lead"] == 40
+        t30 = (runs[("default", sd)]["rms_per_trial_m"][29], d[sd]["rms_per_trial_m"][29])
+        assert f"seed {sd} goes from {1e3 * t30[0]:.3f} to {1e3 * t30[1]:.3f}" in flat
