@@ -183,3 +183,26 @@ def test_tune_ilc_grid_and_budget() -> None:
     assert len(p["table"]) == 2
     with pytest.raises(ValueError, match="kind"):
         tune_ilc("x", lambda b: PID(1.0), SHORT)
+
+
+def test_tune_ilc_can_rank_on_the_mean_of_its_last_trials() -> None:
+    """``select`` = k ranks the points on the mean measured RMS of the last k trials (the same
+    runs: the same env steps and curves), and is refused outside [1, trials] by name, in the
+    tuner and in the configuration."""
+    from agents.ilc.configs import QILCConfig
+
+    kw = dict(gammas=(5.0, 20.0, 80.0), cutoffs=(2.0, 5.0), leads=(1,), trials=3)
+    one = tune_ilc("q", lambda b: PID(np.full(b, 20.0), 0.0, 0.5), SHORT, **kw)
+    three = tune_ilc("q", lambda b: PID(np.full(b, 20.0), 0.0, 0.5), SHORT, **kw, select=3)
+    assert three["env_steps"] == one["env_steps"]
+    finals = [r["rms_meas_final"] for r in three["table"]]
+    assert finals == [r["rms_meas_final"] for r in one["table"]]  # the same trials
+    means = [r["rms_meas_selected"] for r in three["table"]]
+    assert three["best"]["rms_meas_selected"] == min(means)
+    assert np.mean(three["curve"]) == pytest.approx(three["best"]["rms_meas_selected"])
+    assert "rms_meas_selected" not in one["best"]
+    with pytest.raises(ValueError, match="select"):
+        tune_ilc("q", lambda b: PID(1.0), SHORT, trials=2, select=3)
+    with pytest.raises(ValueError, match="ilc_select_trials"):
+        QILCConfig(tune_trials=4, ilc_select_trials=5)
+    assert QILCConfig().ilc_select_trials == 1

@@ -40,7 +40,8 @@ _WAVELETS = tuple(pywt.wavelist(kind="discrete"))
 @dataclass(frozen=True)
 class ILCConfig(MethodConfig):
     """Grid tuning of a classical ILC on the loop it runs on: every grid point runs
-    ``tune_trials`` trials; the lowest last-trial RMS wins. The gains γ are in the loop's units
+    ``tune_trials`` trials; the lowest measured RMS of the last trial (the mean of the last
+    ``ilc_select_trials`` trials) wins. The gains γ are in the loop's units
     per metre (valve command / m on the fuzzy PD, N/m on the force loop); a loop may state its
     own defaults (:func:`agents.core.registry.register_loop`, ``learner_defaults``).
 
@@ -49,8 +50,15 @@ class ILCConfig(MethodConfig):
             ≥ 0.
         ilc_leads: leads δ of the ILC grid [samples], each in [0, 10000].
         tune_trials: trials per grid point of the ILC tuning, in [2, 1000].
+        ilc_select_trials: the last trials of the tuning whose mean measured RMS ranks the grid's
+            points, in [1, tune_trials] (1, the default: the last trial alone; more averages
+            out the trial-to-trial part of the error the choice would otherwise read, at no
+            extra env step).
         first_trial: controller of trial 1, ``"pid"`` (the loop's start-up law: the ZN-PID of
             the fuzzy-PD loop) or ``"loop"`` (the loop's own feedback law).
+
+    Raises:
+        ValueError: ``ilc_select_trials`` above ``tune_trials``.
     """
 
     ilc_gammas: tuple[float, ...] = setting(
@@ -63,12 +71,27 @@ class ILCConfig(MethodConfig):
         (1, 10), "leads δ of the ILC grid", unit="samples", low=0, high=10_000
     )
     tune_trials: int = setting(8, "trials per grid point of the ILC tuning", low=2, high=1000)
+    ilc_select_trials: int = setting(
+        1,
+        "the last tuning trials whose mean measured RMS ranks the grid's points (at most "
+        "tune_trials)",
+        low=1,
+        high=1000,
+    )
     first_trial: str = setting(
         "pid",
         "controller of trial 1: the loop's start-up law (the ZN-PID of the fuzzy-PD loop) or the "
         "loop's own feedback law",
         choices=("pid", "loop"),
     )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.ilc_select_trials > self.tune_trials:
+            raise ValueError(
+                f"{type(self).__name__}.ilc_select_trials = {self.ilc_select_trials} must not "
+                f"exceed tune_trials = {self.tune_trials}"
+            )
 
 
 @dataclass(frozen=True)

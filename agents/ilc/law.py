@@ -378,11 +378,12 @@ def tune_ilc(
     seed: int = 0,
     actuator_factory: Callable[[int], Actuator] | None = None,
     u_max: float = 1.0,
+    select: int = 1,
 ) -> dict[str, Any]:
     """Grid-tune a P-ILC (``kind="p"``: γ × lead) or Q-ILC (``kind="q"``: γ × cut-off × lead)
     with a stated budget: every grid point runs ``trials`` trials of ``task`` (default: the
     default task), all points at once in one vector env; the point with the lowest RMS at the
-    last trial wins.
+    last trial (the mean of the last ``select`` trials) wins.
 
     ``feedback_factory(B)`` builds the feedback law for B plants (the same loop as the WILC's);
     ``actuator_factory(B)`` an inner loop (then γ is in the actuator's units per metre).
@@ -404,14 +405,16 @@ def tune_ilc(
         actuator_factory: ``actuator_factory(B)`` makes an inner loop for B plants; None: the
             profile is the valve command.
         u_max: bound of the learned profile (command, or the actuator's units).
+        select: the last trials whose mean measured RMS ranks the points, in [1, trials].
 
     Returns:
-        ``{"kind", "best"`` (``gamma``, ``cutoff``, ``lead``, ``rms_meas_final`` [m])``,
+        ``{"kind", "best"`` (``gamma``, ``cutoff``, ``lead``, ``rms_meas_final`` [m], and with
+        ``select`` > 1 ``rms_meas_selected``, the ranked mean [m])``,
         "curve"`` (measured RMS [m] per trial of the best point)``, "table", "env_steps",
         "trials"}``. The grid is judged on what the position sensor reports (``rms_meas``).
 
     Raises:
-        ValueError: an unknown ``kind``, or an empty grid.
+        ValueError: an unknown ``kind``, an empty grid, or ``select`` outside [1, trials].
     """
     d = QILCConfig()
     gammas = d.ilc_gammas if gammas is None else gammas
@@ -429,6 +432,8 @@ def tune_ilc(
     )
     if not pts:
         raise ValueError("the grid is empty")
+    if not 1 <= select <= trials:
+        raise ValueError(f"select must be in [1, trials = {trials}], got {select!r}")
     grid = np.array(pts, dtype=float)
     rig = as_rig(task)
     venv_dt = rig.dt
@@ -452,11 +457,14 @@ def tune_ilc(
         hist = rollout(rig, agent, trials, batch=len(sel), seed=seed)
         rms[:, sel] = hist.rms_meas
         steps += hist.env_steps
-    best = int(np.argmin(rms[-1]))
+    ranked = rms[-select:].mean(axis=0)
+    best = int(np.argmin(ranked))
     names = ("gamma", "cutoff", "lead")
     table = [
-        dict(zip(names, map(float, g), strict=True)) | {"rms_meas_final": float(r)}
-        for g, r in zip(grid, rms[-1], strict=True)
+        dict(zip(names, map(float, g), strict=True))
+        | {"rms_meas_final": float(r)}
+        | ({"rms_meas_selected": float(m)} if select > 1 else {})
+        for g, r, m in zip(grid, rms[-1], ranked, strict=True)
     ]
     return {
         "kind": kind,

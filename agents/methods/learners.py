@@ -231,6 +231,7 @@ def ilc_builder(kind: str) -> Any:
             seed=ctx.seed,
             actuator_factory=loop.actuator,
             u_max=loop.u_max,
+            select=cfg.ilc_select_trials,
         )
         b = r["best"]
         agent = ilc_agent(
