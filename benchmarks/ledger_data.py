@@ -853,6 +853,24 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("observer_qilc_leads40"),
                 "figures": _dev_check("observer_qilc_leads40", 43_249_680, "48 rows"),
             },
+            {
+                "kind": "check",
+                "name": "ranking the grid on the last 3 tuning trials, observer loop",
+                "what": "q-ilc@observer-pd with ilc_select_trials 3 (the mean measured RMS of "
+                "tuning trials 6-8 ranks the points; the same trials), every dev task, 3 seeds "
+                "× 30 trials, against observer_dev's rows",
+                "chose": "nothing (ilc_select_trials stays 1): by the rule set before the run it "
+                "does not qualify, seeds diverging on three tasks as before and 2 tasks above "
+                "0.05 against 1, though a geometric mean of 0.179 against 0.186 mm and 5 "
+                "against 4 of 14 tasks within 1.5x of the oracle (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods q-ilc@observer-pd "
+                "--q-ilc@observer-pd.ilc-select-trials 3 --trials 30 --seeds 3 --workers 2 "
+                "--out benchmarks/figures --name observer_qilc_select3 --no-progress",
+                "command_source": _bench_argv("observer_qilc_select3"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("observer_qilc_select3"),
+                "figures": _dev_check("observer_qilc_select3", 43_249_680, "48 rows"),
+            },
         ],
     },
     {

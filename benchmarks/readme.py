@@ -56,6 +56,7 @@ SOURCES = {
     "valve_between": FIGURES / "valve_between_adapt" / "results.json",
     "observer_phase": FIGURES / "observer_phase_valve8" / "results.json",
     "observer_qilc_leads": FIGURES / "observer_qilc_leads40" / "results.json",
+    "observer_qilc_select": FIGURES / "observer_qilc_select3" / "results.json",
     "ppo_layout": FIGURES / "ppo_layout" / "summary.json",
     "rl_valve": FIGURES / "rl_residual_tau10ms" / "results.json",
     "cross_trial_dev": FIGURES / "cross_trial_dev" / "summary.json",
@@ -1754,14 +1755,19 @@ def _observer_phase() -> str:
 #: Q-ILC's lead grid on the observer loop: the dev-suite run at the defaults (leads 5, 10,
 #: 20) and the run with leads 10, 20, 40: (committed run, label)
 OBSERVER_QILC_LEADS = (("observer_dev", "leads 5-20"), ("observer_qilc_leads40", "leads 10-40"))
+#: the same row ranking its grid on the mean of its last 3 tuning trials
+OBSERVER_QILC_SELECT = (("observer_dev", "last trial"), ("observer_qilc_select3", "last 3 trials"))
 OBSERVER_QILC_ROW = {"q-ilc@observer-pd": "observer-pd"}
 
 
-def observer_qilc_leads_figures() -> dict[str, dict[Any, Any]]:
-    """:func:`dev_choice_figures` of ``q-ilc@observer-pd`` on both sides of
-    :data:`OBSERVER_QILC_LEADS`, with the lead each seed's grid picked ("leads")."""
-    f = dev_choice_figures(OBSERVER_QILC_LEADS, rows=OBSERVER_QILC_ROW)
-    for name, label in OBSERVER_QILC_LEADS:
+def observer_qilc_leads_figures(
+    runs: tuple[tuple[str, str], ...] = OBSERVER_QILC_LEADS,
+) -> dict[str, dict[Any, Any]]:
+    """:func:`dev_choice_figures` of ``q-ilc@observer-pd`` on both sides of ``runs``
+    (:data:`OBSERVER_QILC_LEADS` or :data:`OBSERVER_QILC_SELECT`), with the lead each seed's
+    grid picked ("leads")."""
+    f = dev_choice_figures(runs, rows=OBSERVER_QILC_ROW)
+    for name, label in runs:
         res = _load_path(FIGURES / name / "results.json")
         for r in sorted(res["runs"], key=lambda r: r["seed"]):
             if r["method"] in OBSERVER_QILC_ROW:
@@ -1770,10 +1776,10 @@ def observer_qilc_leads_figures() -> dict[str, dict[Any, Any]]:
     return f
 
 
-def _observer_qilc_leads() -> str:
-    f = observer_qilc_leads_figures()
+def _observer_qilc_leads(runs: tuple[tuple[str, str], ...] = OBSERVER_QILC_LEADS) -> str:
+    f = observer_qilc_leads_figures(runs)
     (row,) = OBSERVER_QILC_ROW
-    keys = [(row, label) for _, label in OBSERVER_QILC_LEADS]
+    keys = [(row, label) for _, label in runs]
     lines = [
         "| task | " + " | ".join(f"{c} [mm]" for _, c in keys) + " | "
         + " | ".join(f"{c} / oracle" for _, c in keys) + " | "
@@ -1987,6 +1993,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "valve_between": _valve_between,
     "observer_phase": _observer_phase,
     "observer_qilc_leads": _observer_qilc_leads,
+    "observer_qilc_select": lambda: _observer_qilc_leads(OBSERVER_QILC_SELECT),
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,
     "observer_estimator_friction_model": lambda: _observer_estimator(

@@ -3379,3 +3379,54 @@ def test_the_observer_loops_qilc_lead_check_is_as_docs_observer_says() -> None:
         assert d[sd]["info"]["hyperparameters"]["lead"] == 40
         t30 = (runs[("default", sd)]["rms_per_trial_m"][29], d[sd]["rms_per_trial_m"][29])
         assert f"seed {sd} goes from {1e3 * t30[0]:.3f} to {1e3 * t30[1]:.3f}" in flat
+
+
+def test_the_observer_loops_qilc_selection_check_is_as_docs_observer_says() -> None:
+    from agents.ilc.configs import QILCConfig
+    from benchmarks.readme import (
+        OBSERVER_QILC_ROW,
+        OBSERVER_QILC_SELECT,
+        dev_choice_summary,
+        observer_qilc_leads_figures,
+    )
+
+    fig = ROOT / "benchmarks/figures"
+    new = json.loads((fig / "observer_qilc_select3/results.json").read_text())
+    old = json.loads((fig / "observer_dev/results.json").read_text())
+    assert new["meta"]["git_commit"].startswith("5753e3b")
+    assert new["meta"]["configs"]["q-ilc@observer-pd"]["ilc_select_trials"] == 3
+    assert QILCConfig().ilc_select_trials == 1  # the default stays
+    flat = " ".join(OBSERVER.between("observer_qilc_select").split())
+    f = observer_qilc_leads_figures(OBSERVER_QILC_SELECT)
+    (row,) = OBSERVER_QILC_ROW
+    (_, a), (_, b) = OBSERVER_QILC_SELECT
+    s = dev_choice_summary(f, [(row, a), (row, b)])
+    div = sorted(t for t, r in f.items() if r[(row, b)]["diverged"])
+    assert div == sorted(t for t, r in f.items() if r[(row, a)]["diverged"])
+    assert div == ["noise-free", "stribeck-5mm-s", "valve-lag-8ms"]
+    assert all(f"`{t}`" in flat for t in div)
+    assert s[(row, b)]["above"] == 2 and s[(row, a)]["above"] == 1
+    amp = (f["amp-3mm"][(row, b)]["hf"], f["amp-3mm"][(row, a)]["hf"])
+    assert amp[0] > 0.05 >= amp[1]
+    assert f"(`amp-3mm`'s worst seed at {amp[0]:.4f}, {amp[1]:.4f} before)" in flat
+    assert f"a geometric mean of {1e3 * s[(row, b)]['geomean']:.3f} against " \
+        f"{1e3 * s[(row, a)]['geomean']:.3f} mm" in flat  # fmt: skip
+    assert s[(row, b)]["geomean"] < s[(row, a)]["geomean"]
+    assert f"{s[(row, b)]['within']} of 14 tasks within 1.5× of the oracle against " \
+        f"{s[(row, a)]['within']}" in flat  # fmt: skip
+    runs = {(r["task"], r["seed"]): r for r in old["runs"] if r["method"] == row}
+
+    def point(r: dict) -> dict:
+        return {k: v for k, v in r["info"]["hyperparameters"].items() if not k.startswith("rms")}
+
+    moved = [r for r in new["runs"] if point(r) != point(runs[(r["task"], r["seed"])])]
+    assert f"{len(moved)} of the 48 runs pick another point" in flat
+    for t in ("stroke-cap-end", "payload-6kg"):
+        assert (
+            f"`{t}` {1e3 * f[t][(row, a)]['t30']:.3f} to {1e3 * f[t][(row, b)]['t30']:.3f}" in flat
+        )
+    sc = {r["seed"]: r["rms_per_trial_m"][29] for r in new["runs"] if r["task"] == "shape-s-curve"}
+    sc0 = {sd: runs[("shape-s-curve", sd)]["rms_per_trial_m"][29] for sd in sc}
+    assert f"seed 1 goes from {1e3 * sc0[1]:.3f} to {1e3 * sc[1]:.3f} mm" in flat
+    assert f"from {1e3 * sc0[0]:.3f} to {1e3 * sc[0]:.3f} and from {1e3 * sc0[2]:.3f} to " \
+        f"{1e3 * sc[2]:.3f}" in flat  # fmt: skip
