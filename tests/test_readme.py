@@ -3265,6 +3265,10 @@ def test_the_observer_loops_phase_rule_check_is_as_docs_observer_says() -> None:
     def mean(row: str, side: str) -> float:
         return 1e3 * float(np.mean(f[row][side]["rms30_m"]))
 
+    dev = json.loads((ROOT / "benchmarks/figures/observer_dev/results.json").read_text())["runs"]
+    delay = [r["info"]["bandwidths"]["wn"] / r["config"]["observer_wn"] for r in dev
+             if r["task"] == "valve-lag-8ms" and r["method"] == "observer-pd"]  # fmt: skip
+    assert len(delay) == 3 and f"takes it to about {np.mean(delay):.1f} of its design" in page
     n = noilc_dev_figures()["valve-lag-8ms"]
     ratio = n["noilc@observer-pd"] / n["oracles"]["noilc@observer-pd"]
     assert f"`noilc@observer-pd` ends at {ratio:.2f}× its oracle there" in page
