@@ -3432,5 +3432,8 @@ def test_the_observer_loops_qilc_selection_check_is_as_docs_observer_says() -> N
     sc = {r["seed"]: r["rms_per_trial_m"][29] for r in new["runs"] if r["task"] == "shape-s-curve"}
     sc0 = {sd: runs[("shape-s-curve", sd)]["rms_per_trial_m"][29] for sd in sc}
     assert f"seed 1 goes from {1e3 * sc0[1]:.3f} to {1e3 * sc[1]:.3f} mm" in flat
+    c2 = next(r["rms_per_trial_m"] for r in new["runs"]
+              if r["task"] == "shape-s-curve" and r["seed"] == 2)  # fmt: skip
+    assert f"seed 2 at trials 6–8: {', '.join(f'{1e3 * x:.3f}' for x in c2[5:8])} mm" in flat
     assert f"from {1e3 * sc0[0]:.3f} to {1e3 * sc[0]:.3f} and from {1e3 * sc0[2]:.3f} to " \
         f"{1e3 * sc[2]:.3f}" in flat  # fmt: skip
