@@ -1760,7 +1760,7 @@ OBSERVER_QILC_SELECT = (("observer_dev", "last trial"), ("observer_qilc_select3"
 OBSERVER_QILC_ROW = {"q-ilc@observer-pd": "observer-pd"}
 
 
-def observer_qilc_leads_figures(
+def observer_qilc_figures(
     runs: tuple[tuple[str, str], ...] = OBSERVER_QILC_LEADS,
 ) -> dict[str, dict[Any, Any]]:
     """:func:`dev_choice_figures` of ``q-ilc@observer-pd`` on both sides of ``runs``
@@ -1776,8 +1776,8 @@ def observer_qilc_leads_figures(
     return f
 
 
-def _observer_qilc_leads(runs: tuple[tuple[str, str], ...] = OBSERVER_QILC_LEADS) -> str:
-    f = observer_qilc_leads_figures(runs)
+def _observer_qilc(runs: tuple[tuple[str, str], ...] = OBSERVER_QILC_LEADS) -> str:
+    f = observer_qilc_figures(runs)
     (row,) = OBSERVER_QILC_ROW
     keys = [(row, label) for _, label in runs]
     lines = [
@@ -1992,8 +1992,8 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_phase": _force_phase,
     "valve_between": _valve_between,
     "observer_phase": _observer_phase,
-    "observer_qilc_leads": _observer_qilc_leads,
-    "observer_qilc_select": lambda: _observer_qilc_leads(OBSERVER_QILC_SELECT),
+    "observer_qilc_leads": _observer_qilc,
+    "observer_qilc_select": lambda: _observer_qilc(OBSERVER_QILC_SELECT),
     "observer_families_test": lambda: _families("observer_families_test"),
     "observer_estimator": _observer_estimator,
     "observer_estimator_friction_model": lambda: _observer_estimator(

@@ -3334,13 +3334,18 @@ def test_the_cross_trial_learners_finer_windows_check_is_as_docs_rl_says() -> No
     )
 
 
+def _grid_point(run: dict) -> dict:
+    """The grid point a committed ILC row's tuning picked (its hyperparameters, no RMS)."""
+    return {k: v for k, v in run["info"]["hyperparameters"].items() if not k.startswith("rms")}
+
+
 def test_the_observer_loops_qilc_lead_check_is_as_docs_observer_says() -> None:
     from agents.methods import FORCE_LOOP_DEFAULTS
     from benchmarks.readme import (
         OBSERVER_QILC_LEADS,
         OBSERVER_QILC_ROW,
         dev_choice_summary,
-        observer_qilc_leads_figures,
+        observer_qilc_figures,
     )
 
     fig = ROOT / "benchmarks/figures"
@@ -3351,7 +3356,7 @@ def test_the_observer_loops_qilc_lead_check_is_as_docs_observer_says() -> None:
     assert FORCE_LOOP_DEFAULTS["q-ilc"]["ilc_leads"] == (5, 10, 20)  # the grid stays
     flat = " ".join(OBSERVER.between("observer_qilc_leads").split())
     page = " ".join(OBSERVER.text.split())
-    f = observer_qilc_leads_figures()
+    f = observer_qilc_figures()
     (row,) = OBSERVER_QILC_ROW
     (_, a), (_, b) = OBSERVER_QILC_LEADS
     s = dev_choice_summary(f, [(row, a), (row, b)])
@@ -3370,10 +3375,7 @@ def test_the_observer_loops_qilc_lead_check_is_as_docs_observer_says() -> None:
     picks = [r["info"]["hyperparameters"]["lead"] for r in new["runs"]]
     assert f"longer lead in {picks.count(40)} of the 48 runs" in flat
 
-    def point(r: dict) -> dict:
-        return {k: v for k, v in r["info"]["hyperparameters"].items() if k != "rms_meas_final"}
-
-    same = [r for r in new["runs"] if point(r) == point(runs[(r["task"], r["seed"])])]
+    same = [r for r in new["runs"] if _grid_point(r) == _grid_point(runs[(r["task"], r["seed"])])]
     assert all(
         r["rms_per_trial_m"] == runs[(r["task"], r["seed"])]["rms_per_trial_m"] for r in same
     )
@@ -3391,7 +3393,7 @@ def test_the_observer_loops_qilc_selection_check_is_as_docs_observer_says() -> N
         OBSERVER_QILC_ROW,
         OBSERVER_QILC_SELECT,
         dev_choice_summary,
-        observer_qilc_leads_figures,
+        observer_qilc_figures,
     )
 
     fig = ROOT / "benchmarks/figures"
@@ -3401,7 +3403,7 @@ def test_the_observer_loops_qilc_selection_check_is_as_docs_observer_says() -> N
     assert new["meta"]["configs"]["q-ilc@observer-pd"]["ilc_select_trials"] == 3
     assert QILCConfig().ilc_select_trials == 1  # the default stays
     flat = " ".join(OBSERVER.between("observer_qilc_select").split())
-    f = observer_qilc_leads_figures(OBSERVER_QILC_SELECT)
+    f = observer_qilc_figures(OBSERVER_QILC_SELECT)
     (row,) = OBSERVER_QILC_ROW
     (_, a), (_, b) = OBSERVER_QILC_SELECT
     s = dev_choice_summary(f, [(row, a), (row, b)])
@@ -3420,10 +3422,7 @@ def test_the_observer_loops_qilc_selection_check_is_as_docs_observer_says() -> N
         f"{s[(row, a)]['within']}" in flat  # fmt: skip
     runs = {(r["task"], r["seed"]): r for r in old["runs"] if r["method"] == row}
 
-    def point(r: dict) -> dict:
-        return {k: v for k, v in r["info"]["hyperparameters"].items() if not k.startswith("rms")}
-
-    moved = [r for r in new["runs"] if point(r) != point(runs[(r["task"], r["seed"])])]
+    moved = [r for r in new["runs"] if _grid_point(r) != _grid_point(runs[(r["task"], r["seed"])])]
     assert f"{len(moved)} of the 48 runs pick another point" in flat
     for t in ("stroke-cap-end", "payload-6kg"):
         assert (

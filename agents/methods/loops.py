@@ -284,12 +284,16 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
     if cfg.force_hf_target > 0:
         wn0, wf0 = kw["wn"], kw["wf"]
         gains = (kw["wn"], kw["zeta"], kw["wf"])
-        probe = _newton_loop("force-pd", "force loop", task, *force_loop(task, model, **kw),
-                             info, model, gains)  # fmt: skip
+
+        def alone_hf(r: Rig) -> float:  # built only when the trial is not memoized
+            probe = _newton_loop("force-pd", "force loop", task, *force_loop(task, model, **kw),
+                                 info, model, gains)  # fmt: skip
+            return _loop_alone_hf(r, probe.alone(), seed)
+
         hf = task.memoized(
             _HF_CACHE,
             ("hf", cfg.zn_key(), tuple(sorted(kw.items())), int(seed)),
-            lambda r: _loop_alone_hf(r, probe.alone(), seed),
+            alone_hf,
             "loop-alone trial (command above 50 Hz)",
         )
         if hf > cfg.force_hf_target:
