@@ -1139,6 +1139,47 @@ METHODS: list[dict[str, Any]] = [
                 "figures": _dev_check("observer_phase_valve8", 1_849_440, "9 rows"),
             },
             *(
+                {
+                    "kind": "check",
+                    "name": f"the observer loop's {label} under its NOILC, default task",
+                    "what": f"noilc@observer-pd with {flags}, 3 seeds × 30 trials, against "
+                    "noilc_default30's row: can a loop setting lower the non-repeatable error "
+                    "the learned profile leaves (the rule, set before the run: a setting goes "
+                    "to a dev-suite check if its trials 26-30 non-repeatable part is at most "
+                    "0.045 mm, its trial-30 mean at most 0.113 and every seed at most 0.05 "
+                    "above 50 Hz; of two that pass, the lower trial-30 mean)",
+                    "chose": chose,
+                    "command": "pneumatic-servo bench --task default --methods "
+                    "noilc@observer-pd --trials 30 --seeds 3 --workers 1 --out "
+                    f"benchmarks/figures --no-progress {flags} --name {run}",
+                    "command_source": _bench_argv(run),
+                    "tasks": ["default"],
+                    "tasks_source": _tasks_of(run),
+                    "figures": _dev_check(run, 1_140_480, "3 rows"),
+                }
+                for run, label, flags, chose in (
+                    (
+                        "noilc_observer_comp05",
+                        "friction compensation α 0.5",
+                        "--observer-compensation 0.5",
+                        "nothing: it passes (non-repeatable 0.044 mm, trial 30 0.093) but ζ 1.2 "
+                        "has the lower trial-30 mean",
+                    ),
+                    (
+                        "noilc_observer_zeta12",
+                        "damping ζ 1.2",
+                        "--observer-zeta 1.2",
+                        "the dev-suite check of ζ 1.2 (non-repeatable 0.043 mm, trial 30 0.091)",
+                    ),
+                    (
+                        "noilc_observer_comp05_zeta12",
+                        "α 0.5 with ζ 1.2",
+                        "--observer-compensation 0.5 --observer-zeta 1.2",
+                        "nothing: non-repeatable 0.056 mm, over the rule's 0.045",
+                    ),
+                )
+            ),
+            *(
                 _noilc_check(run, label, steps, setting, NOILC_IDENTIFIED)
                 for run, label, steps, setting in (
                     ("noilc_default30", "the defaults", 2_316_720, None),

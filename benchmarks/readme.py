@@ -71,6 +71,11 @@ SOURCES = {
     "robustness": FIGURES / "robustness" / "robustness.json",
     "oracle": FIGURES / "oracle" / "oracle_default_ga.json",
     "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
+    "observer_damping": FIGURES / "noilc_observer_comp05_zeta12" / "results.json",
+    "newton_diagnostics": FIGURES
+    / "diagnostics_newton"
+    / "seed2"
+    / "diagnosis_default_wilc-tf@observer-pd.json",
     "precision": FIGURES / "precision" / "results.json",
     "safe_rl": FIGURES / "safe_rl" / "results.json",
     "force_suite": FIGURES / "tf_dev" / "results.json",
@@ -614,6 +619,59 @@ def _diagnostics() -> str:
     return "\n".join(lines)
 
 
+#: the rows of the force and observer loops diagnosed on the default task, 3 seeds
+#: (``benchmarks/figures/diagnostics_newton/seed<S>``)
+NEWTON_DIAGNOSED = (
+    "force-pd",
+    "q-ilc-force",
+    "noilc@force-pd",
+    "wilc-tf",
+    "observer-pd",
+    "q-ilc@observer-pd",
+    "noilc@observer-pd",
+    "wilc-tf@observer-pd",
+)
+
+
+def newton_diagnoses() -> dict[str, list[dict[str, Any]]]:
+    """{row: its diagnoses on the default task, seeds 0, 1, 2} (``pneumatic-servo diagnose``'s
+    ``diagnosis`` dicts, RMS in metres) of :data:`NEWTON_DIAGNOSED`."""
+    folder = SOURCES["newton_diagnostics"].parents[1]
+    return {
+        m: [
+            _load_path(folder / f"seed{s}" / f"diagnosis_default_{m}.json")["diagnosis"]
+            for s in range(3)
+        ]
+        for m in NEWTON_DIAGNOSED
+    }
+
+
+def _newton_diagnostics() -> str:
+    lines = [
+        "| row | RMS, trials 26-30 [mm] | repeatable [mm] | non-repeatable [mm] | replica spread "
+        "[mm] | trial-to-trial [mm] | repeatable energy at the reversals | command above 50 Hz, "
+        "worst seed |",
+        "|---|---:|---:|---|---|---:|---:|---:|",
+    ]
+
+    def mm(ds: list[dict[str, Any]], key: str) -> float:
+        return 1e3 * float(np.mean([d[key] for d in ds]))
+
+    def spread(ds: list[dict[str, Any]], key: str) -> str:
+        v = [1e3 * d[key] for d in ds]
+        return f"{np.mean(v):.3f} ({min(v):.3f}–{max(v):.3f})"
+
+    for m, ds in newton_diagnoses().items():
+        rev = 100 * float(np.mean([d["windows"]["reversals"] for d in ds]))
+        lines.append(
+            f"| {m} | {mm(ds, 'rms_m'):.3f} | {mm(ds, 'repeatable_rms_m'):.3f} | "
+            f"{spread(ds, 'nonrepeatable_rms_m')} | {spread(ds, 'replica_spread_rms_m')} | "
+            f"{mm(ds, 'trial_to_trial_rms_m'):.3f} | {rev:.0f} % | "
+            f"{max(d['u_rms_above_high'] for d in ds):.3f} |"
+        )
+    return "\n".join(lines)
+
+
 def rl_rows() -> list[dict[str, Any]]:
     """The RL rows' figures from their committed runs (see :data:`RL_ROWS`): per seed the RMS
     at trial 30 [m], the training curve, the budget; the row's base and the grid PID."""
@@ -1152,19 +1210,31 @@ NOILC_DESIGN = (
 )
 #: the NOILC rows of the suite tables
 NOILC_LEARNERS = ("noilc@force-pd", "noilc@observer-pd")
+#: the observer loop's damping and friction compensation under its NOILC, default task, 3 seeds
+#: (run, setting): a dev check; the defaults' row is the design table's
+OBSERVER_DAMPING = (
+    ("noilc_default30", "defaults (ζ 0.8, α 0)"),
+    ("noilc_observer_comp05", "α 0.5 (--observer-compensation 0.5)"),
+    ("noilc_observer_zeta12", "ζ 1.2 (--observer-zeta 1.2)"),
+    ("noilc_observer_comp05_zeta12", "α 0.5 and ζ 1.2"),
+)
 
 
-def noilc_design_figures() -> list[dict[str, Any]]:
-    """Per design run and NOILC row (:data:`NOILC_DESIGN`): the RMS at trial 10 per seed, the
-    means at trial 30 and over trials 26-30 [m], the repeatable and non-repeatable parts of
-    trials 26-30 (means over seeds) [m] and the worst seed's command RMS above 50 Hz."""
+def noilc_design_figures(
+    design: tuple[tuple[str, str], ...] = NOILC_DESIGN,
+    learners: tuple[str, ...] = NOILC_LEARNERS,
+) -> list[dict[str, Any]]:
+    """Per design run and NOILC row (``design``, (run, setting) pairs; ``learners``, the rows):
+    the RMS at trial 10 per seed, the means at trial 30 and over trials 26-30 [m], the
+    repeatable and non-repeatable parts of trials 26-30 (means over seeds) [m] and the worst
+    seed's command RMS above 50 Hz."""
     out = []
-    for name, label in NOILC_DESIGN:
+    for name, label in design:
         by: dict[str, list[dict[str, Any]]] = {}
         for row in _load_path(FIGURES / name / "results.json")["runs"]:
-            if row["method"] in NOILC_LEARNERS:
+            if row["method"] in learners:
                 by.setdefault(row["method"], []).append(row)
-        for m in NOILC_LEARNERS:
+        for m in learners:
             if m not in by:
                 continue
             rs = sorted(by[m], key=lambda r: r["seed"])
@@ -1180,14 +1250,17 @@ def noilc_design_figures() -> list[dict[str, Any]]:
     return out
 
 
-def _noilc_design() -> str:
+def _noilc_design(
+    design: tuple[tuple[str, str], ...] = NOILC_DESIGN,
+    learners: tuple[str, ...] = NOILC_LEARNERS,
+) -> str:
     lines = [
         "| setting | row | trial 10 per seed [mm] | trial 30, mean [mm] | "
         "trials 26-30, mean [mm] | repeatable / non-repeatable, trials 26-30 [mm] | "
         "command above 50 Hz, worst seed |",
         "|---|---|---|---:|---:|---|---:|",
     ]
-    for r in noilc_design_figures():
+    for r in noilc_design_figures(design, learners):
         lines.append(
             f"| {r['setting']} | {r['row']} | {', '.join(f'{1e3 * v:.3f}' for v in r['t10'])} | "
             f"{1e3 * r['t30']:.3f} | {1e3 * r['last5']:.3f} | {1e3 * r['repeatable']:.3f} / "
@@ -1967,6 +2040,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "robustness": _robustness,
     "oracle": _oracle,
     "diagnostics": _diagnostics,
+    "newton_diagnostics": _newton_diagnostics,
     "precision": _precision,
     "safe_rl": _safe_rl,
     "force_suite": _force_suite,
@@ -1984,6 +2058,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "observer": _observer,
     "noilc_force": lambda: _observer("noilc_force", NOILC_ROWS),
     "noilc_design": _noilc_design,
+    "observer_damping": lambda: _noilc_design(OBSERVER_DAMPING, ("noilc@observer-pd",)),
     "noilc_dev": _noilc_dev,
     "noilc_test": lambda: _noilc_dev("test"),
     "noilc_model": _noilc_model,

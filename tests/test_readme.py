@@ -3436,3 +3436,58 @@ def test_the_observer_loops_qilc_selection_check_is_as_docs_observer_says() -> N
     assert f"seed 2 at trials 6–8: {', '.join(f'{1e3 * x:.3f}' for x in c2[5:8])} mm" in flat
     assert f"from {1e3 * sc0[0]:.3f} to {1e3 * sc[0]:.3f} and from {1e3 * sc0[2]:.3f} to " \
         f"{1e3 * sc[2]:.3f}" in flat  # fmt: skip
+
+
+def test_newton_diagnostics_claims_match_the_diagnoses() -> None:
+    from benchmarks.readme import newton_diagnoses
+
+    ds = newton_diagnoses()
+    flat = " ".join(OBSERVER.between("newton_diagnostics").split())
+
+    def mm(row: str, key: str) -> str:
+        return f"{1e3 * np.mean([d[key] for d in ds[row]]):.3f}"
+
+    def span(row: str, key: str) -> str:
+        v = [1e3 * d[key] for d in ds[row]]
+        return f"{min(v):.3f}–{max(v):.3f}"
+
+    nr, rs = "nonrepeatable_rms_m", "replica_spread_rms_m"
+    no, nf, qo = "noilc@observer-pd", "noilc@force-pd", "q-ilc@observer-pd"
+    assert f"`{no}` has {mm(no, nr)} mm non-repeatable against a replica spread of" in flat
+    assert f"spread of {mm(no, rs)} mm; `{nf}` has {mm(nf, nr)} against {mm(nf, rs)}." in flat
+    alone, force_alone = mm("observer-pd", rs), mm("force-pd", rs)
+    assert float(alone) < float(mm(no, rs)) and float(mm(nf, rs)) < float(force_alone)
+    assert f"The loop alone spreads {alone} mm, and {mm(no, rs)} under NOILC's" in flat
+    assert f"({force_alone} alone, {mm(nf, rs)} under NOILC)." in flat
+    rev = 100 * np.mean([d["windows"]["reversals"] for d in ds[no]])
+    assert f"{rev:.0f} % of NOILC's repeatable error on the observer loop" in flat
+    assert f"{mm(qo, nr)} mm, against a spread of {mm(qo, rs)}." in flat
+    assert f"differ by {mm(qo, 'trial_to_trial_rms_m')} mm from one" in flat
+    assert f"a spread of {mm('wilc-tf@observer-pd', rs)} mm." in flat
+    assert all(d[rs] > 4e-5 for row in (no, nf) for d in ds[row])  # "over 0.04 on every seed"
+    assert f"{span(no, rs)} on the observer loop, {span(nf, rs)} on the force loop" in flat
+
+
+def test_observer_damping_claims_match_the_check() -> None:
+    from benchmarks.readme import OBSERVER_DAMPING, noilc_design_figures
+
+    rows = {r["run"]: r for r in noilc_design_figures(OBSERVER_DAMPING, ("noilc@observer-pd",))}
+    flat = " ".join(OBSERVER.between("observer_damping").split())
+    d, a, z, both = (run for run, _ in OBSERVER_DAMPING)
+
+    def mm(run: str, key: str) -> str:
+        return f"{1e3 * rows[run][key]:.3f}"
+
+    def passes(run: str) -> bool:  # the rule set before the runs
+        r = rows[run]
+        return r["nonrepeatable"] <= 4.5e-5 and r["t30"] <= 1.13e-4 and r["hf"] <= 0.05
+
+    assert f"It is {mm(z, 'nonrepeatable')} mm with ζ 1.2 and {mm(a, 'nonrepeatable')}" in flat
+    assert f"against {mm(d, 'nonrepeatable')} at the defaults." in flat
+    assert f"falls from {mm(d, 't30')} to {mm(z, 't30')} and {mm(a, 't30')} mm" in flat
+    assert f"at most {max(rows[z]['hf'], rows[a]['hf']):.3f} above 50 Hz" in flat
+    assert passes(z) and passes(a) and not passes(both)
+    assert rows[z]["t30"] < rows[a]["t30"]  # "ζ 1.2 has the lower trial-30 mean"
+    assert f"give {mm(both, 't30')} mm at trial 30, but {mm(both, 'nonrepeatable')} mm" in flat
+    assert f"and {rows[both]['hf']:.3f} above 50 Hz on the worst seed" in flat
+    assert all(rows[r]["nonrepeatable"] > 4e-5 and rows[r]["t30"] > 6e-5 for r in (z, a, both))
