@@ -1138,6 +1138,26 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("observer_phase_valve8"),
                 "figures": _dev_check("observer_phase_valve8", 1_849_440, "9 rows"),
             },
+            {
+                "kind": "check",
+                "name": "the observer loop's damping ζ 1.2 under its NOILC, every dev task",
+                "what": "noilc@observer-pd with --observer-zeta 1.2, every dev task, 3 seeds × 30 "
+                "trials, against noilc_dev_loop_model's observer rows (the rule, set before the "
+                "run: no seed diverges, at least 9 of the 14 repeatable tasks within 1.5x of the "
+                "observer loop's noise-aware oracle, a geometric mean of trial 30 over them of at "
+                "most 0.142 mm)",
+                "chose": "nothing yet: ζ 1.2 qualifies (no seed diverges, 11 of 14 within 1.5x, "
+                "a geometric mean of 0.117 mm; 4 tasks above 0.05 above 50 Hz against 2, which "
+                "the rule did not read), but the default stays 0.8 until every committed table "
+                "of the observer loop is re-run with it (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods noilc@observer-pd "
+                "--observer-zeta 1.2 --trials 30 --seeds 3 --workers 2 --out benchmarks/figures "
+                "--name noilc_dev_observer_zeta12 --no-progress",
+                "command_source": _bench_argv("noilc_dev_observer_zeta12"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev_observer_zeta12"),
+                "figures": _dev_check("noilc_dev_observer_zeta12", 13_297_680, "48 rows"),
+            },
             *(
                 {
                     "kind": "check",

@@ -71,6 +71,7 @@ SOURCES = {
     "robustness": FIGURES / "robustness" / "robustness.json",
     "oracle": FIGURES / "oracle" / "oracle_default_ga.json",
     "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
+    "observer_zeta_dev": FIGURES / "noilc_dev_observer_zeta12" / "results.json",
     "observer_damping": FIGURES / "noilc_observer_comp05_zeta12" / "results.json",
     "newton_diagnostics": FIGURES
     / "diagnostics_newton"
@@ -1900,13 +1901,20 @@ FORCE_HF_KW: dict[str, Any] = {
 }
 
 
+#: the dev-suite runs of ``noilc@observer-pd`` at the observer loop's defaults and with
+#: ζ = 1.2 (``--observer-zeta 1.2``): (committed run, label)
+OBSERVER_ZETA_DEV = (("noilc_dev_loop_model", "ζ 0.8"), ("noilc_dev_observer_zeta12", "ζ 1.2"))
+#: how :data:`OBSERVER_ZETA_DEV`'s table reads them: the observer loop's NOILC row
+OBSERVER_ZETA_KW: dict[str, Any] = {"row": "noilc@observer-pd"}
+
+
 def force_adapt_dev_figures(
-    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, **kw: Any
+    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, row: str = "noilc@force-pd", **kw: Any
 ) -> dict[str, dict[str, Any]]:
-    """Per dev task: ``noilc@force-pd``'s :func:`dev_choice_figures` (``kw`` passed on) for
-    both sides of ``runs`` (:data:`FORCE_ADAPT_DEV`, :data:`FORCE_ADAPT_DZ` or
-    :data:`FORCE_HF`), and the task's ``repeatable`` flag."""
-    row = "noilc@force-pd"
+    """Per dev task: ``row``'s :func:`dev_choice_figures` (``kw`` passed on) for both sides of
+    ``runs`` (:data:`FORCE_ADAPT_DEV`, :data:`FORCE_ADAPT_DZ`, :data:`FORCE_HF` or, with
+    ``row`` ``noilc@observer-pd``, :data:`OBSERVER_ZETA_DEV`), and the task's ``repeatable``
+    flag."""
     return {
         t: {"repeatable": r["repeatable"]} | {label: r[(row, label)] for _, label in runs}
         for t, r in dev_choice_figures(runs, **kw).items()
@@ -1914,16 +1922,18 @@ def force_adapt_dev_figures(
 
 
 def force_adapt_dev_summary(
-    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, **kw: Any
+    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, row: str = "noilc@force-pd", **kw: Any
 ) -> dict[str, dict[str, Any]]:
-    """Per side of ``runs``: :func:`dev_choice_summary` of ``noilc@force-pd`` (``kw`` passed on
-    to :func:`dev_choice_figures`)."""
+    """Per side of ``runs``: :func:`dev_choice_summary` of ``row`` (``kw`` passed on to
+    :func:`dev_choice_figures`)."""
     f = dev_choice_figures(runs, **kw)
-    s = dev_choice_summary(f, [("noilc@force-pd", label) for _, label in runs])
+    s = dev_choice_summary(f, [(row, label) for _, label in runs])
     return {label: v for (_, label), v in s.items()}
 
 
-def _force_adapt_dev(runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, **kw: Any) -> str:
+def _force_adapt_dev(
+    runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, row: str = "noilc@force-pd", **kw: Any
+) -> str:
     (_, a_label), (_, b_label) = runs
     lines = [
         f"| task | {a_label} [mm] | {b_label} [mm] | {a_label} / oracle | {b_label} / oracle | "
@@ -1935,14 +1945,14 @@ def _force_adapt_dev(runs: tuple[tuple[str, str], ...] = FORCE_ADAPT_DEV, **kw: 
     def ratio(x: float | None) -> str:
         return "–" if x is None else f"{x:.2f}"
 
-    for t, r in force_adapt_dev_figures(runs, **kw).items():
+    for t, r in force_adapt_dev_figures(runs, row, **kw).items():
         a, b = r[a_label], r[b_label]
         lines.append(
             f"| {t} | {1e3 * a['t30']:.3f} | {1e3 * b['t30']:.3f} | {ratio(a['oracle_ratio'])} | "
             f"{ratio(b['oracle_ratio'])} | {a['hf']:.3f} / {b['hf']:.3f} | "
             f"{len(a['diverged'])} / {len(b['diverged'])} |"
         )
-    s = force_adapt_dev_summary(runs, **kw)
+    s = force_adapt_dev_summary(runs, row, **kw)
     a, b = s[a_label], s[b_label]
     lines.append(
         f"| **repeatable tasks within 1.5× of the oracle; geometric mean** | "
@@ -2020,6 +2030,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_adapt_dev": _force_adapt_dev,
     "force_adapt_dz": lambda: _force_adapt_dev(FORCE_ADAPT_DZ),
     "force_hf": lambda: _force_adapt_dev(FORCE_HF, **FORCE_HF_KW),
+    "observer_zeta_dev": lambda: _force_adapt_dev(OBSERVER_ZETA_DEV, **OBSERVER_ZETA_KW),
     "ppo_layout": _ppo_layout,
     "rl_valve": _rl_valve,
     "cross_trial_dev": lambda: _cross_trial("cross_trial_dev"),

@@ -3491,3 +3491,43 @@ def test_observer_damping_claims_match_the_check() -> None:
     assert f"give {mm(both, 't30')} mm at trial 30, but {mm(both, 'nonrepeatable')} mm" in flat
     assert f"and {rows[both]['hf']:.3f} above 50 Hz on the worst seed" in flat
     assert all(rows[r]["nonrepeatable"] > 4e-5 and rows[r]["t30"] > 6e-5 for r in (z, a, both))
+
+
+def test_observer_zeta_dev_claims_match_the_dev_runs() -> None:
+    from benchmarks.readme import (
+        OBSERVER_ZETA_DEV,
+        OBSERVER_ZETA_KW,
+        force_adapt_dev_figures,
+        force_adapt_dev_summary,
+    )
+
+    (_, a), (_, b) = OBSERVER_ZETA_DEV
+    f = force_adapt_dev_figures(OBSERVER_ZETA_DEV, **OBSERVER_ZETA_KW)
+    s = force_adapt_dev_summary(OBSERVER_ZETA_DEV, **OBSERVER_ZETA_KW)
+    flat = " ".join(OBSERVER.between("observer_zeta_dev").split())
+    sa, sb = s[a], s[b]
+    # the rule, set before the run
+    assert sb["diverged"] == 0 and sb["within"] >= sa["within"] and sb["geomean"] <= sa["geomean"]
+    assert f"{sb['within']} of the {sb['tasks']} repeatable tasks are within 1.5× of" in flat
+    assert f"against {sa['within']}, and the geometric mean is {1e3 * sb['geomean']:.3f} mm" in flat
+    assert f"against {1e3 * sa['geomean']:.3f}." in flat
+    lower = [t for t, r in f.items() if r[b]["t30"] < r[a]["t30"]]
+    higher = [t for t, r in f.items() if r[b]["t30"] >= r[a]["t30"]]
+    assert f"lower on {len(lower)} of the {len(f)} dev tasks" in flat
+
+    def pair(t: str) -> str:
+        return f"{1e3 * f[t][a]['t30']:.3f} to {1e3 * f[t][b]['t30']:.3f}"
+
+    gains = sorted(lower, key=lambda t: f[t][b]["t30"] - f[t][a]["t30"])[:3]
+    assert gains == ["valve-lag-8ms", "amp-3mm", "freq-0.25hz"]
+    for t in gains:
+        assert f"`{t}` ({pair(t)}" in flat
+    assert sorted(higher) == ["freq-2hz", "shape-multisine"]
+    assert (
+        f"`shape-multisine` ({pair('shape-multisine')}) and `freq-2hz` ({pair('freq-2hz')})" in flat
+    )
+    over = {t: r[b]["hf"] for t, r in f.items() if r[b]["hf"] > 0.05}
+    assert len(over) == sb["above"] and sa["above"] == 2
+    assert f"{sb['above']} tasks go over 0.05 above 50 Hz, against {sa['above']}" in flat
+    for t, v in over.items():
+        assert f"`{t}` ({v:.4f})" in flat if v < 0.0505 else f"`{t}` ({v:.3f})" in flat
