@@ -1140,6 +1140,24 @@ METHODS: list[dict[str, Any]] = [
             },
             {
                 "kind": "check",
+                "name": "every row of the observer loop with ζ 1.2, default task, 100 trials",
+                "what": "observer-pd, q-ilc@observer-pd, noilc@observer-pd and "
+                "wilc-tf@observer-pd with --observer-zeta 1.2, 3 seeds × 100 trials, against "
+                "the committed observer and noilc_force rows",
+                "chose": "nothing (set up to report): every learner lower at trials 30 and 100, "
+                "none diverging, NOILC's non-repeatable part over trials 96-100 0.033 mm, every "
+                "row at most 0.044 above 50 Hz (docs/observer.md)",
+                "command": "pneumatic-servo bench --task default --methods "
+                "observer-pd,q-ilc@observer-pd,noilc@observer-pd,wilc-tf@observer-pd "
+                "--observer-zeta 1.2 --trials 100 --seeds 3 --workers 2 --out benchmarks/figures "
+                "--name observer_zeta12 --no-progress",
+                "command_source": _bench_argv("observer_zeta12"),
+                "tasks": ["default"],
+                "tasks_source": _tasks_of("observer_zeta12"),
+                "figures": _dev_check("observer_zeta12", 10_225_920, "12 rows"),
+            },
+            {
+                "kind": "check",
                 "name": "the observer loop's damping ζ 1.2 under its NOILC, every dev task",
                 "what": "noilc@observer-pd with --observer-zeta 1.2, every dev task, 3 seeds × 30 "
                 "trials, against noilc_dev_loop_model's observer rows (the rule, set before the "

@@ -71,6 +71,7 @@ SOURCES = {
     "robustness": FIGURES / "robustness" / "robustness.json",
     "oracle": FIGURES / "oracle" / "oracle_default_ga.json",
     "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
+    "observer_zeta12": FIGURES / "observer_zeta12" / "results.json",
     "observer_zeta_dev": FIGURES / "noilc_dev_observer_zeta12" / "results.json",
     "observer_damping": FIGURES / "noilc_observer_comp05_zeta12" / "results.json",
     "newton_diagnostics": FIGURES
@@ -998,6 +999,43 @@ def observer_figures(
             "pooled": int(d[0]["trials"]),
         }
     return out
+
+
+#: the observer loop's rows run again on the default task with ζ 1.2 (``observer_zeta12``)
+OBSERVER_ZETA_ROWS = (
+    "observer-pd",
+    "q-ilc@observer-pd",
+    "noilc@observer-pd",
+    "wilc-tf@observer-pd",
+)
+
+
+def observer_zeta_figures() -> dict[tuple[str, str], dict[str, Any]]:
+    """{(row, "ζ 0.8" or "ζ 1.2"): :func:`observer_figures`' figures} of the observer loop's
+    rows (:data:`OBSERVER_ZETA_ROWS`): at the defaults from the committed ``observer`` run
+    (``noilc_force`` for NOILC), with ζ 1.2 from ``observer_zeta12``."""
+    out = {}
+    for m in OBSERVER_ZETA_ROWS:
+        before = "noilc_force" if m.startswith("noilc@") else "observer"
+        out[(m, "ζ 0.8")] = observer_figures(before, (m,))[m]
+        out[(m, "ζ 1.2")] = observer_figures("observer_zeta12", (m,))[m]
+    return out
+
+
+def _observer_zeta() -> str:
+    lines = [
+        "| row | ζ | trial 10 per seed [mm] | trial 30, mean [mm] | trial 100, mean [mm] | "
+        "repeatable / non-repeatable, last 5 trials [mm] | command above 50 Hz, worst seed | "
+        "diverged |",
+        "|---|---|---|---:|---:|---|---:|---|",
+    ]
+    for (m, z), r in observer_zeta_figures().items():
+        lines.append(
+            f"| {m} | {z.split()[1]} | {', '.join(f'{1e3 * v:.3f}' for v in r['t10'])} | "
+            f"{1e3 * r['t30']:.3f} | {1e3 * r['t100']:.3f} | {1e3 * r['repeatable']:.3f} / "
+            f"{1e3 * r['nonrepeatable']:.3f} | {r['hf']:.3f} | {'yes' if r['diverged'] else 'no'} |"
+        )
+    return "\n".join(lines)
 
 
 def _observer(name: str = "observer", rows: tuple[str, ...] = OBSERVER_ROWS) -> str:
@@ -2030,6 +2068,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_adapt_dev": _force_adapt_dev,
     "force_adapt_dz": lambda: _force_adapt_dev(FORCE_ADAPT_DZ),
     "force_hf": lambda: _force_adapt_dev(FORCE_HF, **FORCE_HF_KW),
+    "observer_zeta12": _observer_zeta,
     "observer_zeta_dev": lambda: _force_adapt_dev(OBSERVER_ZETA_DEV, **OBSERVER_ZETA_KW),
     "ppo_layout": _ppo_layout,
     "rl_valve": _rl_valve,

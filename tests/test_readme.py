@@ -3531,3 +3531,72 @@ def test_observer_zeta_dev_claims_match_the_dev_runs() -> None:
     assert f"{sb['above']} tasks go over 0.05 above 50 Hz, against {sa['above']}" in flat
     for t, v in over.items():
         assert f"`{t}` ({v:.4f})" in flat if v < 0.0505 else f"`{t}` ({v:.3f})" in flat
+
+
+def test_observer_zeta12_claims_match_the_run() -> None:
+    from benchmarks.readme import OBSERVER_ZETA_ROWS, observer_figures, observer_zeta_figures
+
+    f = observer_zeta_figures()
+    flat = " ".join(OBSERVER.between("observer_zeta12").split())
+    alone, q, no, w = OBSERVER_ZETA_ROWS
+    a, b = "ζ 0.8", "ζ 1.2"
+
+    def mm(row: str, z: str, key: str) -> str:
+        return f"{1e3 * f[(row, z)][key]:.3f}"
+
+    assert not any(r["diverged"] for r in f.values())
+    for row in (q, no, w):
+        assert f[(row, b)]["t30"] < f[(row, a)]["t30"] and f[(row, b)]["t100"] < f[(row, a)]["t100"]
+    assert f"`{q}` goes from {mm(q, a, 't30')} to {mm(q, b, 't30')} mm, `{no}` from" in flat
+    assert f"`{no}` from {mm(no, a, 't30')} to {mm(no, b, 't30')} and `{w}` from" in flat
+    assert f"`{w}` from {mm(w, a, 't30')} to {mm(w, b, 't30')}." in flat
+    t100 = (
+        f"go from {mm(q, a, 't100')} to {mm(q, b, 't100')}, from {mm(no, a, 't100')} to "
+        f"{mm(no, b, 't100')} and from {mm(w, a, 't100')} to {mm(w, b, 't100')}."
+    )
+    assert t100 in flat
+    assert (
+        f"trials is {mm(no, b, 'nonrepeatable')} mm**, against {mm(no, a, 'nonrepeatable')}" in flat
+    )
+    assert f"Its repeatable part, {mm(no, b, 'repeatable')} mm, is what" in flat
+    assert f"{mm(alone, b, 't30')} against {mm(alone, a, 't30')} mm at trial 30" in flat
+    assert (
+        f"with {mm(alone, b, 'nonrepeatable')} non-repeatable against "
+        f"{mm(alone, a, 'nonrepeatable')}." in flat
+    )
+    hf = {z: max(f[(m, z)]["hf"] for m in OBSERVER_ZETA_ROWS) for z in (a, b)}
+    assert hf[b] <= 0.05 and f[(w, b)]["hf"] == hf[b]
+    assert f"at most {hf[b]:.3f} above 50 Hz (`{w}`), against {hf[a]:.3f} at ζ 0.8." in flat
+    force = observer_figures("noilc_force", ("noilc@force-pd",))["noilc@force-pd"]
+    assert force["t30"] < f[(no, b)]["t30"] and force["t100"] < f[(no, b)]["t100"]
+    assert f"is at {1e3 * force['t30']:.3f} mm at trial 30 and {1e3 * force['t100']:.3f}" in flat
+    t10 = f[(no, b)]["t10"]
+    assert sum(v > 1e-4 for v in t10) == 1
+    assert "(" + ", ".join(f"{1e3 * v:.3f}" for v in t10) + ")" in flat
+
+
+def test_the_readme_states_the_observer_loops_damping_check() -> None:
+    from benchmarks.readme import (
+        OBSERVER_ZETA_DEV,
+        OBSERVER_ZETA_KW,
+        force_adapt_dev_summary,
+        observer_zeta_figures,
+    )
+
+    f = observer_zeta_figures()
+    no = "noilc@observer-pd"
+    assert README.claim(
+        f"NOILC's from {1e3 * f[(no, 'ζ 0.8')]['t30']:.3f} to {1e3 * f[(no, 'ζ 1.2')]['t30']:.3f}"
+        " mm at trial 30"
+    )
+    s = force_adapt_dev_summary(OBSERVER_ZETA_DEV, **OBSERVER_ZETA_KW)
+    (_, a), (_, b) = OBSERVER_ZETA_DEV
+    assert README.claim(
+        f"({s[b]['within']} against {s[a]['within']} of {s[b]['tasks']} tasks within 1.5× of"
+    )
+    assert (
+        OBSERVER.text.count(
+            "## What the learners leave on the default task: the loop's spread under a learned profile"
+        )
+        == 1
+    )
