@@ -3594,9 +3594,5 @@ def test_the_readme_states_the_observer_loops_damping_check() -> None:
     assert README.claim(
         f"({s[b]['within']} against {s[a]['within']} of {s[b]['tasks']} tasks within 1.5× of"
     )
-    assert (
-        OBSERVER.text.count(
-            "## What the learners leave on the default task: the loop's spread under a learned profile"
-        )
-        == 1
-    )
+    title = "## What the learners leave on the default task: the loop's spread under a learned"
+    assert OBSERVER.text.count(f"{title} profile") == 1
