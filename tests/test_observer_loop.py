@@ -83,7 +83,13 @@ def test_bad_filter_arguments_name_the_argument(kwargs: dict, name: str) -> None
 
 
 @pytest.mark.parametrize(
-    ("field", "value"), [("observer_q_d", 0.0), ("observer_compensation", 1.5)]
+    ("field", "value"),
+    [
+        ("observer_q_d", 0.0),
+        ("observer_compensation", 1.5),
+        ("observer_reversal_zeta", -0.1),
+        ("observer_reversal_speed", 0.0),
+    ],
 )
 def test_bad_observer_settings_name_the_field(field: str, value: float) -> None:
     with pytest.raises((ValueError, SettingError), match=field):
@@ -388,3 +394,30 @@ def test_the_observer_loop_takes_the_phase_rule_as_an_option() -> None:
     assert want_d[0] < want_p[0] < cfg.observer_wn
     with pytest.raises(ValueError, match="observer_adapt_rule"):
         ObserverLoopConfig(observer_adapt_rule="margin")
+
+
+def test_the_reversal_damping_adds_damping_only_where_the_reference_is_slow() -> None:
+    """``observer_reversal_zeta`` Δζ: the outer law's damping gain is 2 m̂ ω_n (ζ + Δζ
+    exp(−(ẏ_d / v_r)²)), so it is ζ's at full speed and ζ + Δζ at a reversal; Δζ = 0 is the
+    constant-ζ law to the bit; the same state and error give a larger force at a reversal
+    sample than at a fast one only through that gain."""
+    from agents.controllers.observer_loop import ObserverPD, observer_design
+
+    design = observer_design(SHORT, MODEL, 10.0)
+    kw = dict(wn=60.0, zeta=1.2, compensation=0.0, friction_eps=5e-3)
+    plain = ObserverPD(SHORT, MODEL, design, **kw)
+    bumped = ObserverPD(SHORT, MODEL, design, **kw, reversal_zeta=0.8, reversal_speed=0.02)
+    vd = np.gradient(SHORT.reference_array, SHORT.dt)
+    k_fast, k_rev = int(np.argmax(np.abs(vd))), int(np.argmin(np.abs(vd[100:-100]))) + 100
+    base = 2.0 * 1.2 * 60.0 * MODEL.mass
+    assert np.all(plain.kd == base)  # Δζ = 0: the constant gain, bit for bit
+    assert bumped.kd[k_fast] == pytest.approx(base, rel=1e-6)
+    assert bumped.kd[k_rev] == pytest.approx(2.0 * 2.0 * 60.0 * MODEL.mass, rel=1e-3)
+    assert np.all(bumped.kd >= plain.kd)
+    with pytest.raises(ValueError, match="reversal_zeta"):
+        ObserverPD(SHORT, MODEL, design, **kw, reversal_zeta=np.nan)
+    with pytest.raises(ValueError, match="reversal_speed"):
+        ObserverPD(SHORT, MODEL, design, **kw, reversal_speed=-1.0)
+    cfg = ObserverLoopConfig(observer_reversal_zeta=0.8)
+    assert cfg.loop_kwargs()["reversal_zeta"] == 0.8
+    assert ObserverLoopConfig().loop_kwargs()["reversal_zeta"] == 0.0

@@ -201,7 +201,11 @@ def test_the_named_frozen_ilc_residual_is_the_committed_runs_configuration() -> 
 
     mine = data(row.config().to_dict())
     # settings added after the run, at the values that run the loop it measured
-    added = {"observer_adapt_rule": "delay"}
+    added = {
+        "observer_adapt_rule": "delay",
+        "observer_reversal_zeta": 0.0,
+        "observer_reversal_speed": 0.02,
+    }
     assert not set(added) & set(measured)
     assert mine == data(measured) | added
     plain = data(methods.get("ppo-residual@observer-pd").config().to_dict())

@@ -255,6 +255,11 @@ class ObserverLoopConfig(ForceInnerConfig):
             [0, 1].
         observer_friction_model: the filter's model includes the identified Coulomb friction
             at its velocity estimate (d̂ then carries only what that model misses).
+        observer_reversal_zeta: damping Δζ [-] added where the reference is slow, ≥ 0 (0:
+            none): ζ + Δζ exp(−(ẏ_d / v_r)²) at every sample, to damp the seals' Stribeck
+            region around each reversal. An option checked on the default task and the dev
+            suite (docs/observer.md).
+        observer_reversal_speed: the reference speed v_r [m/s] of that bump, > 0.
         observer_adapt: scale both bandwidths to the identified valve lag
             (:func:`~agents.controllers.observer_loop.adapted_bandwidths`).
         observer_adapt_rule: how ``observer_adapt`` scales, ``"delay"`` (the default, the
@@ -294,6 +299,16 @@ class ObserverLoopConfig(ForceInnerConfig):
     observer_friction_model: bool = setting(
         False, "the filter's model includes the identified Coulomb friction"
     )
+    observer_reversal_zeta: float = setting(
+        0.0, "damping Δζ added where the reference is slow (the reversals)", low=0.0, high=5.0
+    )
+    observer_reversal_speed: float = setting(
+        0.02,
+        "the reference speed v_r of the reversal damping's bump",
+        unit="m/s",
+        low=0.0,
+        low_open=True,
+    )
     observer_adapt: bool = setting(True, "scale both bandwidths to the identified valve lag")
     observer_adapt_rule: str = setting(
         "delay",
@@ -315,4 +330,6 @@ class ObserverLoopConfig(ForceInnerConfig):
             "zeta": self.observer_zeta,
             "q_d": self.observer_q_d,
             "compensation": self.observer_compensation,
+            "reversal_zeta": self.observer_reversal_zeta,
+            "reversal_speed": self.observer_reversal_speed,
         }

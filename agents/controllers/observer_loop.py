@@ -143,6 +143,11 @@ class ObserverPD:
             loop's).
         friction_model: the filter's model includes the identified Coulomb friction
             F̂_c tanh(v̂ / ε) as a known input, so d̂ carries only what it misses.
+        reversal_zeta: damping Δζ [-] added where the reference is slow, ≥ 0: the damping at
+            sample k is ζ + Δζ exp(−(ẏ_d[k] / v_r)²), so the loop damps the seals' Stribeck
+            region around each reversal (its negative damping) without raising the gain, and
+            the noise it feeds to the valve, elsewhere. It depends on the reference only.
+        reversal_speed: the reference speed v_r [m/s] of that bump, > 0.
         keep: keep every step's estimate in :attr:`trace` (for a diagnostic).
 
     Attributes:
@@ -162,8 +167,14 @@ class ObserverPD:
         compensation: float,
         friction_eps: float,
         friction_model: bool = False,
+        reversal_zeta: float = 0.0,
+        reversal_speed: float = 0.02,
         keep: bool = False,
     ) -> None:
+        if reversal_zeta < 0 or not np.isfinite(reversal_zeta):
+            raise ValueError(f"reversal_zeta must be ≥ 0, got {reversal_zeta!r}")
+        if not reversal_speed > 0 or not np.isfinite(reversal_speed):
+            raise ValueError(f"reversal_speed must be > 0 m/s, got {reversal_speed!r}")
         rig = as_rig(task)
         sheet = rig.datasheet
         self._areas = (sheet.area_a, sheet.area_b)
@@ -173,7 +184,10 @@ class ObserverPD:
         self._vd = np.gradient(yd, task.dt)
         self._d_ff = model.coulomb * np.tanh(self._vd / friction_eps) + model.offset
         self.kp = model.mass * wn**2  # [N/m]
-        self.kd = 2.0 * zeta * wn * model.mass  # [N s/m]
+        #: the damping gain at every sample k = 0…N [N s/m], ζ + Δζ exp(−(ẏ_d / v_r)²)
+        bump = reversal_zeta * np.exp(-((self._vd / reversal_speed) ** 2))
+        # (the same product as a constant ζ's, 2 ζ ω_n m̂, so Δζ = 0 changes no bit)
+        self.kd = 2.0 * (zeta + bump) * wn * model.mass
         self.compensation = float(compensation)
         #: the Coulomb friction the filter's model applies at v̂ [N] (0: d̂ carries it all)
         self._coulomb = model.coulomb if friction_model else 0.0
@@ -212,7 +226,7 @@ class ObserverPD:
         if self.keep:
             self.trace.append(z.copy())
         y_d = np.asarray(e, dtype=float) + y
-        out = self.kp * (y_d - z[:, 0]) + self.kd * (self._vd[k] - z[:, 1])
+        out = self.kp * (y_d - z[:, 0]) + self.kd[k] * (self._vd[k] - z[:, 1])
         friction = z[:, 2] + self._coulomb * np.tanh(z[:, 1] / self._eps)  # the estimate's
         out = out + self.compensation * (friction - self._d_ff[k])
         return np.clip(out, -self.f_max, self.f_max)
@@ -231,6 +245,8 @@ def observer_loop(
     q_d: float,
     compensation: float,
     friction_model: bool = False,
+    reversal_zeta: float = 0.0,
+    reversal_speed: float = 0.02,
     predict: bool = False,
     adapt: bool = False,
     adapt_rule: str = "delay",
@@ -250,6 +266,8 @@ def observer_loop(
         q_d: the disturbance's random-walk intensity [N/√s].
         compensation: the share α of the estimated friction residual compensated [-].
         friction_model: the filter's model includes the identified Coulomb friction.
+        reversal_zeta: damping Δζ [-] added where the reference is slow (:class:`ObserverPD`).
+        reversal_speed: the reference speed v_r [m/s] of that bump (:class:`ObserverPD`).
         predict: the inner loop's force filter predicts from the previous command.
         adapt: scale ω_n and ω_f to the identified valve lag (:func:`adapted_bandwidths`).
         adapt_rule: :func:`adapted_bandwidths`'s ``rule`` (:data:`ADAPT_RULES`).
@@ -273,6 +291,8 @@ def observer_loop(
             compensation=compensation,
             friction_eps=friction_eps,
             friction_model=friction_model,
+            reversal_zeta=reversal_zeta,
+            reversal_speed=reversal_speed,
         )
 
     inner = actuator_factory(
