@@ -1138,6 +1138,41 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("observer_phase_valve8"),
                 "figures": _dev_check("observer_phase_valve8", 1_849_440, "9 rows"),
             },
+            *(
+                {
+                    "kind": "check",
+                    "name": f"{label} under the observer loop's NOILC, default task, fresh seeds",
+                    "what": "noilc@observer-pd with --observer-zeta 1.2"
+                    f"{flags}, seeds 3-5 × 30 trials: the damping bump at the reversals "
+                    "against ζ 1.2 alone on the same seeds (the rule, set before the runs: the "
+                    "bump goes to a dev-suite check if its non-repeatable part over trials "
+                    "26-30 and its trial-30 mean are at most ζ 1.2's and every seed at most "
+                    "0.05 above 50 Hz)",
+                    "chose": chose,
+                    "command": "pneumatic-servo bench --task default --methods "
+                    "noilc@observer-pd --trials 30 --seed-start 3 --seeds 3 --workers 1 --out "
+                    f"benchmarks/figures --no-progress --observer-zeta 1.2{flags} --name {run}",
+                    "command_source": _bench_argv(run),
+                    "tasks": ["default"],
+                    "tasks_source": _tasks_of(run),
+                    "figures": _dev_check(run, 1_140_480, "3 rows"),
+                }
+                for run, label, flags, chose in (
+                    (
+                        "noilc_observer_zeta12_fresh",
+                        "ζ 1.2 alone",
+                        "",
+                        "nothing (the bump's reference): non-repeatable 0.039 mm, trial 30 0.086",
+                    ),
+                    (
+                        "noilc_observer_reversal_fresh",
+                        "the damping bump at the reversals (Δζ 0.8)",
+                        " --observer-reversal-zeta 0.8",
+                        "the dev-suite check of the bump: non-repeatable 0.036 mm, trial 30 "
+                        "0.085, at most 0.043 above 50 Hz",
+                    ),
+                )
+            ),
             {
                 "kind": "check",
                 "name": "every row of the observer loop with ζ 1.2, default task, 100 trials",

@@ -71,6 +71,8 @@ SOURCES = {
     "robustness": FIGURES / "robustness" / "robustness.json",
     "oracle": FIGURES / "oracle" / "oracle_default_ga.json",
     "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
+    "observer_reversal": FIGURES / "noilc_observer_reversal_fresh" / "results.json",
+    "observer_reversal_dev": FIGURES / "noilc_dev_observer_reversal" / "results.json",
     "observer_zeta12": FIGURES / "observer_zeta12" / "results.json",
     "observer_zeta_dev": FIGURES / "noilc_dev_observer_zeta12" / "results.json",
     "observer_damping": FIGURES / "noilc_observer_comp05_zeta12" / "results.json",
@@ -1259,6 +1261,19 @@ OBSERVER_DAMPING = (
 )
 
 
+#: the damping bump at the reversals under the observer loop's NOILC, default task, fresh seeds
+#: 3-5 (run, setting): a dev check against ζ 1.2 alone on the same seeds
+OBSERVER_REVERSAL = (
+    ("noilc_observer_zeta12_fresh", "ζ 1.2"),
+    ("noilc_observer_reversal_fresh", "ζ 1.2 and Δζ 0.8 at the reversals"),
+)
+#: the same on every dev task (seeds 0-2), against ζ 1.2 alone: (committed run, label)
+OBSERVER_REVERSAL_DEV = (
+    ("noilc_dev_observer_zeta12", "ζ 1.2"),
+    ("noilc_dev_observer_reversal", "ζ 1.2, Δζ 0.8"),
+)
+
+
 def noilc_design_figures(
     design: tuple[tuple[str, str], ...] = NOILC_DESIGN,
     learners: tuple[str, ...] = NOILC_LEARNERS,
@@ -2069,6 +2084,8 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_adapt_dz": lambda: _force_adapt_dev(FORCE_ADAPT_DZ),
     "force_hf": lambda: _force_adapt_dev(FORCE_HF, **FORCE_HF_KW),
     "observer_zeta12": _observer_zeta,
+    "observer_reversal": lambda: _noilc_design(OBSERVER_REVERSAL, ("noilc@observer-pd",)),
+    "observer_reversal_dev": lambda: _force_adapt_dev(OBSERVER_REVERSAL_DEV, **OBSERVER_ZETA_KW),
     "observer_zeta_dev": lambda: _force_adapt_dev(OBSERVER_ZETA_DEV, **OBSERVER_ZETA_KW),
     "ppo_layout": _ppo_layout,
     "rl_valve": _rl_valve,

@@ -3596,3 +3596,36 @@ def test_the_readme_states_the_observer_loops_damping_check() -> None:
     )
     title = "## What the learners leave on the default task: the loop's spread under a learned"
     assert OBSERVER.text.count(f"{title} profile") == 1
+
+
+def test_observer_reversal_claims_match_the_fresh_seed_check() -> None:
+    from benchmarks.readme import OBSERVER_REVERSAL, noilc_design_figures
+
+    rows = {r["run"]: r for r in noilc_design_figures(OBSERVER_REVERSAL, ("noilc@observer-pd",))}
+    (z, _), (b, _) = OBSERVER_REVERSAL
+    flat = " ".join(OBSERVER.between("observer_reversal").split())
+    for run in (z, b):
+        argv = json.loads((ROOT / f"benchmarks/figures/{run}/results.json").read_text())["meta"][
+            "argv"
+        ]
+        assert argv[argv.index("--seed-start") + 1] == "3"  # fresh seeds, none of the probes'
+
+    def mm(run: str, key: str) -> str:
+        return f"{1e3 * rows[run][key]:.3f}"
+
+    r, q = rows[b], rows[z]
+    assert r["nonrepeatable"] <= q["nonrepeatable"] and r["t30"] <= q["t30"] and r["hf"] <= 0.05
+    assert (
+        f"it has {mm(b, 'nonrepeatable')} mm non-repeatable against {mm(z, 'nonrepeatable')}"
+        in flat
+    )
+    assert f"and {mm(b, 't30')} mm at trial 30 against {mm(z, 't30')}, with at most" in flat
+    assert f"at most {r['hf']:.3f} above 50 Hz." in flat
+    assert (
+        q["nonrepeatable"] < 4e-5 and f"non-repeatable: {mm(z, 'nonrepeatable')}, against" in flat
+    )
+    from benchmarks.readme import OBSERVER_DAMPING
+
+    zeta = {x["run"]: x for x in noilc_design_figures(OBSERVER_DAMPING, ("noilc@observer-pd",))}
+    old = zeta["noilc_observer_zeta12"]["nonrepeatable"]
+    assert f"against {1e3 * old:.3f} on seeds 0-2 above." in flat
