@@ -1138,6 +1138,27 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("observer_phase_valve8"),
                 "figures": _dev_check("observer_phase_valve8", 1_849_440, "9 rows"),
             },
+            {
+                "kind": "check",
+                "name": "the damping bump at the reversals under the observer loop's NOILC, "
+                "every dev task",
+                "what": "noilc@observer-pd with --observer-zeta 1.2 --observer-reversal-zeta 0.8, "
+                "every dev task, 3 seeds × 30 trials, against noilc_dev_observer_zeta12 (the "
+                "rule, set before the run: no seed diverges, at least 11 of 14 repeatable tasks "
+                "within 1.5x of the oracle, a geometric mean of at most 0.117 mm and at most 4 "
+                "tasks above 0.05 above 50 Hz)",
+                "chose": "nothing: it does not qualify, 9 tasks above 0.05 against 4 (amp-3mm "
+                "0.127), though a geometric mean of 0.103 mm against 0.117 and 11 of 14 within "
+                "1.5x on both sides (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods noilc@observer-pd "
+                "--observer-zeta 1.2 --observer-reversal-zeta 0.8 --trials 30 --seeds 3 "
+                "--workers 2 --out benchmarks/figures --name noilc_dev_observer_reversal "
+                "--no-progress",
+                "command_source": _bench_argv("noilc_dev_observer_reversal"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev_observer_reversal"),
+                "figures": _dev_check("noilc_dev_observer_reversal", 13_297_680, "48 rows"),
+            },
             *(
                 {
                     "kind": "check",

@@ -3629,3 +3629,69 @@ def test_observer_reversal_claims_match_the_fresh_seed_check() -> None:
     zeta = {x["run"]: x for x in noilc_design_figures(OBSERVER_DAMPING, ("noilc@observer-pd",))}
     old = zeta["noilc_observer_zeta12"]["nonrepeatable"]
     assert f"against {1e3 * old:.3f} on seeds 0-2 above." in flat
+
+
+def test_observer_reversal_dev_claims_match_the_dev_runs() -> None:
+    from benchmarks.readme import (
+        OBSERVER_REVERSAL_DEV,
+        OBSERVER_ZETA_KW,
+        force_adapt_dev_figures,
+        force_adapt_dev_summary,
+    )
+
+    (_, a), (_, b) = OBSERVER_REVERSAL_DEV
+    f = force_adapt_dev_figures(OBSERVER_REVERSAL_DEV, **OBSERVER_ZETA_KW)
+    s = force_adapt_dev_summary(OBSERVER_REVERSAL_DEV, **OBSERVER_ZETA_KW)
+    flat = " ".join(OBSERVER.between("observer_reversal_dev").split())
+    sa, sb = s[a], s[b]
+    assert sb["above"] > sa["above"]  # the rule, set before the run: it does not qualify
+    assert f"{sb['above']} tasks go over 0.05 above 50 Hz, against {sa['above']}" in flat
+    worst = sorted(f, key=lambda t: -f[t][b]["hf"])
+    assert worst[:2] == ["amp-3mm", "freq-2hz"]
+    assert f"`amp-3mm` at {f['amp-3mm'][b]['hf']:.3f} and `freq-2hz` at" in flat
+    hz2 = f["freq-2hz"]
+    assert f"at {hz2[b]['hf']:.3f} ({hz2[a]['hf']:.3f} without the bump)" in flat
+    sc, pl = f["shape-s-curve"], f["payload-6kg"]
+    assert worst[2:4] == ["shape-s-curve", "payload-6kg"] or worst[2:4] == [
+        "payload-6kg",
+        "shape-s-curve",
+    ]
+    assert (
+        f"go from {sc[a]['hf']:.3f} and {pl[a]['hf']:.3f} to {sc[b]['hf']:.3f}" in flat
+        and f"{sc[b]['hf']:.3f}" == f"{pl[b]['hf']:.3f}"
+    )
+    assert f"falls from {1e3 * sa['geomean']:.3f} to {1e3 * sb['geomean']:.3f} mm" in flat
+    assert sa["within"] == sb["within"] and f"with {sb['within']} of {sb['tasks']}" in flat
+    assert sb["diverged"] == 0
+    gains = sorted(f, key=lambda t: f[t][b]["t30"] - f[t][a]["t30"])[:3]
+    assert gains == ["amp-3mm", "valve-lag-8ms", "shape-s-curve"]
+    for t in gains:
+        pair = f"{1e3 * f[t][a]['t30']:.3f} to {1e3 * f[t][b]['t30']:.3f}"
+        assert f"`{t}` ({pair}" in flat
+    res = json.loads(
+        (ROOT / "benchmarks/figures/noilc_dev_observer_reversal/results.json").read_text()
+    )
+    d = sorted((r for r in res["runs"] if r["task"] == "default"), key=lambda r: r["seed"])
+    t30 = np.mean([r["rms_per_trial_m"][29] for r in d])
+    nr = np.mean([r["diagnostics"]["nonrepeatable_rms_m"] for r in d])
+    assert nr < 4e-5
+    assert (
+        f"it ends at {1e3 * t30:.3f} mm at trial 30 with a non-repeatable part of {1e3 * nr:.3f}"
+        in flat
+    )
+    t10 = [r["rms_per_trial_m"][9] for r in d]
+    assert sum(v > 1e-4 for v in t10) == 2
+    assert (
+        "(" + ", ".join(f"{1e3 * v:.4f}" for v in t10[:2]) + f" and {1e3 * t10[2]:.4f} mm)" in flat
+    )
+    from pneumatic_gym import tasks as suite
+
+    for t, peak, share in (("amp-3mm", "9.4 mm/s", None), ("shape-s-curve", None, "61 %")):
+        cfg = suite.get(t).config
+        vd = np.gradient(cfg.reference_array, cfg.dt)
+        if peak:
+            assert f"never faster than {1e3 * np.abs(vd).max():.1f} mm/s" in flat
+        if share:
+            assert (
+                f"for {100 * np.mean(np.abs(vd) < 0.02):.0f} % of the trial under 20 mm/s" in flat
+            )
