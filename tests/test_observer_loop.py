@@ -421,3 +421,36 @@ def test_the_reversal_damping_adds_damping_only_where_the_reference_is_slow() ->
     cfg = ObserverLoopConfig(observer_reversal_zeta=0.8)
     assert cfg.loop_kwargs()["reversal_zeta"] == 0.8
     assert ObserverLoopConfig().loop_kwargs()["reversal_zeta"] == 0.0
+
+
+def test_the_reversal_damping_window_keeps_a_slow_reference_at_its_base_damping() -> None:
+    """``observer_reversal_window`` T_w gates the bump to the reference's reversals: on a 3 mm
+    sine (never faster than 10 mm/s, so the speed bump alone is on all trial) the gated gain
+    is back at ζ's half a second from its reversal and at ζ + Δζ at one; on the default task
+    the gate leaves the bump at a reversal as it was; a negative window is refused."""
+    from agents.controllers.observer_loop import ObserverPD, observer_design
+    from agents.core.diagnosis import reversal_times
+
+    slow = suite.get("amp-3mm").config
+    design = observer_design(slow, MODEL, 10.0)
+    kw = dict(wn=60.0, zeta=1.2, compensation=0.0, friction_eps=5e-3, reversal_zeta=0.8)
+    speed = ObserverPD(slow, MODEL, design, **kw)
+    gated = ObserverPD(slow, MODEL, design, **kw, reversal_window=0.08)
+    base = 2.0 * 1.2 * 60.0 * MODEL.mass
+    t_r = reversal_times(slow.reference_array, slow.dt)
+    assert t_r.size >= 1
+    k_rev = round(float(t_r[0]) / slow.dt)
+    k_mid = k_rev - round(0.5 / slow.dt)  # half a second from the reversal
+    assert speed.kd[k_mid] > base * 1.2  # the speed bump alone: on between the reversals
+    assert gated.kd[k_mid] == pytest.approx(base, rel=1e-6)
+    assert gated.kd[k_rev] == pytest.approx(speed.kd[k_rev], rel=1e-3)
+    assert np.all(gated.kd <= speed.kd + 1e-9)
+    design0 = observer_design(SHORT, MODEL, 10.0)
+    plain = ObserverPD(SHORT, MODEL, design0, **kw)
+    win = ObserverPD(SHORT, MODEL, design0, **kw, reversal_window=0.08)
+    k0 = round(float(reversal_times(SHORT.reference_array, SHORT.dt)[0]) / SHORT.dt)
+    assert win.kd[k0] == pytest.approx(plain.kd[k0], rel=1e-3)
+    with pytest.raises(ValueError, match="reversal_window"):
+        ObserverPD(SHORT, MODEL, design0, **kw, reversal_window=-0.01)
+    with pytest.raises((ValueError, SettingError), match="observer_reversal_window"):
+        ObserverLoopConfig(observer_reversal_window=-1.0)

@@ -205,6 +205,7 @@ def test_the_named_frozen_ilc_residual_is_the_committed_runs_configuration() -> 
         "observer_adapt_rule": "delay",
         "observer_reversal_zeta": 0.0,
         "observer_reversal_speed": 0.02,
+        "observer_reversal_window": 0.0,
     }
     assert not set(added) & set(measured)
     assert mine == data(measured) | added

@@ -260,6 +260,8 @@ class ObserverLoopConfig(ForceInnerConfig):
             region around each reversal. An option checked on the default task and the dev
             suite (docs/observer.md).
         observer_reversal_speed: the reference speed v_r [m/s] of that bump, > 0.
+        observer_reversal_window: if > 0, the bump is gated to a window of this width T_w [s]
+            around each reversal of the reference, max_r exp(−((t − t_r) / T_w)²); 0: no gate.
         observer_adapt: scale both bandwidths to the identified valve lag
             (:func:`~agents.controllers.observer_loop.adapted_bandwidths`).
         observer_adapt_rule: how ``observer_adapt`` scales, ``"delay"`` (the default, the
@@ -309,6 +311,9 @@ class ObserverLoopConfig(ForceInnerConfig):
         low=0.0,
         low_open=True,
     )
+    observer_reversal_window: float = setting(
+        0.0, "the reversal damping's window around each reversal (0: none)", unit="s", low=0.0
+    )
     observer_adapt: bool = setting(True, "scale both bandwidths to the identified valve lag")
     observer_adapt_rule: str = setting(
         "delay",
@@ -332,4 +337,5 @@ class ObserverLoopConfig(ForceInnerConfig):
             "compensation": self.observer_compensation,
             "reversal_zeta": self.observer_reversal_zeta,
             "reversal_speed": self.observer_reversal_speed,
+            "reversal_window": self.observer_reversal_window,
         }

@@ -26,6 +26,7 @@ from scipy.optimize import brentq
 from agents.controllers.estimator import KalmanDesign, KalmanFilter, kalman_design
 from agents.controllers.force_loop import ForceActuator, actuator_factory
 from agents.controllers.identify import IdentifiedPlant
+from agents.core.diagnosis import reversal_times
 from agents.core.rig import Rig, as_rig
 from pneumatic_gym.config import TrialConfig
 
@@ -148,6 +149,10 @@ class ObserverPD:
             region around each reversal (its negative damping) without raising the gain, and
             the noise it feeds to the valve, elsewhere. It depends on the reference only.
         reversal_speed: the reference speed v_r [m/s] of that bump, > 0.
+        reversal_window: if > 0, the bump is also gated to a window around each reversal of
+            the reference (:func:`~agents.core.diagnosis.reversal_times`), by the factor
+            max_r exp(−((t − t_r) / T_w)²) with T_w this [s]: a reference that is slow all along
+            (a small amplitude, a hold) gets the bump at its reversals only; 0: no gate.
         keep: keep every step's estimate in :attr:`trace` (for a diagnostic).
 
     Attributes:
@@ -169,12 +174,15 @@ class ObserverPD:
         friction_model: bool = False,
         reversal_zeta: float = 0.0,
         reversal_speed: float = 0.02,
+        reversal_window: float = 0.0,
         keep: bool = False,
     ) -> None:
         if reversal_zeta < 0 or not np.isfinite(reversal_zeta):
             raise ValueError(f"reversal_zeta must be ≥ 0, got {reversal_zeta!r}")
         if not reversal_speed > 0 or not np.isfinite(reversal_speed):
             raise ValueError(f"reversal_speed must be > 0 m/s, got {reversal_speed!r}")
+        if not reversal_window >= 0 or not np.isfinite(reversal_window):
+            raise ValueError(f"reversal_window must be ≥ 0 s, got {reversal_window!r}")
         rig = as_rig(task)
         sheet = rig.datasheet
         self._areas = (sheet.area_a, sheet.area_b)
@@ -186,6 +194,12 @@ class ObserverPD:
         self.kp = model.mass * wn**2  # [N/m]
         #: the damping gain at every sample k = 0…N [N s/m], ζ + Δζ exp(−(ẏ_d / v_r)²)
         bump = reversal_zeta * np.exp(-((self._vd / reversal_speed) ** 2))
+        if reversal_window > 0:
+            t = np.arange(yd.size) * task.dt
+            gate = np.zeros(yd.size)
+            for t_r in reversal_times(yd, task.dt):
+                gate = np.maximum(gate, np.exp(-(((t - t_r) / reversal_window) ** 2)))
+            bump = bump * gate
         # (the same product as a constant ζ's, 2 ζ ω_n m̂, so Δζ = 0 changes no bit)
         self.kd = 2.0 * (zeta + bump) * wn * model.mass
         self.compensation = float(compensation)
@@ -247,6 +261,7 @@ def observer_loop(
     friction_model: bool = False,
     reversal_zeta: float = 0.0,
     reversal_speed: float = 0.02,
+    reversal_window: float = 0.0,
     predict: bool = False,
     adapt: bool = False,
     adapt_rule: str = "delay",
@@ -268,6 +283,8 @@ def observer_loop(
         friction_model: the filter's model includes the identified Coulomb friction.
         reversal_zeta: damping Δζ [-] added where the reference is slow (:class:`ObserverPD`).
         reversal_speed: the reference speed v_r [m/s] of that bump (:class:`ObserverPD`).
+        reversal_window: the bump's window T_w [s] around each reversal (:class:`ObserverPD`;
+            0: none).
         predict: the inner loop's force filter predicts from the previous command.
         adapt: scale ω_n and ω_f to the identified valve lag (:func:`adapted_bandwidths`).
         adapt_rule: :func:`adapted_bandwidths`'s ``rule`` (:data:`ADAPT_RULES`).
@@ -293,6 +310,7 @@ def observer_loop(
             friction_model=friction_model,
             reversal_zeta=reversal_zeta,
             reversal_speed=reversal_speed,
+            reversal_window=reversal_window,
         )
 
     inner = actuator_factory(

@@ -45,6 +45,7 @@ __all__ = [
     "diagnose",
     "diagnose_records",
     "replica_spread",
+    "reversal_times",
     "reversal_windows",
 ]
 
@@ -128,15 +129,29 @@ def reversal_windows(y_ref: np.ndarray, dt: float) -> np.ndarray:
     """
     n = y_ref.size - 1
     t = np.arange(1, n + 1) * dt
-    v = np.diff(y_ref)
+    mask = np.zeros(n, dtype=bool)
+    for tr in reversal_times(y_ref, dt):
+        mask |= (t >= tr - REVERSAL_BEFORE_S) & (t <= tr + REVERSAL_AFTER_S)
+    return mask
+
+
+def reversal_times(y_ref: np.ndarray, dt: float) -> np.ndarray:
+    """The times [s] of the reference's velocity reversals: sign changes of its difference,
+    holds (no motion) skipped, so a move, a hold and a move back is one reversal.
+
+    Args:
+        y_ref: float64[N+1] reference [m].
+        dt: sample time [s].
+
+    Returns:
+        float64[R], the reversal times i·dt, i the first sample of the difference after the
+        sign changed.
+    """
+    v = np.diff(np.asarray(y_ref, dtype=float))
     moving = np.flatnonzero(np.abs(v) > 1e-12)
     sign = np.sign(v[moving])
     flips = moving[1:][sign[1:] != sign[:-1]]
-    mask = np.zeros(n, dtype=bool)
-    for i in flips:
-        tr = i * dt
-        mask |= (t >= tr - REVERSAL_BEFORE_S) & (t <= tr + REVERSAL_AFTER_S)
-    return mask
+    return flips * dt
 
 
 def diagnose(
