@@ -1192,6 +1192,13 @@ METHODS: list[dict[str, Any]] = [
                         "the dev-suite check of the bump: non-repeatable 0.036 mm, trial 30 "
                         "0.085, at most 0.043 above 50 Hz",
                     ),
+                    (
+                        "noilc_observer_window_fresh",
+                        "the damping bump gated to 80 ms around each reversal",
+                        " --observer-reversal-zeta 0.8 --observer-reversal-window 0.08",
+                        "nothing: it fails the rule, trial 30 0.0864 mm against 0.0862 for ζ 1.2 "
+                        "alone (non-repeatable 0.0386 against 0.0390); no other window tried",
+                    ),
                 )
             ),
             {

@@ -71,7 +71,7 @@ SOURCES = {
     "robustness": FIGURES / "robustness" / "robustness.json",
     "oracle": FIGURES / "oracle" / "oracle_default_ga.json",
     "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
-    "observer_reversal": FIGURES / "noilc_observer_reversal_fresh" / "results.json",
+    "observer_reversal": FIGURES / "noilc_observer_window_fresh" / "results.json",
     "observer_reversal_dev": FIGURES / "noilc_dev_observer_reversal" / "results.json",
     "observer_zeta12": FIGURES / "observer_zeta12" / "results.json",
     "observer_zeta_dev": FIGURES / "noilc_dev_observer_zeta12" / "results.json",
@@ -1262,10 +1262,12 @@ OBSERVER_DAMPING = (
 
 
 #: the damping bump at the reversals under the observer loop's NOILC, default task, fresh seeds
-#: 3-5 (run, setting): a dev check against ζ 1.2 alone on the same seeds
+#: 3-5 (run, setting): dev checks against ζ 1.2 alone on the same seeds (the bump, then the bump
+#: gated to a window around each reversal)
 OBSERVER_REVERSAL = (
     ("noilc_observer_zeta12_fresh", "ζ 1.2"),
     ("noilc_observer_reversal_fresh", "ζ 1.2 and Δζ 0.8 at the reversals"),
+    ("noilc_observer_window_fresh", "the same, gated to 80 ms around each reversal"),
 )
 #: the same on every dev task (seeds 0-2), against ζ 1.2 alone: (committed run, label)
 OBSERVER_REVERSAL_DEV = (

@@ -3602,9 +3602,9 @@ def test_observer_reversal_claims_match_the_fresh_seed_check() -> None:
     from benchmarks.readme import OBSERVER_REVERSAL, noilc_design_figures
 
     rows = {r["run"]: r for r in noilc_design_figures(OBSERVER_REVERSAL, ("noilc@observer-pd",))}
-    (z, _), (b, _) = OBSERVER_REVERSAL
+    (z, _), (b, _), _ = OBSERVER_REVERSAL
     flat = " ".join(OBSERVER.between("observer_reversal").split())
-    for run in (z, b):
+    for run, _ in OBSERVER_REVERSAL:
         argv = json.loads((ROOT / f"benchmarks/figures/{run}/results.json").read_text())["meta"][
             "argv"
         ]
@@ -3695,3 +3695,42 @@ def test_observer_reversal_dev_claims_match_the_dev_runs() -> None:
             assert (
                 f"for {100 * np.mean(np.abs(vd) < 0.02):.0f} % of the trial under 20 mm/s" in flat
             )
+
+
+def test_observer_reversal_window_claims_match_the_fresh_seed_check() -> None:
+    from agents.core.diagnosis import reversal_times
+    from benchmarks.readme import OBSERVER_REVERSAL, noilc_design_figures
+    from pneumatic_gym import tasks as suite
+
+    rows = {r["run"]: r for r in noilc_design_figures(OBSERVER_REVERSAL, ("noilc@observer-pd",))}
+    (z, _), (b, _), (w, _) = OBSERVER_REVERSAL
+    flat = " ".join(OBSERVER.between("observer_reversal_window").split())
+    argv = json.loads((ROOT / f"benchmarks/figures/{w}/results.json").read_text())["meta"]["argv"]
+    assert argv[argv.index("--observer-reversal-window") + 1] == "0.08"
+    assert argv[argv.index("--seed-start") + 1] == "3"
+    rw, rz, rb = rows[w], rows[z], rows[b]
+    assert rw["t30"] > rz["t30"]  # fails the rule set before the run
+    assert f"{1e3 * rw['t30']:.4f} mm against {1e3 * rz['t30']:.4f} for ζ 1.2 alone" in flat
+    assert rw["nonrepeatable"] <= rz["nonrepeatable"] and rw["hf"] <= 0.05
+    assert (
+        f"part is {1e3 * rw['nonrepeatable']:.4f} mm against {1e3 * rz['nonrepeatable']:.4f}"
+        in flat
+    )
+    assert f"at most {rw['hf']:.3f} above 50 Hz." in flat
+    assert (
+        f"from {1e3 * rb['nonrepeatable']:.4f} mm (ungated) to {1e3 * rw['nonrepeatable']:.4f}"
+        in flat
+    )
+    cfg = suite.get("default").config
+    vd = np.gradient(cfg.reference_array, cfg.dt)
+    t = np.arange(vd.size) * cfg.dt
+    t_r = reversal_times(cfg.reference_array, cfg.dt)
+    d = np.min(np.abs(t[:, None] - t_r[None, :]), axis=1)
+    slow = np.abs(vd) < 0.02
+    near = slow & (d <= 0.1)
+    assert t_r.size == 3 and f"within {1e3 * d[near].max():.0f} ms of each of its three" in flat
+    assert f"the gate is at least {np.exp(-((d[near].max() / 0.08) ** 2)):.2f}" in flat
+    far = slow & (d > 0.1)
+    ends = (far & (t < 0.5)).sum(), (far & (t > t[-1] - 0.5)).sum()
+    assert ends[0] == ends[1] == far.sum() // 2
+    assert f"({ends[0]} samples each)" in flat
