@@ -3493,19 +3493,21 @@ def test_observer_damping_claims_match_the_check() -> None:
     assert all(rows[r]["nonrepeatable"] > 4e-5 and rows[r]["t30"] > 6e-5 for r in (z, a, both))
 
 
-def test_observer_zeta_dev_claims_match_the_dev_runs() -> None:
-    from benchmarks.readme import (
-        OBSERVER_ZETA_DEV,
-        OBSERVER_ZETA_KW,
-        force_adapt_dev_figures,
-        force_adapt_dev_summary,
-    )
+def _observer_noilc_choice(runs: tuple, block: str) -> tuple:
+    """(label a, label b, per-task figures, summary a, summary b, the block's claims) of a
+    dev-suite choice of ``noilc@observer-pd`` between two committed runs."""
+    from benchmarks.readme import OBSERVER_ZETA_KW, force_adapt_dev_figures, force_adapt_dev_summary
 
-    (_, a), (_, b) = OBSERVER_ZETA_DEV
-    f = force_adapt_dev_figures(OBSERVER_ZETA_DEV, **OBSERVER_ZETA_KW)
-    s = force_adapt_dev_summary(OBSERVER_ZETA_DEV, **OBSERVER_ZETA_KW)
-    flat = " ".join(OBSERVER.between("observer_zeta_dev").split())
-    sa, sb = s[a], s[b]
+    (_, a), (_, b) = runs
+    f = force_adapt_dev_figures(runs, **OBSERVER_ZETA_KW)
+    s = force_adapt_dev_summary(runs, **OBSERVER_ZETA_KW)
+    return a, b, f, s[a], s[b], " ".join(OBSERVER.between(block).split())
+
+
+def test_observer_zeta_dev_claims_match_the_dev_runs() -> None:
+    from benchmarks.readme import OBSERVER_ZETA_DEV
+
+    a, b, f, sa, sb, flat = _observer_noilc_choice(OBSERVER_ZETA_DEV, "observer_zeta_dev")
     # the rule, set before the run
     assert sb["diverged"] == 0 and sb["within"] >= sa["within"] and sb["geomean"] <= sa["geomean"]
     assert f"{sb['within']} of the {sb['tasks']} repeatable tasks are within 1.5× of" in flat
@@ -3632,18 +3634,9 @@ def test_observer_reversal_claims_match_the_fresh_seed_check() -> None:
 
 
 def test_observer_reversal_dev_claims_match_the_dev_runs() -> None:
-    from benchmarks.readme import (
-        OBSERVER_REVERSAL_DEV,
-        OBSERVER_ZETA_KW,
-        force_adapt_dev_figures,
-        force_adapt_dev_summary,
-    )
+    from benchmarks.readme import OBSERVER_REVERSAL_DEV
 
-    (_, a), (_, b) = OBSERVER_REVERSAL_DEV
-    f = force_adapt_dev_figures(OBSERVER_REVERSAL_DEV, **OBSERVER_ZETA_KW)
-    s = force_adapt_dev_summary(OBSERVER_REVERSAL_DEV, **OBSERVER_ZETA_KW)
-    flat = " ".join(OBSERVER.between("observer_reversal_dev").split())
-    sa, sb = s[a], s[b]
+    a, b, f, sa, sb, flat = _observer_noilc_choice(OBSERVER_REVERSAL_DEV, "observer_reversal_dev")
     assert sb["above"] > sa["above"]  # the rule, set before the run: it does not qualify
     assert f"{sb['above']} tasks go over 0.05 above 50 Hz, against {sa['above']}" in flat
     worst = sorted(f, key=lambda t: -f[t][b]["hf"])
