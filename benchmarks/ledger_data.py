@@ -1140,6 +1140,25 @@ METHODS: list[dict[str, Any]] = [
             },
             {
                 "kind": "check",
+                "name": "the observer loop's other learners with ζ 1.2, every dev task",
+                "what": "observer_dev's rows (observer-pd, q-ilc@observer-pd, "
+                "wilc-tf@observer-pd) with --observer-zeta 1.2, 3 seeds × 30 trials, against "
+                "observer_dev",
+                "chose": "nothing (set up to report): q-ilc@observer-pd 8 against 4 of 14 tasks "
+                "within 1.5x of the oracle, geometric mean 0.139 against 0.186 mm, diverged seeds "
+                "1 against 6; wilc-tf@observer-pd 5 against 4, 0.182 against 0.209 mm; both "
+                "over 0.05 above 50 Hz on more tasks (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods "
+                "observer-pd,q-ilc@observer-pd,wilc-tf@observer-pd --observer-zeta 1.2 --trials "
+                "30 --seeds 3 --workers 2 --out benchmarks/figures --name observer_dev_zeta12 "
+                "--no-progress",
+                "command_source": _bench_argv("observer_dev_zeta12"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("observer_dev_zeta12"),
+                "figures": _dev_check("observer_dev_zeta12", 62_357_040, "144 rows"),
+            },
+            {
+                "kind": "check",
                 "name": "the damping bump at the reversals under the observer loop's NOILC, "
                 "every dev task",
                 "what": "noilc@observer-pd with --observer-zeta 1.2 --observer-reversal-zeta 0.8, "

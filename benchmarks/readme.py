@@ -71,6 +71,7 @@ SOURCES = {
     "robustness": FIGURES / "robustness" / "robustness.json",
     "oracle": FIGURES / "oracle" / "oracle_default_ga.json",
     "diagnostics": FIGURES / "diagnostics" / "diagnosis_default_wilc-ga.json",
+    "observer_dev_zeta": FIGURES / "observer_dev_zeta12" / "results.json",
     "observer_reversal": FIGURES / "noilc_observer_window_fresh" / "results.json",
     "observer_reversal_dev": FIGURES / "noilc_dev_observer_reversal" / "results.json",
     "observer_zeta12": FIGURES / "observer_zeta12" / "results.json",
@@ -1889,6 +1890,53 @@ OBSERVER_QILC_SELECT = (("observer_dev", "last trial"), ("observer_qilc_select3"
 OBSERVER_QILC_ROW = {"q-ilc@observer-pd": "observer-pd"}
 
 
+#: the observer loop's suite rows at its defaults and with ζ 1.2 (``--observer-zeta 1.2``),
+#: every dev task: (committed run, label)
+OBSERVER_DEV_ZETA = (("observer_dev", "ζ 0.8"), ("observer_dev_zeta12", "ζ 1.2"))
+#: its learners, each with its loop's oracle key
+OBSERVER_DEV_ZETA_ROWS = {"q-ilc@observer-pd": "observer-pd", "wilc-tf@observer-pd": "observer-pd"}
+
+
+def observer_dev_zeta_summary() -> dict[tuple[str, str], dict[str, Any]]:
+    """:func:`dev_choice_summary` of the observer loop's learners at ζ 0.8 and 1.2
+    (:data:`OBSERVER_DEV_ZETA`), per (row, side)."""
+    f = dev_choice_figures(OBSERVER_DEV_ZETA, rows=OBSERVER_DEV_ZETA_ROWS)
+    keys = [(m, c) for m in OBSERVER_DEV_ZETA_ROWS for _, c in OBSERVER_DEV_ZETA]
+    return dev_choice_summary(f, keys)
+
+
+def _observer_dev_zeta() -> str:
+    f = dev_choice_figures(OBSERVER_DEV_ZETA, rows=OBSERVER_DEV_ZETA_ROWS)
+    keys = [(m, c) for m in OBSERVER_DEV_ZETA_ROWS for _, c in OBSERVER_DEV_ZETA]
+    head = [f"{m.split('@')[0]}, {c}" for m, c in keys]
+    lines = [
+        "| task | " + " | ".join(f"{h} [mm]" for h in head) + " | "
+        + " | ".join(f"{h} / oracle" for h in head) + " | above 50 Hz, worst seed | "
+        "diverged seeds |",
+        "|---|" + "---:|" * (2 * len(head)) + "---|---|",
+    ]  # fmt: skip
+    for t, r in f.items():
+        rep = "" if r["repeatable"] else " (non-rep.)"
+        cells = [f"{t}{rep}", *(f"{1e3 * r[k]['t30']:.3f}" for k in keys)]
+        cells += ["–" if r[k]["oracle_ratio"] is None else f"{r[k]['oracle_ratio']:.2f}"
+                  for k in keys]  # fmt: skip
+        cells.append(" / ".join(f"{r[k]['hf']:.3f}" for k in keys))
+        div = [len(r[k]["diverged"]) for k in keys]
+        cells.append(" / ".join(map(str, div)) if any(div) else "none")
+        lines.append("| " + " | ".join(cells) + " |")
+    s = observer_dev_zeta_summary()
+    cells = [
+        f"{s[k]['within']} of {s[k]['tasks']} within 1.5×; {1e3 * s[k]['geomean']:.3f}; "
+        f"{s[k]['above']} above 0.05"
+        for k in keys
+    ]
+    lines.append(
+        "| **repeatable tasks within 1.5× of the oracle; geometric mean [mm]; tasks above 0.05 "
+        "above 50 Hz** | " + " | ".join(cells) + " |" + " |" * (len(keys) + 2)
+    )
+    return "\n".join(lines)
+
+
 def observer_qilc_figures(
     runs: tuple[tuple[str, str], ...] = OBSERVER_QILC_LEADS,
 ) -> dict[str, dict[Any, Any]]:
@@ -2086,6 +2134,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "force_adapt_dz": lambda: _force_adapt_dev(FORCE_ADAPT_DZ),
     "force_hf": lambda: _force_adapt_dev(FORCE_HF, **FORCE_HF_KW),
     "observer_zeta12": _observer_zeta,
+    "observer_dev_zeta": _observer_dev_zeta,
     "observer_reversal": lambda: _noilc_design(OBSERVER_REVERSAL, ("noilc@observer-pd",)),
     "observer_reversal_dev": lambda: _force_adapt_dev(OBSERVER_REVERSAL_DEV, **OBSERVER_ZETA_KW),
     "observer_zeta_dev": lambda: _force_adapt_dev(OBSERVER_ZETA_DEV, **OBSERVER_ZETA_KW),

@@ -3727,3 +3727,44 @@ def test_observer_reversal_window_claims_match_the_fresh_seed_check() -> None:
     ends = (far & (t < 0.5)).sum(), (far & (t > t[-1] - 0.5)).sum()
     assert ends[0] == ends[1] == far.sum() // 2
     assert f"({ends[0]} samples each)" in flat
+
+
+def test_observer_dev_zeta_claims_match_the_dev_runs() -> None:
+    from benchmarks.readme import (
+        OBSERVER_DEV_ZETA,
+        OBSERVER_DEV_ZETA_ROWS,
+        dev_choice_figures,
+        observer_dev_zeta_summary,
+    )
+
+    f = dev_choice_figures(OBSERVER_DEV_ZETA, rows=OBSERVER_DEV_ZETA_ROWS)
+    s = observer_dev_zeta_summary()
+    flat = " ".join(OBSERVER.between("observer_dev_zeta").split())
+    q, w = OBSERVER_DEV_ZETA_ROWS
+    a, b = (label for _, label in OBSERVER_DEV_ZETA)
+
+    def lower(m: str) -> list[str]:
+        return [t for t, r in f.items() if r[(m, b)]["t30"] < r[(m, a)]["t30"]]
+
+    qa, qb, wa, wb = s[(q, a)], s[(q, b)], s[(w, a)], s[(w, b)]
+    assert (
+        f"within 1.5× of the oracle on {qb['within']} of 14 tasks, against {qa['within']}" in flat
+    )
+    assert f"mean of {1e3 * qb['geomean']:.3f} mm against {1e3 * qa['geomean']:.3f}." in flat
+    assert f"diverged seeds fall from {qa['diverged']} to {qb['diverged']}:" in flat
+    for t in ("noise-free", "stribeck-5mm-s", "valve-lag-8ms"):
+        n = len(f[t][(q, a)]["diverged"]), len(f[t][(q, b)]["diverged"])
+        assert f"`{t}` {n[0]} to {n[1]}" in flat
+    assert f"lower on {len(lower(q))} of the {len(f)} tasks" in flat
+    assert f"within 1.5× on {wb['within']} against {wa['within']}" in flat
+    assert f"mean of {1e3 * wb['geomean']:.3f} against {1e3 * wa['geomean']:.3f} mm" in flat
+    assert f"lower on {len(lower(w))} of the {len(f)} tasks. It is higher" in flat
+    higher = sorted(set(f) - set(lower(w)))
+    assert higher == ["freq-2hz", "payload-6kg", "stribeck-5mm-s", "valve-lag-8ms"]
+    v = f["valve-lag-8ms"]
+    pair = f"{1e3 * v[(w, a)]['t30']:.3f} to {1e3 * v[(w, b)]['t30']:.3f}"
+    assert f"`valve-lag-8ms` ({pair} mm)" in flat
+    assert f"on {qb['above']} tasks against {qa['above']} (Q-ILC)" in flat
+    assert f"on {wb['above']} against {wa['above']} (TF-WILC)" in flat
+    assert qb["within"] > qa["within"] and wb["within"] > wa["within"]  # "helps every learner"
+    assert qb["geomean"] < qa["geomean"] and wb["geomean"] < wa["geomean"]
