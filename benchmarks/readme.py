@@ -1033,12 +1033,18 @@ def _observer_zeta() -> str:
         "|---|---|---|---:|---:|---|---:|---|",
     ]
     for (m, z), r in observer_zeta_figures().items():
-        lines.append(
-            f"| {m} | {z.split()[1]} | {', '.join(f'{1e3 * v:.3f}' for v in r['t10'])} | "
-            f"{1e3 * r['t30']:.3f} | {1e3 * r['t100']:.3f} | {1e3 * r['repeatable']:.3f} / "
-            f"{1e3 * r['nonrepeatable']:.3f} | {r['hf']:.3f} | {'yes' if r['diverged'] else 'no'} |"
-        )
+        lines.append(f"| {m} | {z.split()[1]} | {_observer_cells(r)} |")
     return "\n".join(lines)
+
+
+def _observer_cells(r: dict[str, Any]) -> str:
+    """The cells of one row of a 100-trial table (:func:`observer_figures`' figures ``r``),
+    from trial 10 per seed to the diverged flag."""
+    return (
+        f"{', '.join(f'{1e3 * v:.3f}' for v in r['t10'])} | {1e3 * r['t30']:.3f} | "
+        f"{1e3 * r['t100']:.3f} | {1e3 * r['repeatable']:.3f} / {1e3 * r['nonrepeatable']:.3f} | "
+        f"{r['hf']:.3f} | {'yes' if r['diverged'] else 'no'}"
+    )
 
 
 def _observer(name: str = "observer", rows: tuple[str, ...] = OBSERVER_ROWS) -> str:
@@ -1050,11 +1056,7 @@ def _observer(name: str = "observer", rows: tuple[str, ...] = OBSERVER_ROWS) -> 
         "|---|---|---:|---:|---|---:|---|",
     ]
     for m, r in f.items():
-        lines.append(
-            f"| {m} | {', '.join(f'{1e3 * v:.3f}' for v in r['t10'])} | {1e3 * r['t30']:.3f} | "
-            f"{1e3 * r['t100']:.3f} | {1e3 * r['repeatable']:.3f} / "
-            f"{1e3 * r['nonrepeatable']:.3f} | {r['hf']:.3f} | {'yes' if r['diverged'] else 'no'} |"
-        )
+        lines.append(f"| {m} | {_observer_cells(r)} |")
     return "\n".join(lines)
 
 
@@ -1905,26 +1907,40 @@ def observer_dev_zeta_summary() -> dict[tuple[str, str], dict[str, Any]]:
     return dev_choice_summary(f, keys)
 
 
-def _observer_dev_zeta() -> str:
-    f = dev_choice_figures(OBSERVER_DEV_ZETA, rows=OBSERVER_DEV_ZETA_ROWS)
-    keys = [(m, c) for m in OBSERVER_DEV_ZETA_ROWS for _, c in OBSERVER_DEV_ZETA]
-    head = [f"{m.split('@')[0]}, {c}" for m, c in keys]
+def _rows_choice_table(
+    f: dict[str, dict[Any, Any]],
+    keys: list[tuple[str, str]],
+    heads: list[str],
+    *,
+    leads: bool = False,
+    diverged: str = "diverged seeds",
+    pad: int,
+) -> str:
+    """The table of a dev-suite choice per (row, side) of ``keys`` (:func:`dev_choice_figures`'
+    ``f``, its columns headed by ``heads``): per task each key's trial-30 RMS and its ratio to
+    the oracle, with ``leads`` the lead each seed's grid picked, the worst seed's command above
+    50 Hz and the diverged seeds; then the :func:`dev_choice_summary` row, ``pad`` empty cells
+    after it."""
     lines = [
-        "| task | " + " | ".join(f"{h} [mm]" for h in head) + " | "
-        + " | ".join(f"{h} / oracle" for h in head) + " | above 50 Hz, worst seed | "
-        "diverged seeds |",
-        "|---|" + "---:|" * (2 * len(head)) + "---|---|",
+        "| task | " + " | ".join(f"{h} [mm]" for h in heads) + " | "
+        + " | ".join(f"{h} / oracle" for h in heads) + " | "
+        + ("".join(f"lead picked, {h} | " for h in heads) if leads else "")
+        + f"above 50 Hz, worst seed | {diverged} |",
+        "|---|" + "---:|" * (2 * len(keys)) + ("---|" * len(keys) if leads else "")
+        + ("---:|---|" if leads else "---|---|"),
     ]  # fmt: skip
     for t, r in f.items():
         rep = "" if r["repeatable"] else " (non-rep.)"
         cells = [f"{t}{rep}", *(f"{1e3 * r[k]['t30']:.3f}" for k in keys)]
         cells += ["–" if r[k]["oracle_ratio"] is None else f"{r[k]['oracle_ratio']:.2f}"
                   for k in keys]  # fmt: skip
+        if leads:
+            cells += [", ".join(map(str, r[k]["leads"])) for k in keys]
         cells.append(" / ".join(f"{r[k]['hf']:.3f}" for k in keys))
         div = [len(r[k]["diverged"]) for k in keys]
         cells.append(" / ".join(map(str, div)) if any(div) else "none")
         lines.append("| " + " | ".join(cells) + " |")
-    s = observer_dev_zeta_summary()
+    s = dev_choice_summary(f, keys)
     cells = [
         f"{s[k]['within']} of {s[k]['tasks']} within 1.5×; {1e3 * s[k]['geomean']:.3f}; "
         f"{s[k]['above']} above 0.05"
@@ -1932,9 +1948,16 @@ def _observer_dev_zeta() -> str:
     ]
     lines.append(
         "| **repeatable tasks within 1.5× of the oracle; geometric mean [mm]; tasks above 0.05 "
-        "above 50 Hz** | " + " | ".join(cells) + " |" + " |" * (len(keys) + 2)
+        "above 50 Hz** | " + " | ".join(cells) + " |" + " |" * pad
     )
     return "\n".join(lines)
+
+
+def _observer_dev_zeta() -> str:
+    f = dev_choice_figures(OBSERVER_DEV_ZETA, rows=OBSERVER_DEV_ZETA_ROWS)
+    keys = [(m, c) for m in OBSERVER_DEV_ZETA_ROWS for _, c in OBSERVER_DEV_ZETA]
+    heads = [f"{m.split('@')[0]}, {c}" for m, c in keys]
+    return _rows_choice_table(f, keys, heads, pad=len(keys) + 2)
 
 
 def observer_qilc_figures(
@@ -1954,37 +1977,16 @@ def observer_qilc_figures(
 
 
 def _observer_qilc(runs: tuple[tuple[str, str], ...] = OBSERVER_QILC_LEADS) -> str:
-    f = observer_qilc_figures(runs)
     (row,) = OBSERVER_QILC_ROW
     keys = [(row, label) for _, label in runs]
-    lines = [
-        "| task | " + " | ".join(f"{c} [mm]" for _, c in keys) + " | "
-        + " | ".join(f"{c} / oracle" for _, c in keys) + " | "
-        + " | ".join(f"lead picked, {c}" for _, c in keys)
-        + " | above 50 Hz, worst seed | diverged seeds (each side) |",
-        "|---|" + "---:|" * (2 * len(keys)) + "---|" * len(keys) + "---:|---|",
-    ]  # fmt: skip
-    for t, r in f.items():
-        rep = "" if r["repeatable"] else " (non-rep.)"
-        cells = [f"{t}{rep}", *(f"{1e3 * r[k]['t30']:.3f}" for k in keys)]
-        cells += ["–" if r[k]["oracle_ratio"] is None else f"{r[k]['oracle_ratio']:.2f}"
-                  for k in keys]  # fmt: skip
-        cells += [", ".join(map(str, r[k]["leads"])) for k in keys]
-        cells.append(" / ".join(f"{r[k]['hf']:.3f}" for k in keys))
-        div = [len(r[k]["diverged"]) for k in keys]
-        cells.append(" / ".join(map(str, div)) if any(div) else "none")
-        lines.append("| " + " | ".join(cells) + " |")
-    summary = dev_choice_summary(f, keys)
-    cells = [
-        f"{summary[k]['within']} of {summary[k]['tasks']} within 1.5×; "
-        f"{1e3 * summary[k]['geomean']:.3f}; {summary[k]['above']} above 0.05"
-        for k in keys
-    ]
-    lines.append(
-        "| **repeatable tasks within 1.5× of the oracle; geometric mean [mm]; tasks above 0.05 "
-        "above 50 Hz** | " + " | ".join(cells) + " |" + " |" * (2 * len(keys) + 1)
+    return _rows_choice_table(
+        observer_qilc_figures(runs),
+        keys,
+        [c for _, c in keys],
+        leads=True,
+        diverged="diverged seeds (each side)",
+        pad=2 * len(keys) + 1,
     )
-    return "\n".join(lines)
 
 
 #: the dev-suite runs of ``noilc@force-pd`` without and with the force loop's valve-lag

@@ -146,8 +146,8 @@ class ObserverPD:
             F̂_c tanh(v̂ / ε) as a known input, so d̂ carries only what it misses.
         reversal_zeta: damping Δζ [-] added where the reference is slow, ≥ 0: the damping at
             sample k is ζ + Δζ exp(−(ẏ_d[k] / v_r)²), so the loop damps the seals' Stribeck
-            region around each reversal (its negative damping) without raising the gain, and
-            the noise it feeds to the valve, elsewhere. It depends on the reference only.
+            region (its negative damping) around each reversal; elsewhere the gain, and the
+            noise it feeds to the valve, stay as they were. It depends on the reference only.
         reversal_speed: the reference speed v_r [m/s] of that bump, > 0.
         reversal_window: if > 0, the bump is also gated to a window around each reversal of
             the reference (:func:`~agents.core.diagnosis.reversal_times`), by the factor
