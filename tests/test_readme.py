@@ -3596,6 +3596,10 @@ def test_the_readme_states_the_observer_loops_damping_check() -> None:
     assert README.claim(
         f"({s[b]['within']} against {s[a]['within']} of {s[b]['tasks']} tasks within 1.5× of"
     )
+    from agents.controllers.configs import ObserverLoopConfig
+
+    zeta = ObserverLoopConfig().observer_zeta
+    assert README.claim(f"(more damping than the default {zeta:g}, which was")
     title = "## What the learners leave on the default task: the loop's spread under a learned"
     assert OBSERVER.text.count(f"{title} profile") == 1
 
