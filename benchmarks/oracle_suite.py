@@ -11,12 +11,17 @@ wins everywhere (on the default task knots every 10 samples replay lower on the 
 every 20 on the observer loop), which is why both run.
 
     python -m benchmarks.oracle_suite --out benchmarks/figures/oracle_suite
+
+``--options "--observer-zeta 1.2"`` passes loop settings to every run (give them their own
+``--out``: each file stores its settings, and the oracle refuses to overwrite one made with
+others).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 from pathlib import Path
 
@@ -80,7 +85,13 @@ def main(argv: list[str] | None = None) -> int:
         default=",".join(map(str, SPACINGS)),
         help="comma-separated knot spacings [samples] (default: 10,20)",
     )
+    ap.add_argument(
+        "--options",
+        default="",
+        help='settings passed to every oracle run, as typed (e.g. "--observer-zeta 1.2")',
+    )
     args = ap.parse_args(argv)
+    options = shlex.split(args.options)
     loops = [x for x in args.loops.split(",") if x]
     for loop in loops:
         if loop not in LOOPS:
@@ -106,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
                     continue
                 print(f"== {name}, {loop}, knots every {spacing} samples", flush=True)
                 run = ["oracle", "--task", name, "--loop", loop, "--start", LOOPS[loop]]
-                cli([*run, "--spacing", str(spacing), *SETTING, "--out", str(folder)])
+                cli([*run, "--spacing", str(spacing), *SETTING, *options, "--out", str(folder)])
     print(
         "| task | loop | " + " | ".join(f"knots every {x}: replayed [mm]" for x in spacings) + " |"
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import json
 from pathlib import Path
 
 import numpy as np
@@ -225,3 +226,22 @@ def test_diagnose_command_names_its_files_after_a_dotted_task(tmp_path: Path) ->
     assert rc == 0
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["diagnosis_freq-0.25hz_zn-pid.json", "diagnosis_freq-0.25hz_zn-pid.png"]
+
+
+def test_diagnose_command_takes_the_rows_settings_and_keeps_other_runs(tmp_path: Path) -> None:
+    """A row's setting (``--force-wf``) reaches the diagnosed row and is stored with the result;
+    the same diagnosis at other settings into the same folder is refused before any work."""
+    from agents.cli import main
+
+    args = ["diagnose", "--method", "force-pd", "--trials", "2", "--pooled", "1"]
+    args += ["--replicas", "2", "--out", str(tmp_path)]
+    assert main([*args, "--force-wf", "300"]) == 0
+    path = tmp_path / "diagnosis_default_force-pd.json"
+    stored = json.loads(path.read_text())
+    assert stored["config"]["force_wf"] == 300.0
+    before = path.read_text()
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    assert exc.value.code == 2
+    assert path.read_text() == before
+    assert main([*args, "--force-wf", "300"]) == 0  # the same request may rewrite its own

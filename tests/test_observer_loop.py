@@ -454,3 +454,28 @@ def test_the_reversal_damping_window_keeps_a_slow_reference_at_its_base_damping(
         ObserverPD(SHORT, MODEL, design0, **kw, reversal_window=-0.01)
     with pytest.raises((ValueError, SettingError), match="observer_reversal_window"):
         ObserverLoopConfig(observer_reversal_window=-1.0)
+
+
+def test_the_oracle_command_takes_the_loops_settings_and_keeps_other_runs(tmp_path, capsys) -> None:
+    """``--observer-zeta 1.2`` reaches the oracle's loop and its start row alike and is stored;
+    a second run with other settings into the same folder is refused before any work, so the
+    first result is kept; a start whose loop settings differ from the loop's is refused."""
+    base = ["oracle", "--task", "default", "--loop", "observer-pd", "--start", "q-ilc@observer-pd"]
+    small = ["--start-trials", "1", "--iterations", "1", "--spacing", "500", "--trials", "1"]
+    small += ["--delta", "0.5", "--out", str(tmp_path)]
+    assert main([*base, *small, "--observer-zeta", "1.2"]) == 0
+    path = tmp_path / "oracle_default_observer-pd.json"
+    out = json.loads(path.read_text())
+    assert out["loop_config"]["observer_zeta"] == 1.2
+    assert out["start_config"]["observer_zeta"] == 1.2
+    before = path.read_text()
+    with pytest.raises(SystemExit) as exc:
+        main([*base, *small])  # the defaults: ζ 0.8
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and "other settings (loop_config, start_config)" in err
+    assert path.read_text() == before
+    with pytest.raises(SystemExit) as exc:
+        main([*base, *small, "--q-ilc@observer-pd.observer-zeta", "1.0"])
+    assert exc.value.code == 2
+    assert "other settings than the oracle's loop (observer-zeta)" in capsys.readouterr().err

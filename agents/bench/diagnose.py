@@ -10,12 +10,20 @@ import numpy as np
 from agents import methods
 from agents.core.diagnosis import Diagnosis, diagnose_records, replica_spread
 from agents.core.evaluate import evaluate
+from agents.core.settings import describe
 
 __all__ = ["diagnose_method"]
 
 
 def diagnose_method(
-    method: str, task: Any, *, trials: int = 8, replicas: int = 8, seed: int = 0, pooled: int = 5
+    method: str,
+    task: Any,
+    *,
+    trials: int = 8,
+    replicas: int = 8,
+    seed: int = 0,
+    pooled: int = 5,
+    config: Any = None,
 ) -> dict[str, Any]:
     """Build ``method`` (a registry name) on ``task`` (a :class:`~pneumatic_gym.tasks.Task`),
     run ``trials`` evaluation trials (the benchmark's seeds), diagnose the last ``pooled`` and
@@ -31,9 +39,11 @@ def diagnose_method(
             noise (the replica spread), ≥ 2.
         seed: the tuning and evaluation seed.
         pooled: the last trials the diagnosis pools, in [1, ``trials``].
+        config: the row's configuration (None: its defaults).
 
     Returns:
-        JSON-able data: the settings, ``tuning_steps``, ``eval_steps``, ``replica_steps``,
+        JSON-able data: the settings (``config``: the row's, every field),
+        ``tuning_steps``, ``eval_steps``, ``replica_steps``,
         ``rms_per_trial_m`` [m], ``diagnosis`` (:class:`~agents.core.diagnosis.Diagnosis` as a
         dict, with ``replica_spread_rms_m`` [m]), ``dt`` [s], ``y_ref`` float[N+1] [m],
         ``repeatable_m`` float[N] (the pooled trials' mean true error at samples 1…N [m]) and
@@ -44,7 +54,9 @@ def diagnose_method(
     """
     if trials < 1 or not 1 <= pooled <= trials:
         raise ValueError(f"need trials ≥ 1 and 1 ≤ pooled ≤ trials, got {trials}, {pooled}")
-    built = methods.get(method).build(task.tune_on, seed=seed)
+    row_spec = methods.get(method)
+    config = row_spec.config_cls() if config is None else config
+    built = row_spec.build(task.tune_on, config, seed=seed)
     hist, row = evaluate(task.config, built.agent, trials, seed)
     records = hist.records[-pooled:]
     d = diagnose_records(records)
@@ -59,6 +71,7 @@ def diagnose_method(
         "pooled": pooled,
         "replicas": replicas,
         "seed": seed,
+        "config": describe(config),
         "tuning_steps": built.tuning_steps,
         "eval_steps": row["eval_steps"],
         "replica_steps": replicas * task.config.n_steps,

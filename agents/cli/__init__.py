@@ -23,13 +23,14 @@ from agents.analysis.oracle import check_task
 from agents.bench.report import write_report
 from agents.bench.results import read_results
 from agents.cli.bench import bench
-from agents.cli.common import positive_float, positive_int
+from agents.cli.common import positive_float, positive_int, row_configs, setting_groups
 from agents.cli.demo import demo
-from agents.cli.diagnose import diagnose_cmd
+from agents.cli.diagnose import diagnose_cmd, diagnose_refusal
 from agents.cli.listing import list_methods
-from agents.cli.oracle import loop_of, oracle_cmd, start_matches
+from agents.cli.oracle import loop_of, oracle_cmd, oracle_configs, oracle_refusal, start_matches
 from agents.cli.tasks import list_tasks
 from agents.core.registry import load_plugins
+from agents.core.settings import add_options
 from pneumatic_gym import tasks as suite
 
 __all__ = ["main"]
@@ -64,6 +65,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         The exit code (0: done; 1: a unit failed; 2: bad arguments; 130: interrupted).
     """
     load_plugins()  # plugins' rows and tasks, for every command
+    # the rows oracle and diagnose name, so their scoped options (--ROW.field) are declared
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--start", default=None)
+    pre.add_argument("--method", default=None)
+    named, _ = pre.parse_known_args(argv)
+    extra = []
+    for name in (named.start, named.method):
+        try:
+            if name is not None:
+                methods.get(name)
+                extra.append(name)
+        except ValueError:
+            pass  # the main parser reports the unknown name
     parser = argparse.ArgumentParser(
         prog="pneumatic-servo",
         description="Commands: bench (every method on the selected tasks; see pneumatic-servo "
@@ -107,6 +121,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_diag.add_argument("--seed", type=int, default=0, help="tuning and evaluation seed (0)")
     p_diag.add_argument(
         "--out", type=Path, default=Path("results"), help="output folder (default results)"
+    )
+    add_options(
+        p_diag.add_argument_group("the row's settings (as in pneumatic-servo bench)"),
+        setting_groups(extra),
     )
     p_or = sub.add_parser(
         "oracle", help="the model-access oracle feedforward of one task and feedback loop"
@@ -155,6 +173,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     p_or.add_argument("--seed", type=int, default=0, help="ZN / GA and evaluation seed (0)")
     p_or.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    add_options(
+        p_or.add_argument_group(
+            "the loop's and --start's settings (as in pneumatic-servo bench; the shared form "
+            "sets both)"
+        ),
+        setting_groups(extra),
+    )
     p_rep = sub.add_parser("report", help="rewrite a run folder's results.md and plots")
     p_rep.add_argument("run_folder", type=Path, help="a folder written by pneumatic-servo bench")
     args, rest = parser.parse_known_args(argv)
@@ -193,12 +218,27 @@ def main(argv: Sequence[str] | None = None) -> int:
             p_or.error("--resample needs --draws K (the noise-free search has no draws)")
         if args.start is not None and not start_matches(args.start, args.loop):
             p_or.error(f"--start {args.start} learns on another loop than --loop {args.loop}")
+        try:
+            args.loop_config, args.start_config = oracle_configs(args, args.loop, args.start)
+        except ValueError as exc:
+            p_or.error(str(exc))
+        refusal = oracle_refusal(args)
+        if refusal is not None:
+            p_or.error(f"--out: {refusal}")
         return oracle_cmd(args)
     if args.command == "diagnose":
         if args.task not in suite.TASKS:
             p_diag.error(f"--task: {_unknown_task(args.task)}")
         if args.replicas < 2:
             p_diag.error("--replicas must be ≥ 2")
+        try:
+            args.config = row_configs(args, [args.method])[args.method]
+            methods.get(args.method).check(suite.get(args.task).tune_on, args.config)
+        except ValueError as exc:
+            p_diag.error(str(exc))
+        refusal = diagnose_refusal(args)
+        if refusal is not None:
+            p_diag.error(f"--out: {refusal}")
         return diagnose_cmd(args)
     return 2  # pragma: no cover - argparse rejects unknown commands
 

@@ -15,8 +15,15 @@ from agents.bench.executor import check_address
 from agents.bench.report import report
 from agents.bench.results import load_record, read_results, resume_mismatches
 from agents.bench.runner import BenchSettings, run_benchmark
-from agents.cli.common import check_writable, non_negative_int, positive_float, positive_int
-from agents.core.settings import MethodConfig, SettingError, add_options, collect
+from agents.cli.common import (
+    check_writable,
+    non_negative_int,
+    positive_float,
+    positive_int,
+    row_configs,
+    setting_groups,
+)
+from agents.core.settings import MethodConfig, SettingError, add_options
 from pneumatic_gym import tasks as suite
 from pneumatic_gym.config import TrialConfig
 from pneumatic_gym.params import LimitParams
@@ -37,15 +44,6 @@ examples:
   pneumatic-servo bench --ppo-steps 4000000 --seeds 2 --out results/full
   pneumatic-servo bench --task all --trials 30 --seeds 3 --methods zn-pid,q-ilc,wilc-ga
 """
-
-
-def _method_groups(extra: Sequence[str] = ()) -> dict[str, type[MethodConfig]]:
-    """The option groups: every named row, every method's and loop's own settings, and the
-    rows ``extra`` (compositions such as ``q-ilc@force-pd``) by name."""
-    groups: dict[str, type[MethodConfig]] = {}
-    for name in (*methods.names(), *extra):
-        groups.setdefault(name, methods.get(name).config_cls)
-    return groups
 
 
 def expand_methods(spec: str, loop: str | None) -> list[str]:
@@ -277,7 +275,7 @@ def bench_parser(rows: Sequence[str] = ()) -> argparse.ArgumentParser:
         p.add_argument_group(
             "methods (each option names the methods it applies to; --<method>.<option> for one)"
         ),
-        _method_groups(rows),
+        setting_groups(rows),
     )
     return p
 
@@ -393,14 +391,7 @@ def parse_bench(argv: Sequence[str] | None) -> BenchRequest:
     except ValueError as exc:
         ap.error(f"--task: {exc}")
     try:
-        # a field whose default the row's loop restates (its unit is the loop's: the force
-        # loop's gains in N/m) is set on that row by the scoped form only
-        only = {
-            n: set(r.loop.learner_defaults.get(r.method.name, {}))
-            for n in names
-            if (r := methods.get(n)).loop is not None and r.method is not None
-        }
-        configs = collect(ns, _method_groups(names), names, only)
+        configs = row_configs(ns, names)
     except SettingError as exc:
         ap.error(str(exc))
     for m in names:

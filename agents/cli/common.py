@@ -1,20 +1,28 @@
 """What every ``pneumatic-servo`` command shares: argument types, output-folder checks, file
-names."""
+names, and the rows' setting options."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
+from collections.abc import Sequence
 from pathlib import Path
+
+from agents import methods
+from agents.core.settings import MethodConfig, collect
 
 __all__ = [
     "MIN_FREE_BYTES",
     "Stem",
     "check_writable",
+    "differs_from_file",
     "non_negative_int",
     "positive_float",
     "positive_int",
+    "row_configs",
+    "setting_groups",
 ]
 
 #: the free disk space a run needs before it starts [bytes]: its results, records, plots and
@@ -132,3 +140,75 @@ class Stem:
             The path.
         """
         return self.folder / f"{self.name}{suffix}"
+
+
+def setting_groups(extra: Sequence[str] = ()) -> dict[str, type[MethodConfig]]:
+    """The setting groups a command declares as options: every named row (each method's and
+    loop's own settings) and the rows ``extra`` (compositions such as ``q-ilc@force-pd``).
+
+    Args:
+        extra: row names beyond the named ones.
+
+    Returns:
+        group name → its configuration class.
+    """
+    groups: dict[str, type[MethodConfig]] = {}
+    for name in (*methods.names(), *extra):
+        groups.setdefault(name, methods.get(name).config_cls)
+    return groups
+
+
+def row_configs(ns: argparse.Namespace, rows: Sequence[str]) -> dict[str, MethodConfig]:
+    """Each of ``rows``' validated configuration from the setting options parsed into ``ns``
+    (declared by :func:`agents.core.settings.add_options` over :func:`setting_groups`).
+
+    A field whose default a row's loop restates for its learner (its unit is the loop's: the
+    force loop's gains in N/m) is set on that row by the scoped form ``--ROW.field`` only.
+
+    Args:
+        ns: the parsed command line.
+        rows: the selected row names.
+
+    Returns:
+        row name → its configuration.
+
+    Raises:
+        agents.core.settings.SettingError: an option that applies to none of ``rows``, or a
+            value a row refuses (naming the option).
+    """
+    only = {
+        n: set(r.loop.learner_defaults.get(r.method.name, {}))
+        for n in rows
+        if (r := methods.get(n)).loop is not None and r.method is not None
+    }
+    return collect(ns, setting_groups(rows), rows, only)
+
+
+def differs_from_file(path: Path, request: dict[str, object]) -> str | None:
+    """Why writing a result of ``request`` to ``path`` would overwrite another one, or None.
+
+    A command that names its output file by task and row only (``oracle``, ``diagnose``) calls
+    this before any work, so a run with other settings never replaces a stored result; the same
+    request again may rewrite its own (the runs are deterministic in their seed).
+
+    Args:
+        path: the JSON file the command will write.
+        request: the stored fields that identify the run (its settings), as the file holds them.
+
+    Returns:
+        None when ``path`` does not exist or holds the same values; else a message naming the
+        fields that differ.
+    """
+    if not path.exists():
+        return None
+    try:
+        stored = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return f"{path} exists and is not a readable result; move it away or give another --out"
+    diff = [k for k, v in request.items() if stored.get(k) != v]
+    if not diff:
+        return None
+    return (
+        f"{path} holds a run with other settings ({', '.join(diff)}); give another --out to "
+        "keep both"
+    )

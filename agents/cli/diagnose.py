@@ -6,11 +6,37 @@ import argparse
 
 from agents.bench.diagnose import diagnose_method
 from agents.bench.plots import diagnosis_plot
-from agents.cli.common import Stem
+from agents.cli.common import Stem, differs_from_file
 from agents.core.io import write_json
+from agents.core.settings import describe
 from pneumatic_gym import tasks as suite
 
-__all__ = ["diagnose_cmd"]
+__all__ = ["diagnose_cmd", "diagnose_refusal"]
+
+
+def _stem(args: argparse.Namespace) -> Stem:
+    return Stem(args.out, f"diagnosis_{args.task}_{args.method}")
+
+
+def diagnose_refusal(args: argparse.Namespace) -> str | None:
+    """Why this diagnosis would overwrite a stored one made with other settings, or None.
+
+    Args:
+        args: the parsed options, with ``config`` set (the row's configuration).
+
+    Returns:
+        The message, or None.
+    """
+    request = {
+        "method": args.method,
+        "task": args.task,
+        "trials": args.trials,
+        "pooled": min(args.pooled, args.trials),
+        "replicas": args.replicas,
+        "seed": args.seed,
+        "config": describe(args.config),
+    }
+    return differs_from_file(_stem(args).with_suffix(".json"), request)
 
 
 def diagnose_cmd(args: argparse.Namespace) -> int:
@@ -21,8 +47,9 @@ def diagnose_cmd(args: argparse.Namespace) -> int:
 
     Args:
         args: the parsed options: ``method`` (a row name), ``task`` (a task of the suite),
-            ``trials``, ``pooled`` (capped at ``trials``), ``replicas`` (≥ 2), ``seed`` and
-            ``out`` (a folder); see :func:`agents.bench.diagnose.diagnose_method`.
+            ``trials``, ``pooled`` (capped at ``trials``), ``replicas`` (≥ 2), ``seed``,
+            ``out`` (a folder) and ``config`` (the row's configuration; absent or None: its
+            defaults); see :func:`agents.bench.diagnose.diagnose_method`.
 
     Returns:
         The exit code, 0.
@@ -35,9 +62,10 @@ def diagnose_cmd(args: argparse.Namespace) -> int:
         replicas=args.replicas,
         seed=args.seed,
         pooled=min(args.pooled, args.trials),
+        config=getattr(args, "config", None),
     )
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = Stem(args.out, f"diagnosis_{args.task}_{args.method}")
+    stem = _stem(args)
     write_json(stem.with_suffix(".json"), res, indent=None)
     diagnosis_plot(res, stem.with_suffix(".png"))
     d = res["diagnosis"]

@@ -3,20 +3,22 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 import numpy as np
 
 from agents import methods
 from agents.analysis.oracle import oracle_feedforward, replay
-from agents.cli.common import Stem
+from agents.cli.common import Stem, differs_from_file, row_configs
 from agents.controllers.configs import ZNConfig
 from agents.controllers.fuzzy_pd import PAPER_CHROMOSOME, fuzzy_loop
 from agents.core.evaluate import evaluate
 from agents.core.io import write_json
-from agents.core.registry import Context
+from agents.core.registry import Context, config_part
+from agents.core.settings import describe
 from pneumatic_gym import tasks as suite
 
-__all__ = ["ORACLE_LOOPS", "loop_of", "oracle_cmd", "start_matches"]
+__all__ = ["ORACLE_LOOPS", "loop_of", "oracle_cmd", "oracle_configs", "start_matches"]
 
 #: the oracle's own names of registered loops (any registered loop's name works too); ``ga`` is
 #: the fuzzy PD with wilc-ga's GA-tuned rules, tuned here with the same seed
@@ -54,6 +56,88 @@ def start_matches(start: str, loop: str) -> bool:
     return row.loop is not None and row.loop.name == target and row.learns
 
 
+def oracle_configs(ns: argparse.Namespace, loop: str, start: str | None) -> tuple[Any, Any]:
+    """The oracle loop's and its start row's configurations from the setting options in ``ns``.
+
+    The shared form (``--observer-zeta 1.2``) sets the loop and the start row alike; the start
+    must then run on the loop the oracle searches on, so its loop settings must be the loop's.
+
+    Args:
+        ns: the parsed command line (options declared over
+            :func:`agents.cli.common.setting_groups`).
+        loop: the oracle's ``--loop`` name (:func:`loop_of`).
+        start: the ``--start`` row, or None.
+
+    Returns:
+        (the loop's configuration or None for ``ga``, the start row's or None).
+
+    Raises:
+        ValueError: an option that applies to neither, a value one refuses, or a start whose
+            loop settings differ from the loop's (naming the fields).
+    """
+    target = loop_of(loop)
+    rows = [r for r in (target, start) if r is not None]
+    configs = row_configs(ns, rows)
+    loop_cfg = None if target is None else configs[target]
+    start_cfg = None if start is None else configs[start]
+    if loop_cfg is not None and start_cfg is not None:
+        mine = config_part(start_cfg, type(loop_cfg))
+        theirs = describe(mine)
+        diff = [k.replace("_", "-") for k, v in describe(loop_cfg).items() if theirs[k] != v]
+        if diff:
+            raise ValueError(
+                f"--start {start} would run on {target} with other settings than the oracle's "
+                f"loop ({', '.join(diff)}); set them with the shared form (--{diff[0]} …)"
+            )
+    return loop_cfg, start_cfg
+
+
+def _request(args: argparse.Namespace) -> dict[str, Any]:
+    """The stored fields that identify an oracle run (:func:`differs_from_file`)."""
+    loop_cfg = getattr(args, "loop_config", None)
+    start_cfg = getattr(args, "start_config", None)
+    return {
+        "task": args.task,
+        "loop": args.loop,
+        "seed": args.seed,
+        "spacing": args.spacing,
+        "delta": args.delta,
+        "tol": args.tol,
+        "draws": args.draws or 0,
+        "resample": bool(getattr(args, "resample", False)),
+        "start": args.start,
+        "start_trials": args.start_trials if args.start else None,
+        "loop_config": None if loop_cfg is None else describe(loop_cfg),
+        "start_config": None if start_cfg is None else describe(start_cfg),
+    }
+
+
+def oracle_stem(args: argparse.Namespace) -> Stem:
+    """The output files' stem of an oracle run (``oracle_<task>_<loop>[_draws<K>][_resampled]``).
+
+    Args:
+        args: the parsed options (``out``, ``task``, ``loop``, ``draws``, ``resample``).
+
+    Returns:
+        The stem in ``args.out``.
+    """
+    suffix = f"_draws{args.draws}" if args.draws else ""
+    suffix += "_resampled" if getattr(args, "resample", False) else ""
+    return Stem(args.out, f"oracle_{args.task}_{args.loop}{suffix}")
+
+
+def oracle_refusal(args: argparse.Namespace) -> str | None:
+    """Why this oracle run would overwrite a stored one made with other settings, or None.
+
+    Args:
+        args: the parsed options, with ``loop_config`` and ``start_config`` set.
+
+    Returns:
+        The message, or None.
+    """
+    return differs_from_file(oracle_stem(args).with_suffix(".json"), _request(args))
+
+
 def oracle_cmd(args: argparse.Namespace) -> int:
     """``pneumatic-servo oracle``: the oracle feedforward of one task and feedback loop.
 
@@ -76,18 +160,20 @@ def oracle_cmd(args: argparse.Namespace) -> int:
     task = suite.get(args.task)
     cfg = task.tune_on
     target = loop_of(args.loop)
+    loop_cfg = getattr(args, "loop_config", None)
+    start_cfg = getattr(args, "start_config", None)
     actuator = None
     chromosome = None
     if target is None:  # the GA-tuned rules of wilc-ga, tuned with the same seed
         zn = methods.zn_for(cfg, ZNConfig(), args.seed)
-        built = methods.get("wilc-ga").build(cfg, seed=args.seed)
+        built = methods.get("wilc-ga").build(cfg, start_cfg, seed=args.seed)
         chromosome = np.asarray(built.info["chromosome"], dtype=float).reshape(6)
         steps = built.tuning_steps
         loop = fuzzy_loop(zn, chromosome, cfg.dt)
     else:
         spec = methods.get_loop(target)
         ctx = Context(cfg, args.seed)
-        built_loop = spec.build(ctx, spec.config_cls())
+        built_loop = spec.build(ctx, spec.config_cls() if loop_cfg is None else loop_cfg)
         # the loop's tuning steps are counted by its rig (a loop reports env_steps=None then)
         steps = built_loop.env_steps if built_loop.env_steps is not None else ctx.rig.env_steps
         loop, actuator = built_loop.feedback, built_loop.actuator
@@ -95,7 +181,7 @@ def oracle_cmd(args: argparse.Namespace) -> int:
             chromosome = PAPER_CHROMOSOME
     start = None
     if args.start is not None:  # a learner's profile after its trials: the oracle's start
-        built = methods.get(args.start).build(cfg, seed=args.seed)
+        built = methods.get(args.start).build(cfg, start_cfg, seed=args.seed)
         _, row = evaluate(task.config, built.agent, args.start_trials, args.seed)
         # the profile the last trial ran with (u_l is already the next trial's, updated)
         start = np.asarray(built.agent.efforts()["u_l"], dtype=float)[0]
@@ -120,6 +206,7 @@ def oracle_cmd(args: argparse.Namespace) -> int:
     )
     replayed = replay(task.config, loop, res.u_ff, args.trials, args.seed, actuator=actuator)
     out = {
+        **_request(args),
         "task": task.name,
         "loop": args.loop,
         "chromosome": None if chromosome is None else [float(x) for x in chromosome],
@@ -143,9 +230,7 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         "wall_s": res.wall_s,
     }
     args.out.mkdir(parents=True, exist_ok=True)
-    suffix = f"_draws{args.draws}" if args.draws else ""
-    suffix += "_resampled" if getattr(args, "resample", False) else ""
-    stem = Stem(args.out, f"oracle_{task.name}_{args.loop}{suffix}")
+    stem = oracle_stem(args)
     write_json(stem.with_suffix(".json"), out)
     np.save(stem.with_suffix(".npy"), res.u_ff)
     print(
