@@ -1300,6 +1300,42 @@ METHODS: list[dict[str, Any]] = [
                 )
             ),
             *(
+                {
+                    "kind": "check",
+                    "name": f"NOILC's Q-filter cut-off {cut} Hz on the observer loop at ζ 1.2, "
+                    "default task",
+                    "what": f"noilc@observer-pd with --observer-zeta 1.2 and a {cut} Hz "
+                    "cut-off, 3 seeds × 30 trials, against noilc_observer_zeta12 (the rule, set "
+                    "before the runs: a cut-off goes to a dev-suite check if its trial-30 mean "
+                    "is at most 0.091 mm, its trials 26-30 non-repeatable part at most 0.045 mm "
+                    "and every seed at most 0.05 above 50 Hz; of two that pass, the lower "
+                    "trial-30 mean)",
+                    "chose": chose,
+                    "command": "pneumatic-servo bench --task default --methods "
+                    "noilc@observer-pd --trials 30 --seeds 3 --workers 1 --out "
+                    "benchmarks/figures --no-progress --observer-zeta 1.2 "
+                    f"--noilc@observer-pd.noilc-cutoff {cut} --name "
+                    f"noilc_observer_zeta12_cutoff{cut}",
+                    "command_source": _bench_argv(f"noilc_observer_zeta12_cutoff{cut}"),
+                    "tasks": ["default"],
+                    "tasks_source": _tasks_of(f"noilc_observer_zeta12_cutoff{cut}"),
+                    "figures": _dev_check(
+                        f"noilc_observer_zeta12_cutoff{cut}", 1_140_480, "3 rows"
+                    ),
+                }
+                for cut, chose in (
+                    (
+                        "30",
+                        "nothing: non-repeatable 0.067 mm, over the rule's 0.045 (repeatable "
+                        "0.065, trial 30 0.088)",
+                    ),
+                    (
+                        "40",
+                        "nothing: non-repeatable 0.083 mm and trial 30 0.103, over the rule",
+                    ),
+                )
+            ),
+            *(
                 _noilc_check(run, label, steps, setting, NOILC_IDENTIFIED)
                 for run, label, steps, setting in (
                     ("noilc_default30", "the defaults", 2_316_720, None),

@@ -77,6 +77,7 @@ SOURCES = {
     "observer_zeta12": FIGURES / "observer_zeta12" / "results.json",
     "observer_zeta_dev": FIGURES / "noilc_dev_observer_zeta12" / "results.json",
     "observer_damping": FIGURES / "noilc_observer_comp05_zeta12" / "results.json",
+    "observer_cutoff": FIGURES / "noilc_observer_zeta12_cutoff40" / "results.json",
     "newton_diagnostics": FIGURES
     / "diagnostics_newton"
     / "seed2"
@@ -1263,6 +1264,14 @@ OBSERVER_DAMPING = (
     ("noilc_observer_comp05_zeta12", "α 0.5 and ζ 1.2"),
 )
 
+#: NOILC's Q-filter cut-off on the observer loop at ζ 1.2, default task, seeds 0-2 (run,
+#: setting): dev checks against the default cut-off at ζ 1.2
+OBSERVER_CUTOFF = (
+    ("noilc_observer_zeta12", "ζ 1.2, cut-off 20 Hz (the default)"),
+    ("noilc_observer_zeta12_cutoff30", "ζ 1.2, cut-off 30 Hz"),
+    ("noilc_observer_zeta12_cutoff40", "ζ 1.2, cut-off 40 Hz"),
+)
+
 
 #: the damping bump at the reversals under the observer loop's NOILC, default task, fresh seeds
 #: 3-5 (run, setting): dev checks against ζ 1.2 alone on the same seeds (the bump, then the bump
@@ -2179,6 +2188,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "noilc_force": lambda: _observer("noilc_force", NOILC_ROWS),
     "noilc_design": _noilc_design,
     "observer_damping": lambda: _noilc_design(OBSERVER_DAMPING, ("noilc@observer-pd",)),
+    "observer_cutoff": lambda: _noilc_design(OBSERVER_CUTOFF, ("noilc@observer-pd",)),
     "noilc_dev": _noilc_dev,
     "noilc_test": lambda: _noilc_dev("test"),
     "noilc_model": _noilc_model,

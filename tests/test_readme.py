@@ -3493,6 +3493,29 @@ def test_observer_damping_claims_match_the_check() -> None:
     assert all(rows[r]["nonrepeatable"] > 4e-5 and rows[r]["t30"] > 6e-5 for r in (z, a, both))
 
 
+def test_observer_cutoff_claims_match_the_check() -> None:
+    from benchmarks.readme import OBSERVER_CUTOFF, noilc_design_figures
+
+    rows = {r["run"]: r for r in noilc_design_figures(OBSERVER_CUTOFF, ("noilc@observer-pd",))}
+    flat = " ".join(OBSERVER.between("observer_cutoff").split())
+    base, c30, c40 = (run for run, _ in OBSERVER_CUTOFF)
+
+    def mm(run: str, key: str) -> str:
+        return f"{1e3 * rows[run][key]:.3f}"
+
+    def passes(run: str) -> bool:  # the rule set before the runs
+        r = rows[run]
+        return r["t30"] <= 0.091e-3 and r["nonrepeatable"] <= 4.5e-5 and r["hf"] <= 0.05
+
+    assert not passes(c30) and not passes(c40)
+    assert f"{mm(base, 'repeatable')} to {mm(c30, 'repeatable')} mm" in flat
+    assert mm(c30, "repeatable") == mm(c40, "repeatable")  # "both lower the repeatable part"
+    assert f"{mm(c30, 'nonrepeatable')} mm at 30 Hz and {mm(c40, 'nonrepeatable')} at 40" in flat
+    assert f"against {mm(base, 'nonrepeatable')}." in flat
+    assert f"{mm(c30, 't30')} mm against {mm(base, 't30')}, at 40 Hz {mm(c40, 't30')}" in flat
+    assert f"a repeatable part of {mm(base, 'repeatable')} mm" in " ".join(OBSERVER.text.split())
+
+
 def _observer_noilc_choice(runs: tuple, block: str) -> tuple:
     """(label a, label b, per-task figures, summary a, summary b, the block's claims) of a
     dev-suite choice of ``noilc@observer-pd`` between two committed runs."""
