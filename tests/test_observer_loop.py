@@ -456,6 +456,49 @@ def test_the_reversal_damping_window_keeps_a_slow_reference_at_its_base_damping(
         ObserverLoopConfig(observer_reversal_window=-1.0)
 
 
+def test_the_scheduled_filter_follows_its_intensity_and_is_the_steady_one_at_a_constant() -> None:
+    """The time-varying filter: a constant schedule at the design's q_d keeps the steady-state
+    gain at every update; a step to a larger q_d settles, within 0.1 s, on that intensity's
+    steady-state gain (a faster filter: a larger position gain); bad schedules are refused."""
+    from agents.controllers.estimator import scheduled_gains
+
+    design = kalman_design(MODEL, 1e-3, sigma_y=1e-5, sigma_f=1.0, q_d=10.0)
+    same = scheduled_gains(design, np.full(500, 10.0))
+    np.testing.assert_allclose(same, np.broadcast_to(design.gain, same.shape), rtol=1e-6)
+    fast = kalman_design(MODEL, 1e-3, sigma_y=1e-5, sigma_f=1.0, q_d=100.0)
+    step = scheduled_gains(design, np.r_[np.full(100, 10.0), np.full(200, 100.0)])
+    np.testing.assert_allclose(step[:100], np.broadcast_to(design.gain, (100, 3)), rtol=1e-6)
+    np.testing.assert_allclose(step[-1], fast.gain, rtol=1e-6)
+    assert fast.gain[0] > design.gain[0]
+    for bad in (np.array([10.0, 0.0]), np.array([np.nan]), np.ones((2, 2))):
+        with pytest.raises(ValueError, match="q_d"):
+            scheduled_gains(design, bad)
+
+
+def test_the_reversal_intensity_runs_the_filter_faster_at_the_reversals_only() -> None:
+    """``observer_reversal_q_d``: the loop's filter takes the larger intensity's gain at a
+    reversal of the reference and keeps the base one far from every reversal; 0 (the default)
+    leaves the steady-state filter, so it changes no bit; a bad window is refused."""
+    from agents.controllers.observer_loop import observer_loop
+    from agents.core.diagnosis import reversal_times
+
+    kw = dict(ObserverLoopConfig().loop_kwargs(), adapt=False, schedule=None)
+    outer, _ = observer_loop(SHORT, MODEL, **kw)
+    assert outer(1).filter.gains is None
+    outer, _ = observer_loop(SHORT, MODEL, **{**kw, "reversal_q_d": 100.0})
+    gains = outer(1).filter.gains
+    assert gains.shape == (SHORT.reference_array.size - 1, 3)
+    k_rev = round(float(reversal_times(SHORT.reference_array, SHORT.dt)[0]) / SHORT.dt)
+    base = kalman_design(MODEL, SHORT.dt, sigma_y=1e-5, sigma_f=1.06, q_d=10.0).gain
+    assert gains[k_rev - 1, 0] > 1.3 * base[0]
+    far = k_rev - 400  # 0.4 s from the reversal
+    assert gains[far - 1, 0] == pytest.approx(gains[0, 0], rel=1e-3)
+    with pytest.raises(ValueError, match="reversal_q_window"):
+        observer_loop(SHORT, MODEL, **{**kw, "reversal_q_d": 100.0, "reversal_q_window": 0.0})
+    with pytest.raises((ValueError, SettingError), match="observer_reversal_q_d"):
+        ObserverLoopConfig(observer_reversal_q_d=-1.0)
+
+
 def test_the_oracle_command_takes_the_loops_settings_and_keeps_other_runs(tmp_path, capsys) -> None:
     """``--observer-zeta 1.2`` reaches the oracle's loop and its start row alike and is stored;
     a second run with other settings into the same folder is refused before any work, so the

@@ -262,6 +262,10 @@ class ObserverLoopConfig(ForceInnerConfig):
         observer_reversal_speed: the reference speed v_r [m/s] of that bump, > 0.
         observer_reversal_window: if > 0, the bump is gated to a window of this width T_w [s]
             around each reversal of the reference, max_r exp(−((t − t_r) / T_w)²); 0: no gate.
+        observer_reversal_q_d: if > 0, the filter's disturbance intensity at the reversals
+            [N/√s], a time-varying filter whose q_d moves to this within a window around each
+            reversal; 0: none (the steady-state filter).
+        observer_reversal_q_window: that window's width T_w [s], > 0.
         observer_adapt: scale both bandwidths to the identified valve lag
             (:func:`~agents.controllers.observer_loop.adapted_bandwidths`).
         observer_adapt_rule: how ``observer_adapt`` scales, ``"delay"`` (the default, the
@@ -314,6 +318,19 @@ class ObserverLoopConfig(ForceInnerConfig):
     observer_reversal_window: float = setting(
         0.0, "the reversal damping's window around each reversal (0: none)", unit="s", low=0.0
     )
+    observer_reversal_q_d: float = setting(
+        0.0,
+        "the filter's disturbance intensity at the reversals (0: none)",
+        unit="N/√s",
+        low=0.0,
+    )
+    observer_reversal_q_window: float = setting(
+        0.08,
+        "the window around each reversal where the filter's intensity moves",
+        unit="s",
+        low=0.0,
+        low_open=True,
+    )
     observer_adapt: bool = setting(True, "scale both bandwidths to the identified valve lag")
     observer_adapt_rule: str = setting(
         "delay",
@@ -338,4 +355,6 @@ class ObserverLoopConfig(ForceInnerConfig):
             "reversal_zeta": self.observer_reversal_zeta,
             "reversal_speed": self.observer_reversal_speed,
             "reversal_window": self.observer_reversal_window,
+            "reversal_q_d": self.observer_reversal_q_d,
+            "reversal_q_window": self.observer_reversal_q_window,
         }

@@ -17,6 +17,11 @@ slides it tracks the friction as fast as q_d allows. q_d sets the filter's bandw
 q_d follows the friction faster at the reversals and hands more of the position noise to v̂
 and d̂.
 
+:func:`scheduled_gains` is the time-varying filter for an intensity q_d[k] that changes over the
+trial by a schedule known beforehand (a larger one around the reference's reversals, where the
+friction flips): its gains come from the covariance recursion, started at the steady state of
+the base intensity, once per trial design.
+
 Everything is batch-first (B independent plants) and costs a 3 × 3 matrix product per step.
 """
 
@@ -29,7 +34,7 @@ from scipy import linalg
 
 from agents.controllers.identify import IdentifiedPlant
 
-__all__ = ["KalmanDesign", "KalmanFilter", "kalman_design"]
+__all__ = ["KalmanDesign", "KalmanFilter", "kalman_design", "scheduled_gains"]
 
 #: the smallest position noise the filter assumes [m]: a noise-free task (σ_y = 0) would give a
 #: singular innovation covariance; 0.1 µm is far below any real sensor and keeps the gain finite
@@ -47,12 +52,19 @@ class KalmanDesign:
         b: float64[3] input vector of the force F [N] (zero-order hold).
         gain: float64[3] the steady-state Kalman gain K (posterior form: z⁺ = z⁻ + K (y − x⁻)).
         dt: the sample time [s].
+        q: float64[3, 3] the process noise covariance per sample (the force noise through
+            ``b`` and the disturbance's walk).
+        r: the position noise variance [m²] (floored).
+        prior: float64[3, 3] the steady-state prior covariance.
     """
 
     a: np.ndarray
     b: np.ndarray
     gain: np.ndarray
     dt: float
+    q: np.ndarray | None = None
+    r: float = 0.0
+    prior: np.ndarray | None = None
 
 
 def kalman_design(
@@ -101,7 +113,48 @@ def kalman_design(
     c = np.array([[1.0, 0.0, 0.0]])
     p = linalg.solve_discrete_are(a.T, c.T, q, np.array([[s_y**2]]))  # prior covariance
     gain = (p @ c.T / (c @ p @ c.T + s_y**2)).ravel()
-    return KalmanDesign(a, bd, gain, float(dt))
+    return KalmanDesign(a, bd, gain, float(dt), q, s_y**2, p)
+
+
+def scheduled_gains(design: KalmanDesign, q_d: np.ndarray) -> np.ndarray:
+    """The time-varying filter's gains for the disturbance intensity q_d[k] at every sample.
+
+    The covariance recursion of the Kalman filter on ``design``'s model, started at its
+    steady-state prior (the filter's state at rest before the trial), with the disturbance's
+    walk q_d[k]² dt at sample k in place of the design's. The schedule is known before the
+    trial (it depends on the reference only), so the gains are computed once.
+
+    Args:
+        design: the steady-state design (:func:`kalman_design`), whose intensity the
+            schedule replaces.
+        q_d: float[K] the intensity at samples 0…K−1 [N/√s], each > 0.
+
+    Returns:
+        float64[K, 3] the posterior-form gain of each sample (row k applies at update k).
+
+    Raises:
+        ValueError: a non-positive or non-finite intensity, or a design without its
+            covariances.
+    """
+    q_d = np.asarray(q_d, dtype=float)
+    if q_d.ndim != 1 or not np.all(np.isfinite(q_d) & (q_d > 0)):
+        raise ValueError("q_d must be a 1-D schedule of intensities > 0 N/√s")
+    if design.q is None or design.prior is None:
+        raise ValueError("the design has no covariances (build it with kalman_design)")
+    a, r = design.a, design.r
+    q0 = design.q.copy()
+    q0[2, 2] = 0.0  # the force noise part; the walk is the schedule's
+    p = design.prior.copy()
+    gains = np.empty((q_d.size, 3))
+    for k in range(q_d.size):
+        # the prior of update k, then its gain and posterior (the filter's own order)
+        gain = p[:, 0] / (p[0, 0] + r)
+        gains[k] = gain
+        post = p - np.outer(gain, p[0, :])
+        q = q0.copy()
+        q[2, 2] += q_d[k] ** 2 * design.dt
+        p = a @ post @ a.T + q
+    return gains
 
 
 class KalmanFilter:
@@ -112,14 +165,18 @@ class KalmanFilter:
 
     Args:
         design: the filter's model and gain.
+        gains: float[K, 3] a gain per update (:func:`scheduled_gains`; update k uses row
+            min(k, K − 1)), or None: the design's steady-state gain at every update.
 
     Attributes:
         z: float64[B, 3] the posterior estimate [x [m], v [m/s], d [N]].
     """
 
-    def __init__(self, design: KalmanDesign) -> None:
+    def __init__(self, design: KalmanDesign, gains: np.ndarray | None = None) -> None:
         self.design = design
+        self.gains = None if gains is None else np.asarray(gains, dtype=float)
         self.z = np.zeros((1, 3))
+        self._k = 0
 
     def start(self, y: np.ndarray, force: np.ndarray) -> np.ndarray:
         """Start at rest: x̂ = y, v̂ = 0, d̂ = F̂ (the seals hold whatever force acts).
@@ -133,6 +190,7 @@ class KalmanFilter:
         """
         y = np.asarray(y, dtype=float)
         self.z = np.stack([y, np.zeros_like(y), np.asarray(force, dtype=float)], axis=1)
+        self._k = 0
         return self.z
 
     def update(self, y: np.ndarray, force_prev: np.ndarray) -> np.ndarray:
@@ -146,7 +204,12 @@ class KalmanFilter:
             float64[B, 3] the posterior estimate [x, v, d].
         """
         d = self.design
+        if self.gains is None:
+            gain = d.gain
+        else:
+            gain = self.gains[min(self._k, self.gains.shape[0] - 1)]
+        self._k += 1
         z = self.z @ d.a.T + np.asarray(force_prev, dtype=float)[:, None] * d.b
-        z += (np.asarray(y, dtype=float) - z[:, 0])[:, None] * d.gain
+        z += (np.asarray(y, dtype=float) - z[:, 0])[:, None] * gain
         self.z = z
         return z

@@ -23,7 +23,12 @@ from collections.abc import Callable, Mapping
 import numpy as np
 from scipy.optimize import brentq
 
-from agents.controllers.estimator import KalmanDesign, KalmanFilter, kalman_design
+from agents.controllers.estimator import (
+    KalmanDesign,
+    KalmanFilter,
+    kalman_design,
+    scheduled_gains,
+)
 from agents.controllers.force_loop import ForceActuator, actuator_factory
 from agents.controllers.identify import IdentifiedPlant
 from agents.core.diagnosis import reversal_times
@@ -127,6 +132,25 @@ def observer_design(task: Rig | TrialConfig, model: IdentifiedPlant, q_d: float)
     return kalman_design(model, task.dt, sigma_y=sheet.position_noise_std, sigma_f=sigma_f, q_d=q_d)
 
 
+def reversal_gate(yd: np.ndarray, dt: float, window: float) -> np.ndarray:
+    """The window max_r exp(−((t − t_r) / T_w)²) around the reference's reversals t_r
+    (:func:`~agents.core.diagnosis.reversal_times`) at every sample.
+
+    Args:
+        yd: float[N+1] the reference [m].
+        dt: the sample time [s].
+        window: T_w [s], > 0.
+
+    Returns:
+        float64[N+1] in [0, 1]: 1 at each reversal, 0 far from every one.
+    """
+    t = np.arange(yd.size) * dt
+    gate = np.zeros(yd.size)
+    for t_r in reversal_times(yd, dt):
+        gate = np.maximum(gate, np.exp(-(((t - t_r) / window) ** 2)))
+    return gate
+
+
 class ObserverPD:
     """The outer position law on the filter's estimate, in newtons (batch-first).
 
@@ -153,6 +177,9 @@ class ObserverPD:
             the reference (:func:`~agents.core.diagnosis.reversal_times`), by the factor
             max_r exp(−((t − t_r) / T_w)²) with T_w this [s]: a reference that is slow all along
             (a small amplitude, a hold) gets the bump at its reversals only; 0: no gate.
+        gains: float[N, 3] the filter's gain at each update (samples 1…N), a time-varying
+            filter (:func:`~agents.controllers.estimator.scheduled_gains`); None: the
+            design's steady-state gain.
         keep: keep every step's estimate in :attr:`trace` (for a diagnostic).
 
     Attributes:
@@ -175,6 +202,7 @@ class ObserverPD:
         reversal_zeta: float = 0.0,
         reversal_speed: float = 0.02,
         reversal_window: float = 0.0,
+        gains: np.ndarray | None = None,
         keep: bool = False,
     ) -> None:
         if reversal_zeta < 0 or not np.isfinite(reversal_zeta):
@@ -195,18 +223,14 @@ class ObserverPD:
         #: the damping gain at every sample k = 0…N [N s/m], ζ + Δζ exp(−(ẏ_d / v_r)²)
         bump = reversal_zeta * np.exp(-((self._vd / reversal_speed) ** 2))
         if reversal_window > 0:
-            t = np.arange(yd.size) * task.dt
-            gate = np.zeros(yd.size)
-            for t_r in reversal_times(yd, task.dt):
-                gate = np.maximum(gate, np.exp(-(((t - t_r) / reversal_window) ** 2)))
-            bump = bump * gate
+            bump = bump * reversal_gate(yd, task.dt, reversal_window)
         # (the same product as a constant ζ's, 2 ζ ω_n m̂, so Δζ = 0 changes no bit)
         self.kd = 2.0 * (zeta + bump) * wn * model.mass
         self.compensation = float(compensation)
         #: the Coulomb friction the filter's model applies at v̂ [N] (0: d̂ carries it all)
         self._coulomb = model.coulomb if friction_model else 0.0
         self._eps = float(friction_eps)
-        self.filter = KalmanFilter(design)
+        self.filter = KalmanFilter(design, gains)
         self.keep = keep
         self.trace: list[np.ndarray] = []
         self._k = 0
@@ -262,6 +286,8 @@ def observer_loop(
     reversal_zeta: float = 0.0,
     reversal_speed: float = 0.02,
     reversal_window: float = 0.0,
+    reversal_q_d: float = 0.0,
+    reversal_q_window: float = 0.08,
     predict: bool = False,
     adapt: bool = False,
     adapt_rule: str = "delay",
@@ -285,6 +311,13 @@ def observer_loop(
         reversal_speed: the reference speed v_r [m/s] of that bump (:class:`ObserverPD`).
         reversal_window: the bump's window T_w [s] around each reversal (:class:`ObserverPD`;
             0: none).
+        reversal_q_d: if > 0, the filter's disturbance intensity at the reversals [N/√s]:
+            q_d[k] = q_d + (this − q_d) g(t_k), with g the window of width
+            ``reversal_q_window`` around each reversal (:func:`reversal_gate`), a time-varying
+            filter (:func:`~agents.controllers.estimator.scheduled_gains`), so d̂ follows the
+            friction's flip at the reversals fast and stays quiet elsewhere; 0: the
+            steady-state filter at q_d throughout.
+        reversal_q_window: that window's width T_w [s], > 0.
         predict: the inner loop's force filter predicts from the previous command.
         adapt: scale ω_n and ω_f to the identified valve lag (:func:`adapted_bandwidths`).
         adapt_rule: :func:`adapted_bandwidths`'s ``rule`` (:data:`ADAPT_RULES`).
@@ -295,6 +328,14 @@ def observer_loop(
         :class:`~agents.controllers.force_loop.ForceActuator`).
     """
     design = observer_design(task, model, q_d)
+    gains = None
+    if reversal_q_d < 0 or not np.isfinite(reversal_q_d):
+        raise ValueError(f"reversal_q_d must be ≥ 0 N/√s, got {reversal_q_d!r}")
+    if reversal_q_d > 0:
+        if not reversal_q_window > 0 or not np.isfinite(reversal_q_window):
+            raise ValueError(f"reversal_q_window must be > 0 s, got {reversal_q_window!r}")
+        gate = reversal_gate(task.reference_array, task.dt, reversal_q_window)
+        gains = scheduled_gains(design, q_d + (reversal_q_d - q_d) * gate[1:])
     if adapt:
         wn, wf = adapted_bandwidths(model, task.dt, wn=wn, wf=wf, tau_f=tau_f, rule=adapt_rule)
 
@@ -311,6 +352,7 @@ def observer_loop(
             reversal_zeta=reversal_zeta,
             reversal_speed=reversal_speed,
             reversal_window=reversal_window,
+            gains=gains,
         )
 
     inner = actuator_factory(
