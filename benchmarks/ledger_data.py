@@ -1299,6 +1299,44 @@ METHODS: list[dict[str, Any]] = [
                     ),
                 )
             ),
+            {
+                "kind": "check",
+                "name": "the filter's intensity q_d 30 with ζ 1.2 under the observer loop's "
+                "NOILC, default task",
+                "what": "noilc@observer-pd with --observer-zeta 1.2 --observer-q-d 30, 3 seeds × "
+                "30 trials, against noilc_observer_zeta12 (the rule, set before the run: it goes "
+                "to a dev-suite check if its trial-30 mean is at most 0.091 mm, its trials 26-30 "
+                "non-repeatable part at most 0.043 mm and every seed at most 0.05 above 50 Hz)",
+                "chose": "the dev-suite check of q_d 30: trial 30 0.081 mm, non-repeatable 0.039, "
+                "at most 0.047 above 50 Hz",
+                "command": "pneumatic-servo bench --task default --methods noilc@observer-pd "
+                "--trials 30 --seeds 3 --workers 1 --out benchmarks/figures --no-progress "
+                "--observer-zeta 1.2 --observer-q-d 30 --name noilc_observer_zeta12_qd30",
+                "command_source": _bench_argv("noilc_observer_zeta12_qd30"),
+                "tasks": ["default"],
+                "tasks_source": _tasks_of("noilc_observer_zeta12_qd30"),
+                "figures": _dev_check("noilc_observer_zeta12_qd30", 1_140_480, "3 rows"),
+            },
+            {
+                "kind": "check",
+                "name": "the filter's intensity q_d 30 with ζ 1.2 under the observer loop's "
+                "NOILC, every dev task",
+                "what": "noilc@observer-pd with --observer-zeta 1.2 --observer-q-d 30, every dev "
+                "task, 3 seeds × 30 trials, against noilc_dev_observer_zeta12 (the rule, set "
+                "before the run: no seed diverges, at least 11 of 14 repeatable tasks within "
+                "1.5x of the oracle, a geometric mean of at most 0.117 mm and at most 4 tasks "
+                "above 0.05 above 50 Hz)",
+                "chose": "nothing: it does not qualify, 9 tasks above 0.05 against 4 and 10 of 14 "
+                "within 1.5x against 11, at a geometric mean of 0.113 mm against 0.117 "
+                "(docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods noilc@observer-pd "
+                "--observer-zeta 1.2 --observer-q-d 30 --trials 30 --seeds 3 --workers 2 --out "
+                "benchmarks/figures --name noilc_dev_observer_zeta12_qd30 --no-progress",
+                "command_source": _bench_argv("noilc_dev_observer_zeta12_qd30"),
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev_observer_zeta12_qd30"),
+                "figures": _dev_check("noilc_dev_observer_zeta12_qd30", 13_297_680, "48 rows"),
+            },
             *(
                 {
                     "kind": "check",

@@ -78,6 +78,13 @@ SOURCES = {
     "observer_zeta_dev": FIGURES / "noilc_dev_observer_zeta12" / "results.json",
     "observer_damping": FIGURES / "noilc_observer_comp05_zeta12" / "results.json",
     "observer_cutoff": FIGURES / "noilc_observer_zeta12_cutoff40" / "results.json",
+    "observer_qd": FIGURES / "noilc_observer_zeta12_qd30" / "results.json",
+    "observer_qd_dev": FIGURES / "noilc_dev_observer_zeta12_qd30" / "results.json",
+    "observer_qd_fresh": FIGURES / "noilc_observer_zeta12_qd30_fresh6" / "results.json",
+    "filter_probes": FIGURES
+    / "diagnostics_filter"
+    / "zeta12_revqd100_w16"
+    / "diagnosis_default_noilc@observer-pd.json",
     "newton_diagnostics": FIGURES
     / "diagnostics_newton"
     / "seed2"
@@ -637,6 +644,78 @@ NEWTON_DIAGNOSED = (
     "noilc@observer-pd",
     "wilc-tf@observer-pd",
 )
+
+
+#: the seed-0 diagnoses of NOILC on the observer loop at other filter settings (folder under
+#: ``benchmarks/figures/diagnostics_filter``, the setting as the table says it)
+FILTER_PROBES = (
+    ("zeta12", "q_d 10 (ζ 1.2 alone)"),
+    ("zeta12_cutoff40", "q_d 10, NOILC's cut-off 40 Hz"),
+    ("zeta12_qd30", "q_d 30"),
+    ("zeta12_qd60", "q_d 60"),
+    ("zeta12_qd100", "q_d 100"),
+    ("qd30", "q_d 30 at ζ 0.8"),
+    ("zeta12_qd30_comp025", "q_d 30, α 0.25"),
+    ("zeta12_qd30_comp05", "q_d 30, α 0.5"),
+    ("zeta12_comp1", "α 1.0"),
+    ("zeta12_qd30_comp1", "α 1.0, q_d 30"),
+    ("zeta12_revqd100", "q_d 100 at the reversals only (80 ms)"),
+    ("zeta12_revqd60", "q_d 60 at the reversals only (80 ms)"),
+    ("zeta12_revqd300", "q_d 300 at the reversals only (80 ms)"),
+    ("zeta12_revqd100_w16", "q_d 100 at the reversals only (160 ms)"),
+)
+
+
+def filter_probe(case: str) -> dict[str, Any]:
+    """The committed diagnosis of one :data:`FILTER_PROBES` case (``pneumatic-servo
+    diagnose``'s JSON)."""
+    folder = SOURCES["filter_probes"].parents[1]
+    return _load_path(folder / case / "diagnosis_default_noilc@observer-pd.json")
+
+
+def _filter_probes() -> str:
+    lines = [
+        "| setting (with ζ 1.2 unless said) | RMS [mm] | repeatable / non-repeatable [mm] | "
+        "replica spread [mm] | command above 50 Hz |",
+        "|---|---:|---|---:|---:|",
+    ]
+    for case, label in FILTER_PROBES:
+        d = filter_probe(case)["diagnosis"]
+        lines.append(
+            f"| {label} | {1e3 * d['rms_m']:.3f} | {1e3 * d['repeatable_rms_m']:.3f} / "
+            f"{1e3 * d['nonrepeatable_rms_m']:.3f} | {1e3 * d['replica_spread_rms_m']:.3f} | "
+            f"{d['u_rms_above_high']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def spread_at_reversals(case: str = "zeta12", window: float = 0.08) -> dict[str, Any]:
+    """Where the replica spread of a :data:`FILTER_PROBES` case sits: the share of its energy
+    and of the trial's samples within ``window`` [s] of the reference's reversals, and around
+    the second reversal the spread's peak [m] and the span [s, relative to the reversal] over
+    which it stays within 1 % of that peak."""
+    from agents.core.diagnosis import reversal_times
+
+    res = filter_probe(case)
+    sd = np.asarray(res["replica_std_m"])
+    y_ref = np.asarray(res["y_ref"])
+    dt = float(res["dt"])
+    t = np.arange(1, sd.size + 1) * dt
+    t_r = reversal_times(y_ref, dt)
+    near = np.zeros(sd.size, dtype=bool)
+    for tr in t_r:
+        near |= np.abs(t - tr) <= window
+    around = np.abs(t - t_r[1]) <= window
+    peak = float(sd[around].max())
+    held = around & (sd >= 0.99 * peak)
+    return {
+        "energy": float(np.sum(sd[near] ** 2) / np.sum(sd**2)),
+        "time": float(near.mean()),
+        "reversals": int(t_r.size),
+        "peak_m": peak,
+        "from_s": float(t[held].min() - t_r[1]),
+        "to_s": float(t[held].max() - t_r[1]),
+    }
 
 
 def newton_diagnoses() -> dict[str, list[dict[str, Any]]]:
@@ -1270,6 +1349,24 @@ OBSERVER_CUTOFF = (
     ("noilc_observer_zeta12", "ζ 1.2, cut-off 20 Hz (the default)"),
     ("noilc_observer_zeta12_cutoff30", "ζ 1.2, cut-off 30 Hz"),
     ("noilc_observer_zeta12_cutoff40", "ζ 1.2, cut-off 40 Hz"),
+)
+
+#: the filter's intensity q_d 30 N/√s with ζ 1.2 under the observer loop's NOILC (run, setting):
+#: the default task, seeds 0-2, against ζ 1.2 alone
+OBSERVER_QD = (
+    ("noilc_observer_zeta12", "ζ 1.2"),
+    ("noilc_observer_zeta12_qd30", "ζ 1.2 and q_d 30 N/√s (--observer-q-d 30)"),
+)
+#: the same on every dev task (seeds 0-2), against ζ 1.2 alone: (committed run, label)
+OBSERVER_QD_DEV = (
+    ("noilc_dev_observer_zeta12", "ζ 1.2"),
+    ("noilc_dev_observer_zeta12_qd30", "ζ 1.2, q_d 30"),
+)
+#: fresh seeds 6-11 on the default task: the defaults, ζ 1.2, ζ 1.2 and q_d 30 (run, setting)
+OBSERVER_QD_FRESH = (
+    ("noilc_observer_fresh6", "the defaults (ζ 0.8, q_d 10)"),
+    ("noilc_observer_zeta12_fresh6", "ζ 1.2"),
+    ("noilc_observer_zeta12_qd30_fresh6", "ζ 1.2 and q_d 30"),
 )
 
 
@@ -2189,6 +2286,10 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "noilc_design": _noilc_design,
     "observer_damping": lambda: _noilc_design(OBSERVER_DAMPING, ("noilc@observer-pd",)),
     "observer_cutoff": lambda: _noilc_design(OBSERVER_CUTOFF, ("noilc@observer-pd",)),
+    "filter_probes": _filter_probes,
+    "observer_qd": lambda: _noilc_design(OBSERVER_QD, ("noilc@observer-pd",)),
+    "observer_qd_dev": lambda: _force_adapt_dev(OBSERVER_QD_DEV, **OBSERVER_ZETA_KW),
+    "observer_qd_fresh": lambda: _noilc_design(OBSERVER_QD_FRESH, ("noilc@observer-pd",)),
     "noilc_dev": _noilc_dev,
     "noilc_test": lambda: _noilc_dev("test"),
     "noilc_model": _noilc_model,

@@ -3516,6 +3516,43 @@ def test_observer_cutoff_claims_match_the_check() -> None:
     assert f"a repeatable part of {mm(base, 'repeatable')} mm" in " ".join(OBSERVER.text.split())
 
 
+def test_observer_qd_claims_match_the_check() -> None:
+    from benchmarks.readme import OBSERVER_QD, noilc_design_figures
+
+    rows = {r["run"]: r for r in noilc_design_figures(OBSERVER_QD, ("noilc@observer-pd",))}
+    flat = " ".join(OBSERVER.between("observer_qd").split())
+    base, qd = (run for run, _ in OBSERVER_QD)
+
+    def mm(run: str, key: str) -> str:
+        return f"{1e3 * rows[run][key]:.3f}"
+
+    r = rows[qd]  # the rule set before the run
+    assert r["t30"] <= 0.091e-3 and r["nonrepeatable"] <= 0.043e-3 and r["hf"] <= 0.05
+    assert f"falls from {mm(base, 't30')} to {mm(qd, 't30')} mm" in flat
+    assert f"from {mm(base, 'nonrepeatable')} to {mm(qd, 'nonrepeatable')} mm" in flat
+    assert r["nonrepeatable"] < 4e-5 and f"the worst seed is at {r['hf']:.3f}" in flat
+    assert max(r["t10"]) < 1e-4
+    assert "(" + ", ".join(f"{1e3 * v:.3f}" for v in r["t10"][:2]) in flat
+
+
+def test_observer_qd_dev_claims_match_the_dev_runs() -> None:
+    from benchmarks.readme import OBSERVER_QD_DEV
+
+    a, b, f, sa, sb, flat = _observer_noilc_choice(OBSERVER_QD_DEV, "observer_qd_dev")
+    # the rule, set before the run: it does not qualify
+    assert sb["above"] > 4 or sb["within"] < 11
+    assert f"{sb['above']} tasks go over 0.05 above 50 Hz, against {sa['above']}" in flat
+    assert f"{sb['within']} of the 14 repeatable tasks are within 1.5× of the oracle" in flat
+    assert f"against {sa['within']}. No seed diverges" in flat and sb["diverged"] == 0
+    assert f"{1e3 * sb['geomean']:.3f} mm against {1e3 * sa['geomean']:.3f}" in flat
+    for t in ("freq-2hz", "amp-3mm", "valve-lag-8ms", "shape-s-curve"):
+        assert f"`{t}` from {1e3 * f[t][a]['t30']:.3f} to {1e3 * f[t][b]['t30']:.3f}" in flat
+    worse = sorted(f, key=lambda t: f[t][a]["t30"] - f[t][b]["t30"])[:2]
+    assert worse == ["valve-lag-8ms", "shape-s-curve"]
+    better = sorted(f, key=lambda t: f[t][b]["t30"] - f[t][a]["t30"])[:2]
+    assert set(better) == {"amp-3mm", "freq-2hz"}
+
+
 def _observer_noilc_choice(runs: tuple, block: str) -> tuple:
     """(label a, label b, per-task figures, summary a, summary b, the block's claims) of a
     dev-suite choice of ``noilc@observer-pd`` between two committed runs."""
