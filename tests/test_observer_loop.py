@@ -499,6 +499,47 @@ def test_the_reversal_intensity_runs_the_filter_faster_at_the_reversals_only() -
         ObserverLoopConfig(observer_reversal_q_d=-1.0)
 
 
+def test_the_demand_filter_low_passes_the_laws_force_and_is_off_by_default() -> None:
+    """``observer_demand_tau``: with τ_d > 0 the law's force is its first-order low-pass,
+    started at the first sample's force (no step from zero); 0 (the default) returns the law's
+    force as it was, bit for bit; a negative τ_d is refused."""
+    from agents.controllers.observer_loop import ObserverPD, observer_design
+
+    design = observer_design(SHORT, MODEL, 10.0)
+    kw = dict(wn=60.0, zeta=1.2, compensation=0.0, friction_eps=5e-3)
+    rng = np.random.default_rng(3)
+    steps = [
+        (
+            rng.normal(0, 1e-4, 2),
+            {
+                "y_meas": rng.normal(0, 1e-5, 2),
+                "p_a_meas": 3e5 + rng.normal(0, 1e3, 2),
+                "p_b_meas": 3e5 + rng.normal(0, 1e3, 2),
+            },
+        )
+        for _ in range(50)
+    ]
+
+    def forces(law: ObserverPD) -> np.ndarray:
+        law.reset(2)
+        return np.array([law(e, info) for e, info in steps])
+
+    plain = forces(ObserverPD(SHORT, MODEL, design, **kw))
+    again = forces(ObserverPD(SHORT, MODEL, design, **kw, demand_tau=0.0))
+    np.testing.assert_array_equal(plain, again)
+    a = float(np.exp(-SHORT.dt / 0.003))
+    want = np.empty_like(plain)
+    want[0] = plain[0]
+    for k in range(1, len(plain)):
+        want[k] = a * want[k - 1] + (1.0 - a) * plain[k]
+    got = forces(ObserverPD(SHORT, MODEL, design, **kw, demand_tau=0.003))
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
+    assert np.std(np.diff(got, axis=0)) < 0.5 * np.std(np.diff(plain, axis=0))
+    with pytest.raises(ValueError, match="demand_tau"):
+        ObserverPD(SHORT, MODEL, design, **kw, demand_tau=-1e-3)
+    assert ObserverLoopConfig().loop_kwargs()["demand_tau"] == 0.0
+
+
 def test_the_oracle_command_takes_the_loops_settings_and_keeps_other_runs(tmp_path, capsys) -> None:
     """``--observer-zeta 1.2`` reaches the oracle's loop and its start row alike and is stored;
     a second run with other settings into the same folder is refused before any work, so the

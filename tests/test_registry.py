@@ -208,6 +208,7 @@ def test_the_named_frozen_ilc_residual_is_the_committed_runs_configuration() -> 
         "observer_reversal_window": 0.0,
         "observer_reversal_q_d": 0.0,
         "observer_reversal_q_window": 0.08,
+        "observer_demand_tau": 0.0,
     }
     assert not set(added) & set(measured)
     assert mine == data(measured) | added

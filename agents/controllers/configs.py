@@ -266,6 +266,9 @@ class ObserverLoopConfig(ForceInnerConfig):
             [N/√s], a time-varying filter whose q_d moves to this within a window around each
             reversal; 0: none (the steady-state filter).
         observer_reversal_q_window: that window's width T_w [s], > 0.
+        observer_demand_tau: if > 0, the time constant [s] of a first-order low-pass on the
+            outer law's force (its feedback part), to keep the estimate's noise from the
+            valve; 0: none.
         observer_adapt: scale both bandwidths to the identified valve lag
             (:func:`~agents.controllers.observer_loop.adapted_bandwidths`).
         observer_adapt_rule: how ``observer_adapt`` scales, ``"delay"`` (the default, the
@@ -331,6 +334,9 @@ class ObserverLoopConfig(ForceInnerConfig):
         low=0.0,
         low_open=True,
     )
+    observer_demand_tau: float = setting(
+        0.0, "low-pass on the outer law's force (0: none)", unit="s", low=0.0, high=0.1
+    )
     observer_adapt: bool = setting(True, "scale both bandwidths to the identified valve lag")
     observer_adapt_rule: str = setting(
         "delay",
@@ -357,4 +363,5 @@ class ObserverLoopConfig(ForceInnerConfig):
             "reversal_window": self.observer_reversal_window,
             "reversal_q_d": self.observer_reversal_q_d,
             "reversal_q_window": self.observer_reversal_q_window,
+            "demand_tau": self.observer_demand_tau,
         }

@@ -180,6 +180,10 @@ class ObserverPD:
         gains: float[N, 3] the filter's gain at each update (samples 1…N), a time-varying
             filter (:func:`~agents.controllers.estimator.scheduled_gains`); None: the
             design's steady-state gain.
+        demand_tau: if > 0, the time constant [s] of a first-order low-pass on the law's force
+            (the feedback part of the demand; a learner's feedforward is added after it), so
+            less of the estimate's noise reaches the valve at the cost of that lag in the
+            position loop; 0: none.
         keep: keep every step's estimate in :attr:`trace` (for a diagnostic).
 
     Attributes:
@@ -203,6 +207,7 @@ class ObserverPD:
         reversal_speed: float = 0.02,
         reversal_window: float = 0.0,
         gains: np.ndarray | None = None,
+        demand_tau: float = 0.0,
         keep: bool = False,
     ) -> None:
         if reversal_zeta < 0 or not np.isfinite(reversal_zeta):
@@ -211,6 +216,11 @@ class ObserverPD:
             raise ValueError(f"reversal_speed must be > 0 m/s, got {reversal_speed!r}")
         if not reversal_window >= 0 or not np.isfinite(reversal_window):
             raise ValueError(f"reversal_window must be ≥ 0 s, got {reversal_window!r}")
+        if not demand_tau >= 0 or not np.isfinite(demand_tau):
+            raise ValueError(f"demand_tau must be ≥ 0 s, got {demand_tau!r}")
+        #: the demand filter's pole per sample (0: no filter)
+        self._a_d = float(np.exp(-task.dt / demand_tau)) if demand_tau > 0 else 0.0
+        self._u = np.zeros(1)
         rig = as_rig(task)
         sheet = rig.datasheet
         self._areas = (sheet.area_a, sheet.area_b)
@@ -267,6 +277,10 @@ class ObserverPD:
         out = self.kp * (y_d - z[:, 0]) + self.kd[k] * (self._vd[k] - z[:, 1])
         friction = z[:, 2] + self._coulomb * np.tanh(z[:, 1] / self._eps)  # the estimate's
         out = out + self.compensation * (friction - self._d_ff[k])
+        if self._a_d > 0:
+            # the first sample starts the filter at the law's force (no step from zero)
+            self._u = out if k == 0 else self._a_d * self._u + (1.0 - self._a_d) * out
+            out = self._u
         return np.clip(out, -self.f_max, self.f_max)
 
 
@@ -288,6 +302,7 @@ def observer_loop(
     reversal_window: float = 0.0,
     reversal_q_d: float = 0.0,
     reversal_q_window: float = 0.08,
+    demand_tau: float = 0.0,
     predict: bool = False,
     adapt: bool = False,
     adapt_rule: str = "delay",
@@ -318,6 +333,7 @@ def observer_loop(
             friction's flip at the reversals fast and stays quiet elsewhere; 0: the
             steady-state filter at q_d throughout.
         reversal_q_window: that window's width T_w [s], > 0.
+        demand_tau: the low-pass on the outer law's force [s] (:class:`ObserverPD`; 0: none).
         predict: the inner loop's force filter predicts from the previous command.
         adapt: scale ω_n and ω_f to the identified valve lag (:func:`adapted_bandwidths`).
         adapt_rule: :func:`adapted_bandwidths`'s ``rule`` (:data:`ADAPT_RULES`).
@@ -353,6 +369,7 @@ def observer_loop(
             reversal_speed=reversal_speed,
             reversal_window=reversal_window,
             gains=gains,
+            demand_tau=demand_tau,
         )
 
     inner = actuator_factory(
