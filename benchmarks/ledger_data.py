@@ -389,6 +389,29 @@ def _tasks_of(run: str, commit: str = "") -> dict:
 #: model on the newton loops, before the loop's own model became their default
 NOILC_IDENTIFIED = "1042dd2"
 
+#: the seed-0 diagnoses of the observer loop's filter settings under its NOILC (folders under
+#: ``benchmarks/figures/diagnostics_filter``; their settings in benchmarks/readme.py)
+_FILTER_PROBES = (
+    "zeta12",
+    "zeta12_cutoff40",
+    "zeta12_qd30",
+    "zeta12_qd60",
+    "zeta12_qd100",
+    "qd30",
+    "zeta12_qd30_comp025",
+    "zeta12_qd30_comp05",
+    "zeta12_comp1",
+    "zeta12_qd30_comp1",
+    "zeta12_revqd100",
+    "zeta12_revqd60",
+    "zeta12_revqd300",
+    "zeta12_revqd100_w16",
+    "zeta12_qd30_demand15",
+    "zeta12_qd30_demand3",
+    "zeta12_qd30_comp05_demand3",
+    "zeta12_demand3",
+)
+
 #: the memoized tunings the force loop's NOILC row was charged for in ``noilc_force``
 _MEMO_FORCE = [
     ["Ziegler-Nichols scan (memoized)", 108_000],
@@ -1300,6 +1323,36 @@ METHODS: list[dict[str, Any]] = [
                 )
             ),
             {
+                "kind": "sweep",
+                "name": "the observer loop's filter settings under its NOILC, seed-0 probes",
+                "what": "pneumatic-servo diagnose of noilc@observer-pd on the default task, seed "
+                "0, 30 trials and 8 replicas, at ζ 1.2 and other settings of the filter (q_d, the "
+                "friction compensation α, the time-varying filter, the demand filter; the cases "
+                "of FILTER_PROBES in benchmarks/readme.py, at 35590a0 and b9a977f)",
+                "chose": "q_d 30 for the default-task check below, the largest value whose seed 0 "
+                "stayed within 0.05 above 50 Hz (docs/observer.md)",
+                "command": "pneumatic-servo diagnose --method noilc@observer-pd --task default "
+                "--trials 30 --seed 0 --observer-zeta 1.2 SETTINGS --out "
+                "benchmarks/figures/diagnostics_filter/CASE",
+                "where": "benchmarks/readme.py, FILTER_PROBES: each case's settings",
+                "tasks": ["default"],
+                "figures": [
+                    rec(
+                        f"{case}: {part.replace('_', ' ')}",
+                        steps,
+                        f"benchmarks/figures/diagnostics_filter/{case}/"
+                        "diagnosis_default_noilc@observer-pd.json",
+                        part,
+                    )
+                    for case in _FILTER_PROBES
+                    for part, steps in (
+                        ("tuning_steps", 260_160),
+                        ("eval_steps", 120_000),
+                        ("replica_steps", 32_000),
+                    )
+                ],
+            },
+            {
                 "kind": "check",
                 "name": "the filter's intensity q_d 30 with ζ 1.2 under the observer loop's "
                 "NOILC, default task",
@@ -1337,6 +1390,45 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("noilc_dev_observer_zeta12_qd30"),
                 "figures": _dev_check("noilc_dev_observer_zeta12_qd30", 13_297_680, "48 rows"),
             },
+            *(
+                {
+                    "kind": "check",
+                    "name": f"the observer loop's NOILC {label}, default task, fresh seeds 6-11",
+                    "what": f"noilc@observer-pd{' with ' + flags.strip() if flags else ''}, "
+                    "seeds 6-11 × 30 trials, set up to report only, beside the defaults and ζ 1.2 "
+                    "alone on the same seeds",
+                    "chose": chose,
+                    "command": "pneumatic-servo bench --task default --methods "
+                    "noilc@observer-pd --trials 30 --seed-start 6 --seeds 6 --workers 2 --out "
+                    f"benchmarks/figures --no-progress{flags} --name {run}",
+                    "command_source": _bench_argv(run),
+                    "tasks": ["default"],
+                    "tasks_source": _tasks_of(run),
+                    "figures": _dev_check(run, 2_280_960, "6 rows"),
+                }
+                for run, label, flags, chose in (
+                    (
+                        "noilc_observer_fresh6",
+                        "at the defaults",
+                        "",
+                        "nothing (a report): trial 30 0.088 mm, non-repeatable 0.042",
+                    ),
+                    (
+                        "noilc_observer_zeta12_fresh6",
+                        "at ζ 1.2",
+                        " --observer-zeta 1.2",
+                        "nothing (a report): trial 30 0.087 mm, non-repeatable 0.044, level with "
+                        "the defaults",
+                    ),
+                    (
+                        "noilc_observer_zeta12_qd30_fresh6",
+                        "at ζ 1.2 and q_d 30",
+                        " --observer-zeta 1.2 --observer-q-d 30",
+                        "nothing (a report): trial 30 0.077 mm, non-repeatable 0.038, every seed "
+                        "at most 0.088 at trial 10 and 0.048 above 50 Hz",
+                    ),
+                )
+            ),
             *(
                 {
                     "kind": "check",

@@ -83,7 +83,7 @@ SOURCES = {
     "observer_qd_fresh": FIGURES / "noilc_observer_zeta12_qd30_fresh6" / "results.json",
     "filter_probes": FIGURES
     / "diagnostics_filter"
-    / "zeta12_revqd100_w16"
+    / "zeta12_demand3"
     / "diagnosis_default_noilc@observer-pd.json",
     "newton_diagnostics": FIGURES
     / "diagnostics_newton"
@@ -663,6 +663,10 @@ FILTER_PROBES = (
     ("zeta12_revqd60", "q_d 60 at the reversals only (80 ms)"),
     ("zeta12_revqd300", "q_d 300 at the reversals only (80 ms)"),
     ("zeta12_revqd100_w16", "q_d 100 at the reversals only (160 ms)"),
+    ("zeta12_qd30_demand15", "q_d 30, the law's force low-passed over 1.5 ms"),
+    ("zeta12_qd30_demand3", "q_d 30, the law's force low-passed over 3 ms"),
+    ("zeta12_qd30_comp05_demand3", "q_d 30, α 0.5, the law's force low-passed over 3 ms"),
+    ("zeta12_demand3", "q_d 10, the law's force low-passed over 3 ms"),
 )
 
 

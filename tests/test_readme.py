@@ -4,6 +4,7 @@ prose quotes is recomputed here from the committed JSON."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import re
 from pathlib import Path
@@ -3516,6 +3517,62 @@ def test_observer_cutoff_claims_match_the_check() -> None:
     assert f"a repeatable part of {mm(base, 'repeatable')} mm" in " ".join(OBSERVER.text.split())
 
 
+def test_filter_spread_claims_match_the_diagnosis() -> None:
+    from benchmarks.readme import filter_probe, spread_at_reversals
+
+    flat = " ".join(OBSERVER.between("filter_spread").split())
+    f = spread_at_reversals()
+    assert f"has {100 * f['energy']:.0f} % of its energy within 80 ms" in flat
+    assert f"reference's {f['reversals']} reversals, {100 * f['time']:.0f} % of the trial" in flat
+    assert f"peak, {1e3 * f['peak_m']:.3f} mm, from {-1e3 * f['from_s']:.0f} ms before" in flat
+    assert f"to {1e3 * f['to_s']:.0f} ms after it" in flat
+    a, b = (
+        filter_probe(c)["diagnosis"]["replica_spread_rms_m"] for c in ("zeta12_cutoff40", "zeta12")
+    )
+    assert f"({1e3 * a:.3f} mm with NOILC's cut-off at 40 Hz, against {1e3 * b:.3f})" in flat
+
+
+def test_filter_probes_claims_match_the_diagnoses() -> None:
+    from benchmarks.readme import filter_probe
+
+    flat = " ".join(OBSERVER.between("filter_probes").split())
+    d = {c: filter_probe(c)["diagnosis"] for c in (
+        "zeta12", "zeta12_qd30", "zeta12_qd60", "zeta12_qd100", "zeta12_qd30_comp05",
+        "zeta12_revqd100", "zeta12_revqd60", "zeta12_revqd300", "zeta12_revqd100_w16",
+    )}  # fmt: skip
+    ladder = ["zeta12", "zeta12_qd30", "zeta12_qd60", "zeta12_qd100"]
+    for lo, hi in itertools.pairwise(ladder):  # "a larger q_d lowers both parts"
+        assert d[hi]["repeatable_rms_m"] <= d[lo]["repeatable_rms_m"] + 5e-7
+        assert d[hi]["nonrepeatable_rms_m"] <= d[lo]["nonrepeatable_rms_m"] + 5e-7
+    hf = {c: d[c]["u_rms_above_high"] for c in d}
+    assert hf["zeta12_qd30"] <= 0.05 < hf["zeta12_qd60"] < hf["zeta12_qd100"]
+    assert "over 0.05 above 50 Hz from q_d 60 on" in flat
+    alpha = d["zeta12_qd30_comp05"]
+    assert alpha["repeatable_rms_m"] < d["zeta12_qd30"]["repeatable_rms_m"]
+    assert hf["zeta12_qd30_comp05"] > hf["zeta12_qd30"]
+    base = d["zeta12"]["nonrepeatable_rms_m"]
+    for c in ("zeta12_revqd100", "zeta12_revqd60", "zeta12_revqd300", "zeta12_revqd100_w16"):
+        assert abs(d[c]["nonrepeatable_rms_m"] - base) <= 2.5e-6  # "stays at ζ 1.2's"
+        assert d[c]["rms_m"] > d["zeta12_qd100"]["rms_m"]  # the whole trial's q_d buys more
+    assert hf["zeta12_revqd100"] < hf["zeta12_qd100"] and hf["zeta12_revqd60"] < hf["zeta12_qd60"]
+    assert "its non-repeatable part stays at ζ 1.2's" in flat
+    q30 = d["zeta12_qd30"]
+    for case in ("zeta12_qd30_demand15", "zeta12_qd30_demand3"):
+        lp = filter_probe(case)["diagnosis"]
+        assert lp["u_rms_above_high"] < q30["u_rms_above_high"]  # the chatter out ...
+        assert lp["nonrepeatable_rms_m"] > q30["nonrepeatable_rms_m"]  # ... and the gain
+    lp15, lp3 = (
+        filter_probe(c)["diagnosis"] for c in ("zeta12_qd30_demand15", "zeta12_qd30_demand3")
+    )
+    assert (
+        f"Over 1.5 ms q_d 30's command falls from {q30['u_rms_above_high']:.3f} to "
+        f"{lp15['u_rms_above_high']:.3f} above 50 Hz and its non-repeatable part rises from "
+        f"{1e3 * q30['nonrepeatable_rms_m']:.3f} to {1e3 * lp15['nonrepeatable_rms_m']:.3f} mm; "
+        f"over 3 ms they are {lp3['u_rms_above_high']:.3f} and "
+        f"{1e3 * lp3['nonrepeatable_rms_m']:.3f}." in flat
+    )
+
+
 def test_observer_qd_claims_match_the_check() -> None:
     from benchmarks.readme import OBSERVER_QD, noilc_design_figures
 
@@ -3551,6 +3608,31 @@ def test_observer_qd_dev_claims_match_the_dev_runs() -> None:
     assert worse == ["valve-lag-8ms", "shape-s-curve"]
     better = sorted(f, key=lambda t: f[t][b]["t30"] - f[t][a]["t30"])[:2]
     assert set(better) == {"amp-3mm", "freq-2hz"}
+
+
+def test_observer_qd_fresh_claims_match_the_fresh_seeds() -> None:
+    from benchmarks.readme import OBSERVER_QD, OBSERVER_QD_FRESH, noilc_design_figures
+
+    rows = {r["run"]: r for r in noilc_design_figures(OBSERVER_QD_FRESH, ("noilc@observer-pd",))}
+    old = {r["run"]: r for r in noilc_design_figures(OBSERVER_QD[:1], ("noilc@observer-pd",))}
+    flat = " ".join(OBSERVER.between("observer_qd_fresh").split())
+    d, z, q = (run for run, _ in OBSERVER_QD_FRESH)
+    assert all(len(rows[r]["t10"]) == 6 for r in (d, z, q))
+
+    def mm(run: str, key: str) -> str:
+        return f"{1e3 * rows[run][key]:.3f}"
+
+    assert f"{mm(z, 't30')} against {mm(d, 't30')} mm at trial 30" in flat
+    assert f"{mm(z, 'nonrepeatable')} against {mm(d, 'nonrepeatable')} mm non-repeatable" in flat
+    assert abs(rows[z]["t30"] - rows[d]["t30"]) < 2e-6  # "level"
+    base = noilc_design_figures((("noilc_default30", "d"),), ("noilc@observer-pd",))[0]
+    assert f"(0.113 to {1e3 * old['noilc_observer_zeta12']['t30']:.3f} mm)" in flat
+    assert f"{1e3 * base['t30']:.3f}" == "0.113" and f"six fresh ones at {mm(d, 't30')}" in flat
+    assert f"{mm(q, 't30')} mm at trial 30 and {mm(q, 'nonrepeatable')} mm non-repeatable" in flat
+    assert rows[q]["nonrepeatable"] < 4e-5 and max(rows[q]["t10"]) < 1e-4
+    assert f"at most {1e3 * max(rows[q]['t10']):.3f} mm at trial 10" in flat
+    assert f"at most {rows[q]['hf']:.3f} above 50 Hz" in flat and rows[q]["hf"] <= 0.05
+    assert rows[q]["t30"] > 6e-5
 
 
 def _observer_noilc_choice(runs: tuple, block: str) -> tuple:
