@@ -3744,6 +3744,16 @@ def test_the_readme_states_the_observer_loops_damping_check() -> None:
     assert README.claim(f"(more damping than the default {zeta:g}, which was")
     title = "## What the learners leave on the default task: the loop's spread under a learned"
     assert OBSERVER.text.count(f"{title} profile") == 1
+    from benchmarks.readme import OBSERVER_QD_DEV, OBSERVER_QD_FRESH, noilc_design_figures
+
+    rows = {r["run"]: r for r in noilc_design_figures(OBSERVER_QD_FRESH, (no,))}
+    d, z, q = (rows[run] for run, _ in OBSERVER_QD_FRESH)
+    assert README.claim(f"({1e3 * z['t30']:.3f} against {1e3 * d['t30']:.3f} mm)")
+    assert README.claim(
+        f"six seeds at {1e3 * q['t30']:.3f} mm, {1e3 * q['nonrepeatable']:.3f} mm of it not"
+    )
+    sq = force_adapt_dev_summary(OBSERVER_QD_DEV, **OBSERVER_ZETA_KW)
+    assert README.claim(f"50 Hz on {sq[OBSERVER_QD_DEV[1][1]]['above']} of the 16 dev tasks")
 
 
 def test_observer_reversal_claims_match_the_fresh_seed_check() -> None:
