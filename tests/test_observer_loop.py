@@ -467,7 +467,10 @@ def test_the_scheduled_filter_follows_its_intensity_and_is_the_steady_one_at_a_c
     np.testing.assert_allclose(same, np.broadcast_to(design.gain, same.shape), rtol=1e-6)
     fast = kalman_design(MODEL, 1e-3, sigma_y=1e-5, sigma_f=1.0, q_d=100.0)
     step = scheduled_gains(design, np.r_[np.full(100, 10.0), np.full(200, 100.0)])
-    np.testing.assert_allclose(step[:100], np.broadcast_to(design.gain, (100, 3)), rtol=1e-6)
+    # q_d[k] is the walk from update k to k + 1, and the walk reaches the position's gain
+    # through v over one more step: gains 0…101 are the design's, 102 is the first faster one
+    np.testing.assert_allclose(step[:102], np.broadcast_to(design.gain, (102, 3)), rtol=1e-6)
+    assert abs(step[102, 2]) > abs(design.gain[2]) * 1.1
     np.testing.assert_allclose(step[-1], fast.gain, rtol=1e-6)
     assert fast.gain[0] > design.gain[0]
     for bad in (np.array([10.0, 0.0]), np.array([np.nan]), np.ones((2, 2))):
@@ -489,7 +492,7 @@ def test_the_reversal_intensity_runs_the_filter_faster_at_the_reversals_only() -
     gains = outer(1).filter.gains
     assert gains.shape == (SHORT.reference_array.size - 1, 3)
     k_rev = round(float(reversal_times(SHORT.reference_array, SHORT.dt)[0]) / SHORT.dt)
-    base = kalman_design(MODEL, SHORT.dt, sigma_y=1e-5, sigma_f=1.06, q_d=10.0).gain
+    base = gains[0]  # far from every reversal: the base intensity's steady-state gain
     assert gains[k_rev - 1, 0] > 1.3 * base[0]
     far = k_rev - 400  # 0.4 s from the reversal
     assert gains[far - 1, 0] == pytest.approx(gains[0, 0], rel=1e-3)
@@ -538,6 +541,32 @@ def test_the_demand_filter_low_passes_the_laws_force_and_is_off_by_default() -> 
     with pytest.raises(ValueError, match="demand_tau"):
         ObserverPD(SHORT, MODEL, design, **kw, demand_tau=-1e-3)
     assert ObserverLoopConfig().loop_kwargs()["demand_tau"] == 0.0
+
+
+def test_the_oracle_takes_wilc_gas_settings_for_its_ga_loop_and_refuses_an_old_file(
+    tmp_path, capsys
+) -> None:
+    """``--loop ga``'s loop is wilc-ga's (its ZN scan and GA): its settings are the loop's; a
+    result file from before results stored their settings is refused, not overwritten."""
+    import argparse
+
+    from agents.cli.common import setting_groups
+    from agents.cli.oracle import oracle_configs
+    from agents.core.settings import add_options
+
+    p = argparse.ArgumentParser()
+    add_options(p, setting_groups(skip=("oracle",)))
+    loop_cfg, start_cfg = oracle_configs(p.parse_args(["--zn-gains", "12"]), "ga", None)
+    assert loop_cfg.zn_gains == 12 and start_cfg is None
+    loop_cfg, start_cfg = oracle_configs(p.parse_args([]), "ga", "wilc-ga")
+    assert start_cfg == loop_cfg == methods.get("wilc-ga").config()
+    old = tmp_path / "oracle_default_paper.json"
+    old.write_text(json.dumps({"task": "default", "loop": "paper", "replayed_mean_rms_m": 1e-4}))
+    with pytest.raises(SystemExit) as exc:
+        main(["oracle", "--task", "default", "--loop", "paper", "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    assert "does not store its settings" in capsys.readouterr().err
+    assert json.loads(old.read_text())["replayed_mean_rms_m"] == 1e-4
 
 
 def test_the_oracle_command_takes_the_loops_settings_and_keeps_other_runs(tmp_path, capsys) -> None:

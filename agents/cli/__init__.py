@@ -66,10 +66,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     load_plugins()  # plugins' rows and tasks, for every command
     # the rows oracle and diagnose name, so their scoped options (--ROW.field) are declared
-    pre = argparse.ArgumentParser(add_help=False)
+    pre = argparse.ArgumentParser(add_help=False, exit_on_error=False)
     pre.add_argument("--start", default=None)
     pre.add_argument("--method", default=None)
-    named, _ = pre.parse_known_args(argv)
+    try:
+        named, _ = pre.parse_known_args(argv)
+    except argparse.ArgumentError:  # e.g. --start without a value: the main parser says so
+        named = argparse.Namespace(start=None, method=None)
     extra = []
     for name in (named.start, named.method):
         try:
@@ -178,7 +181,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "the loop's and --start's settings (as in pneumatic-servo bench; the shared form "
             "sets both)"
         ),
-        setting_groups(extra),
+        setting_groups(extra, skip=("oracle",)),
     )
     p_rep = sub.add_parser("report", help="rewrite a run folder's results.md and plots")
     p_rep.add_argument("run_folder", type=Path, help="a folder written by pneumatic-servo bench")
@@ -220,6 +223,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             p_or.error(f"--start {args.start} learns on another loop than --loop {args.loop}")
         try:
             args.loop_config, args.start_config = oracle_configs(args, args.loop, args.start)
+            if args.start is not None:
+                methods.get(args.start).check(suite.get(args.task).tune_on, args.start_config)
         except ValueError as exc:
             p_or.error(str(exc))
         refusal = oracle_refusal(args)

@@ -142,19 +142,24 @@ class Stem:
         return self.folder / f"{self.name}{suffix}"
 
 
-def setting_groups(extra: Sequence[str] = ()) -> dict[str, type[MethodConfig]]:
+def setting_groups(
+    extra: Sequence[str] = (), *, skip: Sequence[str] = ()
+) -> dict[str, type[MethodConfig]]:
     """The setting groups a command declares as options: every named row (each method's and
     loop's own settings) and the rows ``extra`` (compositions such as ``q-ilc@force-pd``).
 
     Args:
         extra: row names beyond the named ones.
+        skip: named rows whose settings the command cannot take (``oracle`` leaves out the
+            ``oracle`` row, whose search it runs with its own options).
 
     Returns:
         group name → its configuration class.
     """
     groups: dict[str, type[MethodConfig]] = {}
     for name in (*methods.names(), *extra):
-        groups.setdefault(name, methods.get(name).config_cls)
+        if name not in skip:
+            groups.setdefault(name, methods.get(name).config_cls)
     return groups
 
 
@@ -204,8 +209,17 @@ def differs_from_file(path: Path, request: dict[str, object]) -> str | None:
     try:
         stored = json.loads(path.read_text())
     except (OSError, ValueError):
+        stored = None
+    if not isinstance(stored, dict):
         return f"{path} exists and is not a readable result; move it away or give another --out"
-    diff = [k for k, v in request.items() if stored.get(k) != v]
+    missing = [k for k in request if k not in stored]
+    if missing:
+        return (
+            f"{path} holds a result that does not store its settings ({', '.join(missing)}: "
+            "made before results stored them), so it cannot be told apart from this run's; "
+            "give another --out to keep it"
+        )
+    diff = [k for k, v in request.items() if stored[k] != v]
     if not diff:
         return None
     return (

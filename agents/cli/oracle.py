@@ -10,7 +10,6 @@ import numpy as np
 from agents import methods
 from agents.analysis.oracle import oracle_feedforward, replay
 from agents.cli.common import Stem, differs_from_file, row_configs
-from agents.controllers.configs import ZNConfig
 from agents.controllers.fuzzy_pd import PAPER_CHROMOSOME, fuzzy_loop
 from agents.core.evaluate import evaluate
 from agents.core.io import write_json
@@ -18,7 +17,15 @@ from agents.core.registry import Context, config_part
 from agents.core.settings import describe
 from pneumatic_gym import tasks as suite
 
-__all__ = ["ORACLE_LOOPS", "loop_of", "oracle_cmd", "oracle_configs", "start_matches"]
+__all__ = [
+    "ORACLE_LOOPS",
+    "loop_of",
+    "oracle_cmd",
+    "oracle_configs",
+    "oracle_refusal",
+    "oracle_stem",
+    "start_matches",
+]
 
 #: the oracle's own names of registered loops (any registered loop's name works too); ``ga`` is
 #: the fuzzy PD with wilc-ga's GA-tuned rules, tuned here with the same seed
@@ -69,17 +76,21 @@ def oracle_configs(ns: argparse.Namespace, loop: str, start: str | None) -> tupl
         start: the ``--start`` row, or None.
 
     Returns:
-        (the loop's configuration or None for ``ga``, the start row's or None).
+        (the loop's configuration, for ``ga`` wilc-ga's; the start row's or None).
 
     Raises:
         ValueError: an option that applies to neither, a value one refuses, or a start whose
             loop settings differ from the loop's (naming the fields).
     """
     target = loop_of(loop)
-    rows = [r for r in (target, start) if r is not None]
+    # the GA-rules loop is wilc-ga's: its settings (the ZN scan, the GA) are the loop's
+    owner = "wilc-ga" if target is None else target
+    rows = list(dict.fromkeys(r for r in (owner, start) if r is not None))
     configs = row_configs(ns, rows)
-    loop_cfg = None if target is None else configs[target]
+    loop_cfg = configs[owner]
     start_cfg = None if start is None else configs[start]
+    if target is None:
+        return loop_cfg, start_cfg
     if loop_cfg is not None and start_cfg is not None:
         mine = config_part(start_cfg, type(loop_cfg))
         theirs = describe(mine)
@@ -101,6 +112,8 @@ def _request(args: argparse.Namespace) -> dict[str, Any]:
         "loop": args.loop,
         "seed": args.seed,
         "spacing": args.spacing,
+        "iterations": args.iterations,
+        "trials": args.trials,
         "delta": args.delta,
         "tol": args.tol,
         "draws": args.draws or 0,
@@ -165,8 +178,9 @@ def oracle_cmd(args: argparse.Namespace) -> int:
     actuator = None
     chromosome = None
     if target is None:  # the GA-tuned rules of wilc-ga, tuned with the same seed
-        zn = methods.zn_for(cfg, ZNConfig(), args.seed)
-        built = methods.get("wilc-ga").build(cfg, start_cfg, seed=args.seed)
+        ga_cfg = methods.get("wilc-ga").config() if loop_cfg is None else loop_cfg
+        zn = methods.zn_for(cfg, ga_cfg, args.seed)  # the scan its rules were tuned on
+        built = methods.get("wilc-ga").build(cfg, ga_cfg, seed=args.seed)
         chromosome = np.asarray(built.info["chromosome"], dtype=float).reshape(6)
         steps = built.tuning_steps
         loop = fuzzy_loop(zn, chromosome, cfg.dt)
@@ -212,6 +226,8 @@ def oracle_cmd(args: argparse.Namespace) -> int:
         "chromosome": None if chromosome is None else [float(x) for x in chromosome],
         "seed": args.seed,
         "spacing": args.spacing,
+        "iterations": args.iterations,
+        "trials": args.trials,
         "delta": args.delta,
         "tol": args.tol,
         "draws": args.draws or 0,

@@ -268,7 +268,7 @@ class ObserverLoopConfig(ForceInnerConfig):
         observer_reversal_q_window: that window's width T_w [s], > 0.
         observer_demand_tau: if > 0, the time constant [s] of a first-order low-pass on the
             outer law's force (its feedback part), to keep the estimate's noise from the
-            valve; 0: none.
+            valve, in [0, 0.1]; 0: none. NOILC's loop model leaves the lag out.
         observer_adapt: scale both bandwidths to the identified valve lag
             (:func:`~agents.controllers.observer_loop.adapted_bandwidths`).
         observer_adapt_rule: how ``observer_adapt`` scales, ``"delay"`` (the default, the

@@ -121,16 +121,20 @@ def scheduled_gains(design: KalmanDesign, q_d: np.ndarray) -> np.ndarray:
 
     The covariance recursion of the Kalman filter on ``design``'s model, started at its
     steady-state prior (the filter's state at rest before the trial), with the disturbance's
-    walk q_d[k]² dt at sample k in place of the design's. The schedule is known before the
-    trial (it depends on the reference only), so the gains are computed once.
+    walk q_d[k]² dt over the step from update k to update k + 1 in place of the design's. The
+    schedule is known before the trial (it depends on the reference only), so the gains are
+    computed once.
 
     Args:
         design: the steady-state design (:func:`kalman_design`), whose intensity the
             schedule replaces.
-        q_d: float[K] the intensity at samples 0…K−1 [N/√s], each > 0.
+        q_d: float[K] the intensity over each step [N/√s], each > 0: q_d[k] is the walk from
+            update k to update k + 1. It reaches the gains from update k + 2 on (the walk
+            enters d, and the position's innovation sees d through v one step later).
 
     Returns:
-        float64[K, 3] the posterior-form gain of each sample (row k applies at update k).
+        float64[K, 3] the posterior-form gain of each update (row 0 is the design's
+        steady-state gain; :class:`KalmanFilter` applies row k at its update k).
 
     Raises:
         ValueError: a non-positive or non-finite intensity, or a design without its

@@ -43,6 +43,7 @@ __all__ = [
     "adapted_bandwidths",
     "observer_design",
     "observer_loop",
+    "reversal_gate",
 ]
 
 #: the delay the loop's bandwidths were chosen for [s]: on the default (dev) task, the
@@ -183,7 +184,8 @@ class ObserverPD:
         demand_tau: if > 0, the time constant [s] of a first-order low-pass on the law's force
             (the feedback part of the demand; a learner's feedforward is added after it), so
             less of the estimate's noise reaches the valve at the cost of that lag in the
-            position loop; 0: none.
+            position loop; 0: none. NOILC's model of the loop (``noilc_model="loop"``) leaves
+            this lag out, as it leaves out the reversal bump.
         keep: keep every step's estimate in :attr:`trace` (for a diagnostic).
 
     Attributes:
