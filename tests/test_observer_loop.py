@@ -569,6 +569,34 @@ def test_the_oracle_takes_wilc_gas_settings_for_its_ga_loop_and_refuses_an_old_f
     assert json.loads(old.read_text())["replayed_mean_rms_m"] == 1e-4
 
 
+def test_the_faster_filter_is_used_only_where_the_valve_and_the_command_allow_it() -> None:
+    """``observer_fast_q_d``: at the design's bandwidths one loop-alone trial with the faster
+    filter is run on the rig (counted) and decides by its command above 50 Hz against
+    ``observer_hf_target``; on a slow valve (the bandwidths scaled down) no trial is run and
+    the base filter stays; 0 (the default) runs nothing."""
+    spec = methods.get_loop("observer-pd")
+
+    def build(task: str, **kw):
+        ctx = Context(suite.get(task).tune_on, 0)
+        loop = spec.build(ctx, spec.config_cls(observer_zeta=1.2, **kw))
+        return loop, ctx.rig.env_steps
+
+    plain, steps = build("default")
+    assert "fast_filter" not in plain.info and plain.info["loop"]["q_d"] == 10.0
+    wide, wide_steps = build("default", observer_fast_q_d=30.0, observer_hf_target=1.0)
+    hf = wide.info["fast_filter"]["loop_alone_hf"]
+    assert 0 < hf < 1.0 and wide.info["loop"]["q_d"] == 30.0
+    assert wide_steps == steps + suite.get("default").tune_on.n_steps  # the trial, counted
+    tight, _ = build("default", observer_fast_q_d=30.0, observer_hf_target=0.5 * hf)
+    assert tight.info["loop"]["q_d"] == 10.0
+    assert tight.info["fast_filter"]["loop_alone_hf"] == pytest.approx(hf)
+    slow, slow_steps = build("valve-lag-8ms", observer_fast_q_d=30.0, observer_hf_target=1.0)
+    assert slow.info["fast_filter"] == {"loop_alone_hf": None, "q_d": 10.0}
+    assert slow_steps == build("valve-lag-8ms")[1]
+    with pytest.raises((ValueError, SettingError), match="observer_hf_target"):
+        ObserverLoopConfig(observer_hf_target=0.0)
+
+
 def test_the_oracle_command_takes_the_loops_settings_and_keeps_other_runs(tmp_path, capsys) -> None:
     """``--observer-zeta 1.2`` reaches the oracle's loop and its start row alike and is stored;
     a second run with other settings into the same folder is refused before any work, so the

@@ -209,6 +209,8 @@ def test_the_named_frozen_ilc_residual_is_the_committed_runs_configuration() -> 
         "observer_reversal_q_d": 0.0,
         "observer_reversal_q_window": 0.08,
         "observer_demand_tau": 0.0,
+        "observer_fast_q_d": 0.0,
+        "observer_hf_target": 0.045,
     }
     assert not set(added) & set(measured)
     assert mine == data(measured) | added

@@ -269,6 +269,11 @@ class ObserverLoopConfig(ForceInnerConfig):
         observer_demand_tau: if > 0, the time constant [s] of a first-order low-pass on the
             outer law's force (its feedback part), to keep the estimate's noise from the
             valve, in [0, 0.1]; 0: none. NOILC's loop model leaves the lag out.
+        observer_fast_q_d: if > 0, a faster filter's intensity [N/√s]: the loop uses it in place
+            of ``observer_q_d`` where its bandwidths are the design's (the valve-lag adaptation
+            scaled nothing) and one trial of the loop alone with it on the rig (counted) keeps
+            the command's RMS above 50 Hz at most ``observer_hf_target``; 0: none.
+        observer_hf_target: that trial's largest command RMS above 50 Hz [-], in (0, 1].
         observer_adapt: scale both bandwidths to the identified valve lag
             (:func:`~agents.controllers.observer_loop.adapted_bandwidths`).
         observer_adapt_rule: how ``observer_adapt`` scales, ``"delay"`` (the default, the
@@ -336,6 +341,19 @@ class ObserverLoopConfig(ForceInnerConfig):
     )
     observer_demand_tau: float = setting(
         0.0, "low-pass on the outer law's force (0: none)", unit="s", low=0.0, high=0.1
+    )
+    observer_fast_q_d: float = setting(
+        0.0,
+        "a faster filter's intensity, used where the valve and the command allow it (0: none)",
+        unit="N/√s",
+        low=0.0,
+    )
+    observer_hf_target: float = setting(
+        0.045,
+        "with observer_fast_q_d: the loop alone's largest command RMS above 50 Hz with it",
+        low=0.0,
+        low_open=True,
+        high=1.0,
     )
     observer_adapt: bool = setting(True, "scale both bandwidths to the identified valve lag")
     observer_adapt_rule: str = setting(

@@ -357,13 +357,12 @@ def build_observer_loop(rig: Rig | TrialConfig, cfg: ObserverLoopConfig, seed: i
             lambda r: identify_flow_schedule(r, model, seed=seed),
             "flow-gain schedule experiment",
         )
-    outer, inner = observer_loop(task, model, **kw, schedule=schedule)
     wn, wf = kw["wn"], kw["wf"]
     if kw["adapt"]:
         wn, wf = adapted_bandwidths(
             model, task.dt, wn=wn, wf=wf, tau_f=kw["tau_f"], rule=kw["adapt_rule"]
         )
-    info = {
+    info: dict[str, Any] = {
         "model": model.to_dict(),
         "loop": kw,
         "bandwidths": {"wn": wn, "wf": wf},
@@ -371,6 +370,30 @@ def build_observer_loop(rig: Rig | TrialConfig, cfg: ObserverLoopConfig, seed: i
         "model_based": True,
     }
     gains = (wn, kw["zeta"], wf)
+    if cfg.observer_fast_q_d > 0:
+        # the faster filter where the valve and the command allow it: at the design's
+        # bandwidths only, and only if one trial of the loop alone with it (counted) keeps the
+        # command under the target; the command is what the controller sent (no truth read)
+        hf = None
+        if wn >= kw["wn"] and wf >= kw["wf"]:
+            fast = dict(kw, q_d=cfg.observer_fast_q_d)
+
+            def alone_hf(r: Rig) -> float:  # built only when the trial is not memoized
+                probe = _newton_loop("observer-pd", "observer loop", task,
+                                     *observer_loop(task, model, **fast, schedule=schedule),
+                                     info, model, gains)  # fmt: skip
+                return _loop_alone_hf(r, probe.alone(), seed)
+
+            hf = task.memoized(
+                _HF_CACHE,
+                ("observer-hf", cfg.zn_key(), tuple(sorted(fast.items())), int(seed)),
+                alone_hf,
+                "loop-alone trial with the faster filter (command above 50 Hz)",
+            )
+            if hf <= cfg.observer_hf_target:
+                kw["q_d"] = cfg.observer_fast_q_d
+        info["fast_filter"] = {"loop_alone_hf": hf, "q_d": kw["q_d"]}
+    outer, inner = observer_loop(task, model, **kw, schedule=schedule)
     return _newton_loop("observer-pd", "observer loop", task, outer, inner, info, model, gains)
 
 
