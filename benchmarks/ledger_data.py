@@ -1390,6 +1390,29 @@ METHODS: list[dict[str, Any]] = [
                 "tasks_source": _tasks_of("noilc_dev_observer_zeta12_qd30"),
                 "figures": _dev_check("noilc_dev_observer_zeta12_qd30", 13_297_680, "48 rows"),
             },
+            {
+                "kind": "check",
+                "name": "the faster filter where the valve and the command allow it, under the "
+                "observer loop's NOILC at ζ 1.2, every dev task",
+                "what": "noilc@observer-pd with --observer-zeta 1.2 --observer-fast-q-d 30 (the "
+                "hf target 0.045, the option's default), every dev task, 3 seeds × 30 trials, "
+                "against noilc_dev_observer_zeta12; stopped part-way and resumed",
+                "chose": "nothing: the rule picked q_d 30 on none of the 48 units (31 had their "
+                "bandwidths scaled by the lag identification, the other 17 paid one loop-alone "
+                "trial and were at 0.046-0.105 above 50 Hz), so every learning curve is ζ 1.2's "
+                "bit for bit (docs/observer.md)",
+                "command": "pneumatic-servo bench --task dev --methods noilc@observer-pd "
+                "--observer-zeta 1.2 --observer-fast-q-d 30 --trials 30 --seeds 3 --workers 2 "
+                "--out benchmarks/figures --name noilc_dev_observer_zeta12_fast --no-progress",
+                "command_source": {
+                    "file": "benchmarks/figures/noilc_dev_observer_zeta12_fast/results.json",
+                    "path": "meta.resumed_from_argv",
+                    "prefix": "pneumatic-servo bench",
+                },
+                "tasks": list(DEV_16),
+                "tasks_source": _tasks_of("noilc_dev_observer_zeta12_fast"),
+                "figures": _dev_check("noilc_dev_observer_zeta12_fast", 13_338_680, "48 rows"),
+            },
             *(
                 {
                     "kind": "check",

@@ -81,6 +81,7 @@ SOURCES = {
     "observer_qd": FIGURES / "noilc_observer_zeta12_qd30" / "results.json",
     "observer_qd_dev": FIGURES / "noilc_dev_observer_zeta12_qd30" / "results.json",
     "observer_qd_fresh": FIGURES / "noilc_observer_zeta12_qd30_fresh6" / "results.json",
+    "observer_fast_dev": FIGURES / "noilc_dev_observer_zeta12_fast" / "results.json",
     "filter_probes": FIGURES
     / "diagnostics_filter"
     / "zeta12_demand3"
@@ -720,6 +721,50 @@ def spread_at_reversals(case: str = "zeta12", window: float = 0.08) -> dict[str,
         "from_s": float(t[held].min() - t_r[1]),
         "to_s": float(t[held].max() - t_r[1]),
     }
+
+
+def fast_filter_use(
+    run: str = "noilc_dev_observer_zeta12_fast", base: str = "noilc_dev_observer_zeta12"
+) -> dict[str, list[dict[str, Any]]]:
+    """What ``observer_fast_q_d``'s rule did on each task of a committed run.
+
+    Returns:
+        {task: one dict per seed (0, 1, 2): ``q_d`` the filter intensity the loop ran with
+        [N/√s], ``hf`` the loop-alone trial's command RMS above 50 Hz (None: no trial ran, the
+        bandwidths were scaled), ``extra_steps`` the env steps paid beyond ``base``'s same unit,
+        ``same`` whether its per-trial RMS equals ``base``'s}.
+    """
+    res = _load_path(FIGURES / run / "results.json")
+    ref = {(r["task"], r["seed"]): r for r in _load_path(FIGURES / base / "results.json")["runs"]}
+    out: dict[str, list[dict[str, Any]]] = {}
+    for r in sorted(res["runs"], key=lambda r: (r["task"], r["seed"])):
+        ff, b = r["info"]["fast_filter"], ref[(r["task"], r["seed"])]
+        out.setdefault(r["task"], []).append(
+            {
+                "q_d": ff["q_d"],
+                "hf": ff["loop_alone_hf"],
+                "extra_steps": r["total_steps"] - b["total_steps"],
+                "same": r["rms_per_trial_m"] == b["rms_per_trial_m"],
+            }
+        )
+    return out
+
+
+def _fast_filter_use() -> str:
+    lines = [
+        "| task | q_d used, seeds 0 / 1 / 2 [N/√s] | loop-alone trial, command above 50 Hz, "
+        "seeds 0 / 1 / 2 | env steps paid for it | every trial's RMS the same as ζ 1.2 alone |",
+        "|---|---|---|---:|---|",
+    ]
+    for task, seeds in fast_filter_use().items():
+        hf = " / ".join("scaled" if s["hf"] is None else f"{s['hf']:.3f}" for s in seeds)
+        q_d = " / ".join(f"{s['q_d']:.0f}" for s in seeds)
+        lines.append(
+            f"| {task} | {q_d} | {hf} | "
+            f"{sum(s['extra_steps'] for s in seeds):,} | "
+            f"{'yes' if all(s['same'] for s in seeds) else 'no'} |"
+        )
+    return "\n".join(lines)
 
 
 def newton_diagnoses() -> dict[str, list[dict[str, Any]]]:
@@ -2294,6 +2339,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "observer_qd": lambda: _noilc_design(OBSERVER_QD, ("noilc@observer-pd",)),
     "observer_qd_dev": lambda: _force_adapt_dev(OBSERVER_QD_DEV, **OBSERVER_ZETA_KW),
     "observer_qd_fresh": lambda: _noilc_design(OBSERVER_QD_FRESH, ("noilc@observer-pd",)),
+    "observer_fast_dev": _fast_filter_use,
     "noilc_dev": _noilc_dev,
     "noilc_test": lambda: _noilc_dev("test"),
     "noilc_model": _noilc_model,

@@ -3635,6 +3635,29 @@ def test_observer_qd_fresh_claims_match_the_fresh_seeds() -> None:
     assert rows[q]["t30"] > 6e-5
 
 
+def test_observer_fast_dev_claims_match_the_run() -> None:
+    from benchmarks.readme import fast_filter_use
+
+    use = fast_filter_use()
+    flat = " ".join(OBSERVER.between("observer_fast_dev").split())
+    units = [(t, s) for t, seeds in use.items() for s in seeds]
+    assert len(units) == 48 and all(s["q_d"] == 10.0 for _, s in units)  # "on none of the 48"
+    assert all(s["same"] for _, s in units) and "bit for bit" in flat
+    extra = sum(s["extra_steps"] for _, s in units)
+    assert f"It cost {extra:,} env steps" in flat
+    scaled = [s for _, s in units if s["hf"] is None]
+    assert all(s["extra_steps"] == 0 for s in scaled)  # no trial where the bandwidths scaled
+    assert f"On {len(scaled)} units the bandwidths were scaled" in flat
+    tried = {(t, i): s["hf"] for t, seeds in use.items() for i, s in enumerate(seeds) if s["hf"]}
+    assert len(tried) == 48 - len(scaled) and f"The other {len(tried)} trials" in flat
+    assert min(tried.values()) > 0.045  # "all over 0.045"
+    lo, hi = min(tried, key=tried.get), max(tried, key=tried.get)
+    assert f"from {tried[lo]:.3f} (`{lo[0]}`) to {tried[hi]:.3f} (`{hi[0]}`)" in flat
+    assert f"on the default task {tried[('default', 0)]:.3f}" in flat
+    later = sum(s["hf"] is None for seeds in use.values() for s in seeds[1:])
+    assert f"on {later} of the 32 units of seeds 1 and 2" in flat
+
+
 def _observer_noilc_choice(runs: tuple, block: str) -> tuple:
     """(label a, label b, per-task figures, summary a, summary b, the block's claims) of a
     dev-suite choice of ``noilc@observer-pd`` between two committed runs."""
