@@ -1513,6 +1513,16 @@ def test_noilc_dev_claims_match_the_noilc_dev_run() -> None:
         for m in NOILC_LEARNERS
     )
     assert f"({was / f['valve-lag-8ms']['zn']:.3f} at the design bandwidths)" in flat
+    miss = [t for t in rep if t not in b20]
+    assert f"On the other {len(miss)} tasks" in flat
+    for m, name in (("noilc@force-pd", "force"), ("noilc@observer-pd", "observer")):
+        r = [f[t]["oracles"][m] / f[t]["zn"] for t in miss]
+        assert min(r) > 0.05  # every missed task's oracle misses too
+        assert f"the {name} loop's oracle is at {min(r):.3f}–{max(r):.3f} of ZN-PID" in flat or (
+            f"the {name} loop's at {min(r):.3f}–{max(r):.3f}" in flat
+        )
+    below = sum(f[t][m] < f[t]["oracles"][m] for t in rep for m in NOILC_LEARNERS)
+    assert f"on {below} of the {2 * len(rep)} (task, row) pairs above" in flat
     within = {m: [t for t in rep if f[t][m] <= 1.5 * f[t]["oracles"][m]] for m in NOILC_LEARNERS}
     out = ", ".join(f"`{t}`" for t in rep if t not in within["noilc@force-pd"])
     assert f"`noilc@force-pd` on {len(within['noilc@force-pd'])} of the 14 (not {out})" in flat
