@@ -222,18 +222,7 @@ def oracle_cmd(args: argparse.Namespace) -> int:
     out = {
         **_request(args),
         "task": task.name,
-        "loop": args.loop,
         "chromosome": None if chromosome is None else [float(x) for x in chromosome],
-        "seed": args.seed,
-        "spacing": args.spacing,
-        "iterations": args.iterations,
-        "trials": args.trials,
-        "delta": args.delta,
-        "tol": args.tol,
-        "draws": args.draws or 0,
-        "resample": bool(getattr(args, "resample", False)),
-        "start": args.start,
-        "start_trials": args.start_trials if args.start else None,
         "basis": int(res.coefficients.size),
         # the search's RMS: noise-free, or pooled over its draws (then under "search_rms_m")
         ("search_rms_m" if args.draws else "noise_free_rms_m"): res.rms_m,

@@ -19,6 +19,7 @@ steps (:meth:`~agents.core.rig.Rig.memoized`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -284,16 +285,13 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
     if cfg.force_hf_target > 0:
         wn0, wf0 = kw["wn"], kw["wf"]
         gains = (kw["wn"], kw["zeta"], kw["wf"])
-
-        def alone_hf(r: Rig) -> float:  # built only when the trial is not memoized
-            probe = _newton_loop("force-pd", "force loop", task, *force_loop(task, model, **kw),
-                                 info, model, gains)  # fmt: skip
-            return _loop_alone_hf(r, probe.alone(), seed)
-
-        hf = task.memoized(
-            _HF_CACHE,
+        hf = _memoized_alone_hf(
+            task,
             ("hf", cfg.zn_key(), tuple(sorted(kw.items())), int(seed)),
-            alone_hf,
+            lambda: _newton_loop(
+                "force-pd", "force loop", task, *force_loop(task, model, **kw), info, model, gains
+            ),
+            seed,
             "loop-alone trial (command above 50 Hz)",
         )
         if hf > cfg.force_hf_target:
@@ -308,16 +306,23 @@ def build_force_loop(rig: Rig | TrialConfig, cfg: ForceLoopConfig, seed: int) ->
     )
 
 
-def _loop_alone_hf(rig: Rig, alone: FixedFeedforward, seed: int) -> float:
-    """The command's RMS above 50 Hz [-] of one trial of ``alone`` (a loop alone, no learned
-    profile: :attr:`~agents.core.registry.Loop.alone`) on ``rig`` (counted), with the tuning
-    seed: the command is what the controller sent, so this reads no truth."""
-    env = rig.env()
-    try:
-        rec = run_trials(env, alone, 1, seed=seed, keep="last").records[-1]
-    finally:
-        env.close()
-    return command_above_high(np.asarray(rec.u), rig.dt)
+def _memoized_alone_hf(
+    task: Rig, key: tuple, build: Callable[[], Loop], seed: int, what: str
+) -> float:
+    """The command's RMS above 50 Hz [-] of one trial of the loop ``build`` gives, alone (no
+    learned profile: :attr:`~agents.core.registry.Loop.alone`), on ``task``'s rig (counted),
+    with the tuning seed; memoized under ``key``, so the loop is built only when the trial
+    runs. The command is what the controller sent, so this reads no truth."""
+
+    def trial(rig: Rig) -> float:
+        env = rig.env()
+        try:
+            rec = run_trials(env, build().alone(), 1, seed=seed, keep="last").records[-1]
+        finally:
+            env.close()
+        return command_above_high(np.asarray(rec.u), rig.dt)
+
+    return task.memoized(_HF_CACHE, key, trial, what)
 
 
 def force_pd(ctx: Context, cfg: ForceLoopConfig) -> Loop:
@@ -377,17 +382,19 @@ def build_observer_loop(rig: Rig | TrialConfig, cfg: ObserverLoopConfig, seed: i
         hf = None
         if wn >= kw["wn"] and wf >= kw["wf"]:
             fast = dict(kw, q_d=cfg.observer_fast_q_d)
-
-            def alone_hf(r: Rig) -> float:  # built only when the trial is not memoized
-                probe = _newton_loop("observer-pd", "observer loop", task,
-                                     *observer_loop(task, model, **fast, schedule=schedule),
-                                     info, model, gains)  # fmt: skip
-                return _loop_alone_hf(r, probe.alone(), seed)
-
-            hf = task.memoized(
-                _HF_CACHE,
+            hf = _memoized_alone_hf(
+                task,
                 ("observer-hf", cfg.zn_key(), tuple(sorted(fast.items())), int(seed)),
-                alone_hf,
+                lambda: _newton_loop(
+                    "observer-pd",
+                    "observer loop",
+                    task,
+                    *observer_loop(task, model, **fast, schedule=schedule),
+                    info,
+                    model,
+                    gains,
+                ),
+                seed,
                 "loop-alone trial with the faster filter (command above 50 Hz)",
             )
             if hf <= cfg.observer_hf_target:
